@@ -1,0 +1,105 @@
+//! Criterion benchmarks of the QP solvers (composition-core issue,
+//! done-when 6).
+//!
+//! - `per_robot/{exact,clarabel}/<m>`: the per-robot QP with m = 4, 8, 12,
+//!   16, 32 rows, both solvers on the same 64 problems per size (time per
+//!   problem = reported time / 64). Problems look like a robot's: an
+//!   input-bound polygon plus neighbour rows through a feasible region,
+//!   with a nominal outside it so one or two rows end up active.
+//! - `centralized/<N>`: the Robotarium-form team QP (all pairs, γh³) for
+//!   N = 8, 50, 200 robots scattered with 0.25 m minimum spacing, heading
+//!   to random goals.
+//!
+//! Run: `cargo bench -p baton-agent --bench qp`; medians are in
+//! `$CARGO_TARGET_DIR/criterion/<group>/<id>/new/estimates.json`.
+
+use agent::HalfPlane;
+use agent::centralized::robotarium_si_barrier;
+use agent::constraints::input_bound_rows;
+use agent::qp::{ClarabelSolver, ExactSolver, Qp2Solver};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use mission_kit::Vec2;
+use rand::rngs::StdRng;
+use rand::{RngExt, SeedableRng};
+use std::hint::black_box;
+
+const PROBLEMS: usize = 64;
+
+fn robot_problem(rng: &mut StdRng, m: usize) -> (Vec2, Vec<HalfPlane>) {
+    // Input polygon with min(m, 8) sides (at least 3), the rest neighbours.
+    let sides = m.clamp(3, 8).min(m);
+    let mut rows: Vec<HalfPlane> = if m >= 3 {
+        input_bound_rows(0.2, sides).map(|r| r.plane).collect()
+    } else {
+        Vec::new()
+    };
+    let u0 = Vec2::new(rng.random_range(-0.05..0.05), rng.random_range(-0.05..0.05));
+    while rows.len() < m {
+        let t: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+        let a = Vec2::new(t.cos(), t.sin()) * rng.random_range(0.2..1.5);
+        rows.push(HalfPlane::new(a, a.dot(&u0) + rng.random_range(0.0..0.1)));
+    }
+    let t: f64 = rng.random_range(0.0..std::f64::consts::TAU);
+    let nominal = Vec2::new(t.cos(), t.sin()) * rng.random_range(0.1..0.4);
+    (nominal, rows)
+}
+
+fn per_robot(c: &mut Criterion) {
+    let mut group = c.benchmark_group("per_robot");
+    for m in [4usize, 8, 12, 16, 32] {
+        let mut rng = StdRng::seed_from_u64(m as u64);
+        let problems: Vec<(Vec2, Vec<HalfPlane>)> =
+            (0..PROBLEMS).map(|_| robot_problem(&mut rng, m)).collect();
+        group.throughput(Throughput::Elements(PROBLEMS as u64));
+        group.bench_with_input(BenchmarkId::new("exact", m), &problems, |b, ps| {
+            let mut s = ExactSolver::default();
+            b.iter(|| {
+                for (nominal, rows) in ps {
+                    black_box(s.solve(black_box(*nominal), black_box(rows)).unwrap());
+                }
+            })
+        });
+        group.bench_with_input(BenchmarkId::new("clarabel", m), &problems, |b, ps| {
+            let mut s = ClarabelSolver::default();
+            b.iter(|| {
+                for (nominal, rows) in ps {
+                    black_box(s.solve(black_box(*nominal), black_box(rows)).unwrap());
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+fn scatter(rng: &mut StdRng, n: usize) -> Vec<Vec2> {
+    let side = (n as f64 * 0.25).sqrt() * 1.2;
+    let mut pts: Vec<Vec2> = Vec::with_capacity(n);
+    while pts.len() < n {
+        let p = Vec2::new(rng.random_range(-side..side), rng.random_range(-side..side));
+        if pts.iter().all(|q| (p - q).norm() >= 0.25) {
+            pts.push(p);
+        }
+    }
+    pts
+}
+
+fn centralized(c: &mut Criterion) {
+    let mut group = c.benchmark_group("centralized");
+    group.sample_size(10);
+    for n in [8usize, 50, 200] {
+        let mut rng = StdRng::seed_from_u64(1000 + n as u64);
+        let x = scatter(&mut rng, n);
+        let goals = scatter(&mut rng, n);
+        let nominal: Vec<Vec2> = x.iter().zip(&goals).map(|(p, g)| g - p).collect();
+        group.bench_with_input(BenchmarkId::from_parameter(n), &(x, nominal), |b, (x, v)| {
+            b.iter(|| {
+                let qp = robotarium_si_barrier(x, v, 100.0, 0.17, 0.2).unwrap();
+                black_box(qp.solve().unwrap())
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, per_robot, centralized);
+criterion_main!(benches);

@@ -1,0 +1,278 @@
+//! [`AgentBrain`]: one agent's step, inputs in, command out, no I/O.
+//!
+//! Per tick (DESIGN §5): update σ/η with the consensus sequencer and switch
+//! phase if it says so; compute û from the behavior that runs in the phase;
+//! build the rows (connectivity over ℰₖ while executing bₖ, over
+//! ℰₖ₋₁ ∪ ℰₖ while assembling 𝒢ₖ; collision against every neighbour heard;
+//! walls and ellipses within the horizon; the input bound); filter.
+//!
+//! While assembling 𝒢ₖ the robots keep running bₖ₋₁ (the graph bₖ needs is
+//! not there yet), so the transition bends bₖ₋₁'s motion only as much as
+//! the new edges require: the paper's minimally invasive transition. The
+//! first graph is assembled with û = 0.
+
+use crate::consensus::{ConsensusRule, ConsensusValue, Mode, Phase, Sequencer, Switch};
+use crate::constraints::{
+    BarrierParams, Row, RowKind, collision_row, connectivity_row, ellipse_row, input_bound_rows,
+    wall_row,
+};
+use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
+use mission_kit::{
+    AgentId, Behavior, BehaviorContext, Ellipse, Graph, NeighborState, Plan, Pose, Segment, Vec2,
+};
+use std::sync::Arc;
+
+/// Everything an agent is configured with besides its plan.
+#[derive(Clone, Debug)]
+pub struct BrainConfig {
+    pub barrier: BarrierParams,
+    pub consensus: ConsensusRule,
+    /// M, the weight of squared slack on relaxed connectivity rows.
+    pub slack_penalty: f64,
+    /// Static walls (map segments; polygons as their edges).
+    pub walls: Vec<Segment>,
+    /// Static elliptical obstacles.
+    pub ellipses: Vec<Ellipse>,
+}
+
+impl BrainConfig {
+    pub fn new(barrier: BarrierParams, consensus: ConsensusRule) -> Self {
+        BrainConfig {
+            barrier,
+            consensus,
+            slack_penalty: 1e4,
+            walls: Vec::new(),
+            ellipses: Vec::new(),
+        }
+    }
+}
+
+/// What agent i hears from neighbour j this tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeighborReport {
+    pub id: AgentId,
+    pub position: Vec2,
+    pub consensus: ConsensusValue,
+}
+
+/// The inputs of one step.
+#[derive(Clone, Copy, Debug)]
+pub struct Percept<'a> {
+    /// Seconds since the mission started.
+    pub time: f64,
+    pub pose: Pose,
+    /// Neighbours in range (the radio layer filters the rest).
+    pub neighbors: &'a [NeighborReport],
+}
+
+/// Per-step numbers for telemetry (the `counters` idea of rapier).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepTelemetry {
+    pub rows: usize,
+    /// Kinds of the rows tight at the command.
+    pub active: Vec<RowKind>,
+    pub solve_ns: u64,
+    pub status: FilterStatus,
+    /// Required neighbours not heard this tick: no row could be built.
+    pub unheard_required: Vec<AgentId>,
+    pub nominal: Vec2,
+}
+
+/// The outputs of one step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOutput {
+    /// The safe velocity command (finite, within u_max).
+    pub command: Vec2,
+    /// What to share with neighbours.
+    pub shared: ConsensusValue,
+    /// The phase after this step.
+    pub phase: Phase,
+    pub switched: Option<Switch>,
+    pub finished: bool,
+    pub telemetry: StepTelemetry,
+}
+
+/// One agent of the team: plan, sequencer and safety filter.
+#[derive(Debug)]
+pub struct AgentBrain {
+    id: AgentId,
+    plan: Arc<Plan>,
+    config: BrainConfig,
+    sequencer: Sequencer,
+    filter: SafetyFilter,
+    behavior_started: f64,
+    rows: Vec<Row>,
+}
+
+impl AgentBrain {
+    pub fn new(id: AgentId, plan: Arc<Plan>, config: BrainConfig) -> Self {
+        let sequencer = Sequencer::new(config.consensus, plan.len());
+        let mut filter = SafetyFilter::new(config.barrier.u_max);
+        filter.slack_penalty = config.slack_penalty;
+        AgentBrain {
+            id,
+            plan,
+            config,
+            sequencer,
+            filter,
+            behavior_started: 0.0,
+            rows: Vec::new(),
+        }
+    }
+
+    pub fn id(&self) -> AgentId {
+        self.id
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.sequencer.phase()
+    }
+
+    pub fn shared(&self) -> ConsensusValue {
+        self.sequencer.shared()
+    }
+
+    pub fn counters(&self) -> FilterCounters {
+        self.filter.counters
+    }
+
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The behavior whose controller runs in `phase`: bₖ while executing
+    /// it, bₖ₋₁ while assembling 𝒢ₖ, none before the first or after the last.
+    fn running_behavior(&self, phase: Phase) -> Option<&Arc<dyn Behavior>> {
+        match phase.mode {
+            Mode::Execute => self.plan.behavior(phase.k as usize),
+            Mode::Assemble if phase.k > 0 && (phase.k as usize) < self.plan.len() => {
+                self.plan.behavior(phase.k as usize - 1)
+            }
+            Mode::Assemble => None,
+        }
+    }
+
+    /// The graph whose edges get connectivity rows in `phase`.
+    pub fn constrained_graph(&self, phase: Phase) -> Graph {
+        let k = phase.k as usize;
+        match phase.mode {
+            Mode::Execute => self.plan.required_graph(k),
+            Mode::Assemble if k == 0 => self.plan.required_graph(0),
+            Mode::Assemble if k >= self.plan.len() => self.plan.required_graph(k - 1),
+            Mode::Assemble => self
+                .plan
+                .required_graph(k - 1)
+                .union(&self.plan.required_graph(k)),
+        }
+    }
+
+    /// sᵢ for the phase: the behavior's test while executing; while
+    /// assembling 𝒢ₖ, every required neighbour of 𝒢ₖ heard and within Δ.
+    fn local_done(&self, phase: Phase, ctx: &BehaviorContext<'_>) -> bool {
+        match phase.mode {
+            Mode::Execute => self
+                .plan
+                .behavior(phase.k as usize)
+                .is_some_and(|b| b.is_complete(ctx)),
+            Mode::Assemble => {
+                let delta = self.config.barrier.delta;
+                self.plan.required_graph(phase.k as usize).neighbors(self.id).all(|j| {
+                    ctx.neighbor(j)
+                        .is_some_and(|n| (n.position - ctx.position).norm() <= delta)
+                })
+            }
+        }
+    }
+
+    /// One tick.
+    pub fn step(&mut self, percept: &Percept<'_>) -> StepOutput {
+        let me = self.id;
+        let x = percept.pose.position;
+        let states: Vec<NeighborState> = percept
+            .neighbors
+            .iter()
+            .filter(|n| n.id != me && n.position.x.is_finite() && n.position.y.is_finite())
+            .map(|n| NeighborState {
+                id: n.id,
+                position: n.position,
+            })
+            .collect();
+        let context = |elapsed: f64| BehaviorContext {
+            me,
+            position: x,
+            heading: percept.pose.heading,
+            elapsed,
+            neighbors: &states,
+        };
+
+        // 1. Consensus (Algorithm 1) on this tick's local flag.
+        let before = self.sequencer.phase();
+        let done = self.local_done(before, &context(percept.time - self.behavior_started));
+        let values: Vec<ConsensusValue> = percept
+            .neighbors
+            .iter()
+            .filter(|n| n.id != me)
+            .map(|n| n.consensus)
+            .collect();
+        let switched = self.sequencer.step(done, &values);
+        let phase = self.sequencer.phase();
+        if switched.is_some() && phase.mode == Mode::Execute {
+            self.behavior_started = percept.time;
+        }
+
+        // 2. Nominal control of the running behavior.
+        let ctx = context(percept.time - self.behavior_started);
+        let nominal = self
+            .running_behavior(phase)
+            .map(|b| b.nominal_control(&ctx))
+            .unwrap_or_else(Vec2::zeros);
+
+        // 3. Rows.
+        let p = &self.config.barrier;
+        self.rows.clear();
+        let graph = self.constrained_graph(phase);
+        let mut unheard_required = Vec::new();
+        for j in graph.neighbors(me) {
+            match ctx.neighbor(j) {
+                Some(n) => self
+                    .rows
+                    .push(connectivity_row(x, n.position, j, p.delta, &p.connectivity)),
+                None => unheard_required.push(j),
+            }
+        }
+        for n in &states {
+            self.rows
+                .push(collision_row(x, n.position, n.id, p.safety_distance, &p.collision));
+        }
+        for (index, wall) in self.config.walls.iter().enumerate() {
+            if wall.distance(x) <= p.obstacle_horizon {
+                self.rows
+                    .push(wall_row(x, wall, index, p.wall_clearance, &p.obstacle));
+            }
+        }
+        for (index, e) in self.config.ellipses.iter().enumerate() {
+            self.rows.push(ellipse_row(x, e, index, &p.obstacle));
+        }
+        if let Some(u_max) = p.u_max {
+            self.rows.extend(input_bound_rows(u_max, p.input_polygon_sides));
+        }
+
+        // 4. Filter.
+        let outcome = self.filter.filter(nominal, &self.rows);
+        StepOutput {
+            command: outcome.u,
+            shared: self.sequencer.shared(),
+            phase,
+            switched,
+            finished: self.sequencer.is_finished(),
+            telemetry: StepTelemetry {
+                rows: self.rows.len(),
+                active: outcome.active.iter().map(|&k| self.rows[k].kind).collect(),
+                solve_ns: outcome.solve_ns,
+                status: outcome.status,
+                unheard_required,
+                nominal,
+            },
+        }
+    }
+}

@@ -1,0 +1,243 @@
+//! The barrier rows of agent i's QP, each a half-plane aᵀuᵢ ≤ b in the
+//! agent's own velocity (paper, Section III; DESIGN §2).
+//!
+//! | row | barrier h | row |
+//! |---|---|---|
+//! | connectivity, edge (i,j) required | h = Δ² − ‖xᵢ−xⱼ‖² | 2(xᵢ−xⱼ)ᵀuᵢ ≤ ᾱ(h)/2 |
+//! | collision, any neighbour j | h = ‖xᵢ−xⱼ‖² − Dₐ² | −2(xᵢ−xⱼ)ᵀuᵢ ≤ α(h)/2 |
+//! | ellipse obstacle (paper) | h = (x−o)ᵀP(x−o) − 1 | −2(x−o)ᵀPuᵢ ≤ α(h) |
+//! | wall segment / polygon edge | h = d(x,S)² − r² | −2(x−c)ᵀuᵢ ≤ α(h), c closest point |
+//! | input bound ‖uᵢ‖ ≤ u_max | regular polygon inscribed in the disc | nₖᵀuᵢ ≤ u_max cos(π/m) |
+//!
+//! The pairwise rows are the distributed form of the paper: each of the two
+//! agents takes half of the class-𝒦 term, so if both satisfy their row the
+//! pair satisfies ḣ ≥ −ᾱ(h) (connectivity; the finite-time condition) or
+//! ḣ ≥ −α(h) (collision). Obstacles do not move, so the agent takes the
+//! whole term.
+
+use crate::class_k::{ClassK, FiniteTimeAlpha};
+use mission_kit::{AgentId, Ellipse, Segment, Vec2};
+use serde::{Deserialize, Serialize};
+
+/// A half-plane aᵀu ≤ b in the 2-D velocity space.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HalfPlane {
+    pub a: Vec2,
+    pub b: f64,
+}
+
+impl HalfPlane {
+    pub fn new(a: Vec2, b: f64) -> Self {
+        HalfPlane { a, b }
+    }
+
+    /// aᵀu − b: positive when `u` violates the row.
+    pub fn violation(&self, u: Vec2) -> f64 {
+        self.a.dot(&u) - self.b
+    }
+}
+
+/// Where a row comes from; connectivity rows are the only soft ones.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum RowKind {
+    /// Keep or build the required edge to `peer` (FCBF, ᾱ(h)/2).
+    Connectivity { peer: AgentId },
+    /// Keep at least Dₐ from `peer`.
+    Collision { peer: AgentId },
+    /// Stay out of ellipse number `index` of the map.
+    Ellipse { index: usize },
+    /// Stay `r` away from wall segment number `index` of the map.
+    Wall { index: usize },
+    /// One side of the input-bound polygon.
+    InputBound,
+}
+
+impl RowKind {
+    /// Soft rows may be relaxed with a penalised slack when the QP is
+    /// infeasible; all others are hard.
+    pub fn is_soft(&self) -> bool {
+        matches!(self, RowKind::Connectivity { .. })
+    }
+}
+
+/// One row of agent i's QP, with the barrier value it came from.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    pub plane: HalfPlane,
+    pub kind: RowKind,
+    /// The barrier value h at the current state (0 for input-bound rows).
+    pub h: f64,
+}
+
+/// Every tunable of the barrier rows. Units: metres, seconds.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BarrierParams {
+    /// Δ: the communication range a required edge must stay within.
+    pub delta: f64,
+    /// ᾱ of the connectivity rows: γ and ρ.
+    pub connectivity: FiniteTimeAlpha,
+    /// Dₐ: the minimum centre-to-centre distance between robots.
+    pub safety_distance: f64,
+    /// α of the collision rows.
+    pub collision: ClassK,
+    /// α of the obstacle and wall rows.
+    pub obstacle: ClassK,
+    /// r: the clearance kept from walls (robot radius plus margin).
+    pub wall_clearance: f64,
+    /// Obstacles and walls farther than this are left out of the QP.
+    pub obstacle_horizon: f64,
+    /// u_max (m/s), or `None` for no input bound.
+    pub u_max: Option<f64>,
+    /// Number of sides of the input-bound polygon (≥ 3).
+    pub input_polygon_sides: usize,
+}
+
+impl Default for BarrierParams {
+    /// Robotarium-like numbers: Δ = 0.5 m, Dₐ = 0.17 m, u_max = 0.2 m/s.
+    fn default() -> Self {
+        BarrierParams {
+            delta: 0.5,
+            connectivity: FiniteTimeAlpha {
+                gamma: 1.0,
+                rho: 0.5,
+            },
+            safety_distance: 0.17,
+            collision: ClassK::Linear { gamma: 10.0 },
+            obstacle: ClassK::Linear { gamma: 10.0 },
+            wall_clearance: 0.1,
+            obstacle_horizon: 1.0,
+            u_max: Some(0.2),
+            input_polygon_sides: 8,
+        }
+    }
+}
+
+/// Connectivity row of agent i for required edge (i, j):
+/// h = Δ² − ‖xᵢ−xⱼ‖², 2(xᵢ−xⱼ)ᵀuᵢ ≤ ᾱ(h)/2.
+pub fn connectivity_row(
+    xi: Vec2,
+    xj: Vec2,
+    peer: AgentId,
+    delta: f64,
+    alpha: &FiniteTimeAlpha,
+) -> Row {
+    let e = xi - xj;
+    let h = delta * delta - e.norm_squared();
+    Row {
+        plane: HalfPlane::new(2.0 * e, alpha.eval(h) / 2.0),
+        kind: RowKind::Connectivity { peer },
+        h,
+    }
+}
+
+/// Collision row of agent i against neighbour j:
+/// h = ‖xᵢ−xⱼ‖² − Dₐ², −2(xᵢ−xⱼ)ᵀuᵢ ≤ α(h)/2.
+pub fn collision_row(xi: Vec2, xj: Vec2, peer: AgentId, d_a: f64, alpha: &ClassK) -> Row {
+    let e = xi - xj;
+    let h = e.norm_squared() - d_a * d_a;
+    Row {
+        plane: HalfPlane::new(-2.0 * e, alpha.eval(h) / 2.0),
+        kind: RowKind::Collision { peer },
+        h,
+    }
+}
+
+/// Ellipse obstacle row (the paper's obstacle barrier):
+/// h = (x−o)ᵀP(x−o) − 1, ∇h = 2P(x−o), row −∇hᵀu ≤ α(h).
+pub fn ellipse_row(x: Vec2, ellipse: &Ellipse, index: usize, alpha: &ClassK) -> Row {
+    let d = x - ellipse.center;
+    let pd = ellipse.shape * d;
+    let h = d.dot(&pd) - 1.0;
+    Row {
+        plane: HalfPlane::new(-2.0 * pd, alpha.eval(h)),
+        kind: RowKind::Ellipse { index },
+        h,
+    }
+}
+
+/// Wall row: h = d(x, S)² − r² with the gradient 2(x − c) taken at the
+/// closest point c of the segment; row −2(x−c)ᵀu ≤ α(h). A polygon is its
+/// edges, one row each, which stays correct at the concave corners of
+/// non-convex buildings where a single closest-point row would not.
+pub fn wall_row(x: Vec2, wall: &Segment, index: usize, clearance: f64, alpha: &ClassK) -> Row {
+    let c = wall.closest_point(x);
+    let d = x - c;
+    let h = d.norm_squared() - clearance * clearance;
+    Row {
+        plane: HalfPlane::new(-2.0 * d, alpha.eval(h)),
+        kind: RowKind::Wall { index },
+        h,
+    }
+}
+
+/// The input bound ‖u‖ ≤ u_max as a regular `sides`-gon inscribed in the
+/// disc: nₖᵀu ≤ u_max·cos(π/sides). Inscribed, so every feasible u has
+/// ‖u‖ ≤ u_max; the polygon loses at most 1 − cos(π/sides) of the speed
+/// (7.6 % for an octagon).
+pub fn input_bound_rows(u_max: f64, sides: usize) -> impl Iterator<Item = Row> {
+    let sides = sides.max(3);
+    let apothem = u_max * (std::f64::consts::PI / sides as f64).cos();
+    (0..sides).map(move |k| {
+        let theta = 2.0 * std::f64::consts::PI * (k as f64 + 0.5) / sides as f64;
+        Row {
+            plane: HalfPlane::new(Vec2::new(theta.cos(), theta.sin()), apothem),
+            kind: RowKind::InputBound,
+            h: 0.0,
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn broken_edge_forces_approach_and_kept_edge_allows_drift() {
+        let alpha = FiniteTimeAlpha::new(1.0, 0.5).unwrap();
+        // Broken: ‖e‖ = 1 > Δ = 0.5, h < 0, the row forces eᵀu < 0.
+        let r = connectivity_row(Vec2::new(1.0, 0.0), Vec2::zeros(), AgentId(2), 0.5, &alpha);
+        assert!(r.h < 0.0 && r.plane.b < 0.0);
+        assert!(r.plane.violation(Vec2::zeros()) > 0.0);
+        assert!(r.plane.violation(Vec2::new(-1.0, 0.0)) <= 0.0);
+        // Kept: u = 0 satisfies it.
+        let r = connectivity_row(Vec2::new(0.3, 0.0), Vec2::zeros(), AgentId(2), 0.5, &alpha);
+        assert!(r.h > 0.0 && r.plane.violation(Vec2::zeros()) < 0.0);
+    }
+
+    #[test]
+    fn collision_row_blocks_closing_in() {
+        let k = ClassK::Linear { gamma: 1.0 };
+        let r = collision_row(Vec2::new(0.2, 0.0), Vec2::zeros(), AgentId(2), 0.17, &k);
+        // Moving straight at the neighbour fast violates; moving away is fine.
+        assert!(r.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0);
+        assert!(r.plane.violation(Vec2::new(1.0, 0.0)) < 0.0);
+    }
+
+    #[test]
+    fn input_polygon_is_inscribed() {
+        let rows: Vec<Row> = input_bound_rows(0.2, 8).collect();
+        assert_eq!(rows.len(), 8);
+        for k in 0..360 {
+            let t = (k as f64).to_radians();
+            let u = Vec2::new(t.cos(), t.sin()) * 0.2;
+            // Points on the circle are outside or on the polygon.
+            assert!(rows.iter().any(|r| r.plane.violation(u) >= -1e-12));
+            // Points at the apothem are inside.
+            let v = u * (std::f64::consts::PI / 8.0).cos() * 0.999;
+            assert!(rows.iter().all(|r| r.plane.violation(v) <= 0.0));
+        }
+    }
+
+    #[test]
+    fn wall_and_ellipse_rows_push_away() {
+        let k = ClassK::Linear { gamma: 1.0 };
+        let wall = Segment::new(Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0));
+        let r = wall_row(Vec2::new(0.15, 0.0), &wall, 0, 0.1, &k);
+        assert!(r.h > 0.0);
+        assert!(r.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0);
+        let e = Ellipse::disc(Vec2::zeros(), 0.5);
+        let r = ellipse_row(Vec2::new(0.6, 0.0), &e, 0, &k);
+        assert!(r.h > 0.0 && r.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0);
+    }
+}

@@ -1,0 +1,122 @@
+//! Done-when 2 of the composition-core issue: the exact 2-D solver and
+//! Clarabel agree to 1e-6 on u over ≥ 10,000 random feasible per-robot
+//! problems of 2 to 24 rows, and both report infeasibility on problems
+//! built to be infeasible (with a Farkas certificate).
+
+use agent::HalfPlane;
+use agent::qp::{ClarabelSolver, ExactSolver, QpError, Qp2Solver};
+use mission_kit::Vec2;
+use proptest::prelude::*;
+
+const CASES: u32 = 10_000;
+
+fn vec2(range: f64) -> impl Strategy<Value = Vec2> {
+    (-range..range, -range..range).prop_map(|(x, y)| Vec2::new(x, y))
+}
+
+/// A row through or beyond a known feasible point `u0`: aᵀu0 ≤ b. A third
+/// of the rows pass exactly through u0 (degenerate vertices).
+fn row_around(u0: Vec2) -> impl Strategy<Value = HalfPlane> {
+    (0.0..std::f64::consts::TAU, 0.05f64..20.0, 0u8..3, 0.0f64..1.5).prop_map(
+        move |(theta, norm, kind, margin)| {
+            let a = Vec2::new(theta.cos(), theta.sin()) * norm;
+            let slack = if kind == 0 { 0.0 } else { margin * norm };
+            HalfPlane::new(a, a.dot(&u0) + slack)
+        },
+    )
+}
+
+fn feasible_problem() -> impl Strategy<Value = (Vec2, Vec<HalfPlane>)> {
+    (vec2(1.0), vec2(2.0)).prop_flat_map(|(u0, nominal)| {
+        (Just(nominal), prop::collection::vec(row_around(u0), 2..=24))
+    })
+}
+
+/// Three rows with λ₁a₁ + λ₂a₂ + λ₃a₃ = 0, λ > 0 and Σλₖbₖ < 0: no u
+/// satisfies all three (Farkas), plus random feasible-looking rows.
+fn infeasible_problem() -> impl Strategy<Value = (Vec2, Vec<HalfPlane>)> {
+    (
+        vec2(2.0),
+        vec2(1.0),
+        (0.0..std::f64::consts::TAU, 0.5f64..3.0),
+        (0.0..std::f64::consts::TAU, 0.5f64..3.0),
+        (0.2f64..2.0, 0.2f64..2.0, 0.2f64..2.0),
+        0.05f64..1.0,
+        prop::collection::vec((0.0..std::f64::consts::TAU, 0.1f64..5.0, -1.0f64..1.0), 0..=21),
+    )
+        .prop_map(|(nominal, center, (t1, n1), (t2, n2), (l1, l2, l3), gap, extra)| {
+            let a1 = Vec2::new(t1.cos(), t1.sin()) * n1;
+            let a2 = Vec2::new(t2.cos(), t2.sin()) * n2;
+            let a3 = -(a1 * l1 + a2 * l2) / l3;
+            // b's such that Σλb = −gap.
+            let b1 = a1.dot(&center);
+            let b2 = a2.dot(&center);
+            let b3 = (-gap - l1 * b1 - l2 * b2) / l3;
+            let mut rows = vec![
+                HalfPlane::new(a1, b1),
+                HalfPlane::new(a2, b2),
+                HalfPlane::new(a3, b3),
+            ];
+            rows.extend(extra.into_iter().map(|(t, n, b)| {
+                HalfPlane::new(Vec2::new(t.cos(), t.sin()) * n, b)
+            }));
+            (nominal, rows)
+        })
+        .prop_filter("a₃ not degenerate", |(_, rows)| rows[2].a.norm() > 1e-3)
+}
+
+fn max_violation(rows: &[HalfPlane], u: Vec2) -> f64 {
+    rows.iter()
+        .map(|r| r.violation(u) / r.a.norm())
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CASES, ..ProptestConfig::default() })]
+
+    #[test]
+    fn exact_and_clarabel_agree_on_feasible_problems((nominal, rows) in feasible_problem()) {
+        let exact = ExactSolver::default().solve(nominal, &rows).expect("exact solves a feasible problem");
+        let oracle = ClarabelSolver::default().solve(nominal, &rows).expect("clarabel solves a feasible problem");
+        let gap = (exact.u - oracle.u).norm();
+        prop_assert!(gap <= 1e-6, "‖u_exact − u_clarabel‖ = {gap:e} (exact {:?}, clarabel {:?})", exact.u, oracle.u);
+        prop_assert!(max_violation(&rows, exact.u) <= 1e-9, "exact violates a row by {:e}", max_violation(&rows, exact.u));
+    }
+
+    #[test]
+    fn both_solvers_report_infeasible((nominal, rows) in infeasible_problem()) {
+        prop_assert_eq!(ExactSolver::default().solve(nominal, &rows).map(|s| s.u), Err(QpError::Infeasible));
+        prop_assert_eq!(ClarabelSolver::default().solve(nominal, &rows).map(|s| s.u), Err(QpError::Infeasible));
+    }
+}
+
+#[test]
+fn feasible_nominal_is_returned_unchanged() {
+    let rows = [HalfPlane::new(Vec2::new(1.0, 0.0), 1.0)];
+    let u = ExactSolver::default().solve(Vec2::new(0.5, 3.0), &rows).unwrap();
+    assert_eq!(u.u, Vec2::new(0.5, 3.0));
+    assert!(u.active.is_empty());
+}
+
+#[test]
+fn vertex_optimum_reports_both_active_rows() {
+    // Project (1, 1) onto {x ≤ 0, y ≤ 0}: the corner, both rows active.
+    let rows = [
+        HalfPlane::new(Vec2::new(1.0, 0.0), 0.0),
+        HalfPlane::new(Vec2::new(0.0, 1.0), 0.0),
+    ];
+    let s = ExactSolver::default().solve(Vec2::new(1.0, 1.0), &rows).unwrap();
+    assert!(s.u.norm() < 1e-15);
+    let mut act = s.active.as_slice().to_vec();
+    act.sort();
+    assert_eq!(act, vec![0, 1]);
+}
+
+#[test]
+fn non_finite_rows_are_a_numerical_error_not_a_panic() {
+    let rows = [HalfPlane::new(Vec2::new(f64::NAN, 0.0), 0.0)];
+    assert!(matches!(
+        ExactSolver::default().solve(Vec2::zeros(), &rows),
+        Err(QpError::Numerical(_))
+    ));
+}

@@ -1,0 +1,69 @@
+//! The `Behavior` trait: what one step of a mission is.
+//!
+//! In the paper (Section II) a behavior is a triple: a nominal controller
+//! ûᵢ = fᵢ(xᵢ, {xⱼ}ⱼ∈𝒩ᵢ), the communication graph 𝒢ₖ it needs to run, and
+//! a local completion test sᵢ ∈ {0, 1} that feeds the consensus sequencer
+//! (Algorithm 1). The framework (crate `agent`) makes ûᵢ safe and decides
+//! when to switch; a behavior only says what it would like to do.
+
+use crate::geometry::Vec2;
+use crate::graph::Graph;
+use crate::ids::AgentId;
+use std::fmt;
+
+/// What agent `me` knows of one neighbour when it computes its control.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeighborState {
+    pub id: AgentId,
+    pub position: Vec2,
+}
+
+/// The local information a behavior may use: own state, neighbours' shared
+/// states, and how long the behavior has been running.
+#[derive(Clone, Copy, Debug)]
+pub struct BehaviorContext<'a> {
+    pub me: AgentId,
+    pub position: Vec2,
+    /// Heading (rad); single integrators report 0.
+    pub heading: f64,
+    /// Seconds since this agent started executing the behavior.
+    pub elapsed: f64,
+    /// Neighbours whose shared state reached `me` this tick (in range).
+    pub neighbors: &'a [NeighborState],
+}
+
+impl BehaviorContext<'_> {
+    /// The shared state of neighbour `id`, if it was heard.
+    pub fn neighbor(&self, id: AgentId) -> Option<&NeighborState> {
+        self.neighbors.iter().find(|n| n.id == id)
+    }
+}
+
+/// A documented tunable of a behavior, for reports and `--help`-like listings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Parameter {
+    pub name: &'static str,
+    pub value: f64,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+}
+
+/// One coordinated behavior of a mission (paper, Section II).
+pub trait Behavior: Send + Sync + fmt::Debug {
+    /// A short name for logs and reports, e.g. `"cyclic-pursuit"`.
+    fn name(&self) -> &str;
+
+    /// 𝒢ₖ: the communication graph this behavior needs. Its edges must be
+    /// kept within range while it runs and assembled before it starts.
+    fn required_graph(&self) -> &Graph;
+
+    /// ûᵢ: the nominal single-integrator velocity (m/s) of agent `ctx.me`.
+    fn nominal_control(&self, ctx: &BehaviorContext<'_>) -> Vec2;
+
+    /// sᵢ: whether agent `ctx.me` considers the behavior's task done, from
+    /// local information only.
+    fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool;
+
+    /// The behavior's parameters, with units and meaning.
+    fn parameters(&self) -> Vec<Parameter>;
+}

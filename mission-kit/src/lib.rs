@@ -1,0 +1,38 @@
+//! # mission-kit: Baton's vocabulary
+//!
+//! Everything a Baton mission is written in, and nothing that talks to the
+//! outside world: this crate does no I/O, so agents on real robots, the
+//! simulated world and the viewer all share one definition of each idea.
+//!
+//! It follows "A Sequential Composition Framework for Coordinating
+//! Multi-Robot Behaviors" (Pierpaoli et al.): a mission is an ordered
+//! sequence of behaviors, each behavior needs a communication graph, and the
+//! framework (crate `agent`) assembles each next graph before switching.
+//!
+//! # Layout
+//! - [`geometry`]: 2-D vectors, segments, polygons and ellipses (nalgebra).
+//! - [`ids`]: [`AgentId`], the name of a robot everywhere in Baton.
+//! - [`pose`]: [`Pose`], position and heading of a robot.
+//! - [`graph`]: [`Graph`], undirected edge sets with the helpers researchers
+//!   expect (cycle, complete, line, star, minimally rigid) and the queries
+//!   the framework needs (union, subset, connectivity, diameter, rigidity).
+//! - [`behavior`]: the [`Behavior`] trait: nominal controller, required
+//!   graph, local completion test, parameters.
+//! - [`behaviors`]: the behaviors shipped so far.
+//! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
+//!   before anything runs.
+
+pub mod behavior;
+pub mod behaviors;
+pub mod geometry;
+pub mod graph;
+pub mod ids;
+pub mod plan;
+pub mod pose;
+
+pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};
+pub use geometry::{Ellipse, Polygon, Segment, Vec2};
+pub use graph::{Edge, Graph};
+pub use ids::AgentId;
+pub use plan::{Plan, PlanError};
+pub use pose::Pose;
