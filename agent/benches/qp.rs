@@ -91,12 +91,16 @@ fn centralized(c: &mut Criterion) {
         let x = scatter(&mut rng, n);
         let goals = scatter(&mut rng, n);
         let nominal: Vec<Vec2> = x.iter().zip(&goals).map(|(p, g)| g - p).collect();
-        group.bench_with_input(BenchmarkId::from_parameter(n), &(x, nominal), |b, (x, v)| {
-            b.iter(|| {
-                let qp = robotarium_si_barrier(x, v, 100.0, 0.17, 0.2).unwrap();
-                black_box(qp.solve().unwrap())
-            })
-        });
+        group.bench_with_input(
+            BenchmarkId::from_parameter(n),
+            &(x, nominal),
+            |b, (x, v)| {
+                b.iter(|| {
+                    let qp = robotarium_si_barrier(x, v, 100.0, 0.17, 0.2).unwrap();
+                    black_box(qp.solve().unwrap())
+                })
+            },
+        );
     }
     group.finish();
 }

@@ -18,7 +18,8 @@ use crate::constraints::{
 };
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Graph, NeighborState, Plan, Pose, Segment, Vec2,
+    AgentId, Behavior, BehaviorContext, Ellipse, Graph, NeighborState, Plan, Polygon, Pose,
+    Segment, Vec2,
 };
 use std::sync::Arc;
 
@@ -45,6 +46,13 @@ impl BrainConfig {
             ellipses: Vec::new(),
         }
     }
+
+    /// Adds the edges of a polygon (a building's outline, a room) as walls:
+    /// one row per edge, which stays correct at concave corners.
+    pub fn add_polygon_walls(&mut self, polygon: &Polygon) -> &mut Self {
+        self.walls.extend(polygon.edges());
+        self
+    }
 }
 
 /// What agent i hears from neighbour j this tick.
@@ -55,6 +63,17 @@ pub struct NeighborReport {
     pub consensus: ConsensusValue,
 }
 
+/// A position of an agent out of range, relayed over several hops
+/// (DESIGN §5): used only to build connectivity rows towards future
+/// neighbours, never for consensus or collision avoidance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PositionEstimate {
+    pub id: AgentId,
+    pub position: Vec2,
+    /// Seconds since the position was measured.
+    pub age: f64,
+}
+
 /// The inputs of one step.
 #[derive(Clone, Copy, Debug)]
 pub struct Percept<'a> {
@@ -63,6 +82,8 @@ pub struct Percept<'a> {
     pub pose: Pose,
     /// Neighbours in range (the radio layer filters the rest).
     pub neighbors: &'a [NeighborReport],
+    /// Relayed positions of agents out of range (may be empty).
+    pub estimates: &'a [PositionEstimate],
 }
 
 /// Per-step numbers for telemetry (the `counters` idea of rapier).
@@ -73,7 +94,8 @@ pub struct StepTelemetry {
     pub active: Vec<RowKind>,
     pub solve_ns: u64,
     pub status: FilterStatus,
-    /// Required neighbours not heard this tick: no row could be built.
+    /// Required neighbours neither heard nor relayed this tick: no row
+    /// could be built for them.
     pub unheard_required: Vec<AgentId>,
     pub nominal: Vec2,
 }
@@ -176,10 +198,13 @@ impl AgentBrain {
                 .is_some_and(|b| b.is_complete(ctx)),
             Mode::Assemble => {
                 let delta = self.config.barrier.delta;
-                self.plan.required_graph(phase.k as usize).neighbors(self.id).all(|j| {
-                    ctx.neighbor(j)
-                        .is_some_and(|n| (n.position - ctx.position).norm() <= delta)
-                })
+                self.plan
+                    .required_graph(phase.k as usize)
+                    .neighbors(self.id)
+                    .all(|j| {
+                        ctx.neighbor(j)
+                            .is_some_and(|n| (n.position - ctx.position).norm() <= delta)
+                    })
             }
         }
     }
@@ -233,16 +258,29 @@ impl AgentBrain {
         let graph = self.constrained_graph(phase);
         let mut unheard_required = Vec::new();
         for j in graph.neighbors(me) {
-            match ctx.neighbor(j) {
-                Some(n) => self
+            let heard = ctx.neighbor(j).map(|n| n.position);
+            let relayed = || {
+                percept
+                    .estimates
+                    .iter()
+                    .find(|e| e.id == j && e.position.x.is_finite() && e.position.y.is_finite())
+                    .map(|e| e.position)
+            };
+            match heard.or_else(relayed) {
+                Some(xj) => self
                     .rows
-                    .push(connectivity_row(x, n.position, j, p.delta, &p.connectivity)),
+                    .push(connectivity_row(x, xj, j, p.delta, &p.connectivity)),
                 None => unheard_required.push(j),
             }
         }
         for n in &states {
-            self.rows
-                .push(collision_row(x, n.position, n.id, p.safety_distance, &p.collision));
+            self.rows.push(collision_row(
+                x,
+                n.position,
+                n.id,
+                p.safety_distance,
+                &p.collision,
+            ));
         }
         for (index, wall) in self.config.walls.iter().enumerate() {
             if wall.distance(x) <= p.obstacle_horizon {
@@ -254,7 +292,8 @@ impl AgentBrain {
             self.rows.push(ellipse_row(x, e, index, &p.obstacle));
         }
         if let Some(u_max) = p.u_max {
-            self.rows.extend(input_bound_rows(u_max, p.input_polygon_sides));
+            self.rows
+                .extend(input_bound_rows(u_max, p.input_polygon_sides));
         }
 
         // 4. Filter.

@@ -31,7 +31,10 @@ impl TeamQp {
                 nominal.len()
             )));
         }
-        let q = nominal.iter().flat_map(|v| [-2.0 * v.x, -2.0 * v.y]).collect();
+        let q = nominal
+            .iter()
+            .flat_map(|v| [-2.0 * v.x, -2.0 * v.y])
+            .collect();
         Ok(TeamQp {
             positions: positions.to_vec(),
             qp: SparseQp::new(vec![2.0; 2 * positions.len()], q),
@@ -109,10 +112,14 @@ impl TeamQp {
         for k in 0..self.robots() {
             let p = self.positions[k];
             let (cx, cy) = (2 * k, 2 * k + 1);
-            self.qp.push_row(&[(cy, 1.0)], g * (y_max - half - p.y).powi(3));
-            self.qp.push_row(&[(cy, -1.0)], g * (-y_min - half + p.y).powi(3));
-            self.qp.push_row(&[(cx, 1.0)], g * (x_max - half - p.x).powi(3));
-            self.qp.push_row(&[(cx, -1.0)], g * (-x_min - half + p.x).powi(3));
+            self.qp
+                .push_row(&[(cy, 1.0)], g * (y_max - half - p.y).powi(3));
+            self.qp
+                .push_row(&[(cy, -1.0)], g * (-y_min - half + p.y).powi(3));
+            self.qp
+                .push_row(&[(cx, 1.0)], g * (x_max - half - p.x).powi(3));
+            self.qp
+                .push_row(&[(cx, -1.0)], g * (-x_min - half + p.x).powi(3));
         }
         self
     }
@@ -151,7 +158,12 @@ pub fn robotarium_si_barrier(
 ) -> Result<TeamQp, QpError> {
     let limited = robotarium_limit_nominal(nominal, magnitude_limit);
     let mut qp = TeamQp::new(positions, &limited)?;
-    qp.add_collision_pairs(safety_radius, &ClassK::Cubic { gamma: barrier_gain });
+    qp.add_collision_pairs(
+        safety_radius,
+        &ClassK::Cubic {
+            gamma: barrier_gain,
+        },
+    );
     Ok(qp)
 }
 

@@ -94,7 +94,11 @@ mod tests {
             h += dt * (-a.eval(h));
             t += dt;
         }
-        assert!((t - a.time_bound(h0)).abs() < 1e-4, "{t} vs {}", a.time_bound(h0));
+        assert!(
+            (t - a.time_bound(h0)).abs() < 1e-4,
+            "{t} vs {}",
+            a.time_bound(h0)
+        );
     }
 
     #[test]

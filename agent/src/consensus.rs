@@ -253,8 +253,20 @@ mod tests {
         let p0 = Phase::START;
         let p1 = p0.next();
         let p2 = p1.next();
-        assert_eq!(p1, Phase { k: 0, mode: Mode::Execute });
-        assert_eq!(p2, Phase { k: 1, mode: Mode::Assemble });
+        assert_eq!(
+            p1,
+            Phase {
+                k: 0,
+                mode: Mode::Execute
+            }
+        );
+        assert_eq!(
+            p2,
+            Phase {
+                k: 1,
+                mode: Mode::Assemble
+            }
+        );
         assert!(p0 < p1 && p1 < p2);
     }
 

@@ -34,6 +34,8 @@ pub mod qp;
 pub mod safety;
 pub mod unicycle;
 
-pub use brain::{AgentBrain, BrainConfig, NeighborReport, Percept, StepOutput};
+pub use brain::{
+    AgentBrain, BrainConfig, NeighborReport, Percept, PositionEstimate, StepOutput, StepTelemetry,
+};
 pub use class_k::{ClassK, FiniteTimeAlpha};
 pub use constraints::{BarrierParams, HalfPlane, Row, RowKind};

@@ -13,7 +13,7 @@
 //! command is always finite and, with an input bound, never beyond u_max.
 
 use crate::constraints::{HalfPlane, Row};
-use crate::qp::{ClarabelSolver, ExactSolver, QpError, Qp2Solver, SparseQp, solve_sparse_qp};
+use crate::qp::{ClarabelSolver, ExactSolver, Qp2Solver, QpError, SparseQp, solve_sparse_qp};
 use mission_kit::Vec2;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -116,7 +116,9 @@ impl<S: Qp2Solver> SafetyFilter<S> {
 
     /// Stage 2 and 3: slack on soft rows, else brake.
     fn relax_or_brake(&mut self, nominal: Vec2, rows: &[Row]) -> FilterOutcome {
-        let soft: Vec<usize> = (0..rows.len()).filter(|&k| rows[k].kind.is_soft()).collect();
+        let soft: Vec<usize> = (0..rows.len())
+            .filter(|&k| rows[k].kind.is_soft())
+            .collect();
         if !soft.is_empty() {
             let n = 2 + soft.len();
             let mut p = vec![2.0; 2];
@@ -145,7 +147,9 @@ impl<S: Qp2Solver> SafetyFilter<S> {
                     let u = Vec2::new(x[0], x[1]);
                     let max_slack = x[2..].iter().fold(0.0f64, |m, &s| m.max(s));
                     let active = (0..rows.len())
-                        .filter(|&k| !rows[k].kind.is_soft() && rows[k].plane.violation(u).abs() <= 1e-7)
+                        .filter(|&k| {
+                            !rows[k].kind.is_soft() && rows[k].plane.violation(u).abs() <= 1e-7
+                        })
                         .collect();
                     return FilterOutcome {
                         u,

@@ -91,11 +91,17 @@ fn everyone_done_means_everyone_switches_close_together() {
         for (rname, rule) in rules(&g) {
             // All done from tick 0.
             let ticks = simulate(&g, rule, &start, |_, _| true, 10_000);
-            assert!(ticks.iter().all(Option::is_some), "{rname} on {gname}: not all switched");
+            assert!(
+                ticks.iter().all(Option::is_some),
+                "{rname} on {gname}: not all switched"
+            );
             let together = spread(&ticks);
             // Done at staggered ticks: agent i from tick 3·((5i) mod 8).
             let ticks = simulate(&g, rule, &start, |i, t| t >= 3 * ((5 * i) % N), 10_000);
-            assert!(ticks.iter().all(Option::is_some), "{rname} on {gname}: not all switched");
+            assert!(
+                ticks.iter().all(Option::is_some),
+                "{rname} on {gname}: not all switched"
+            );
             let staggered = spread(&ticks);
             let last = ticks.iter().map(|t| t.unwrap()).max().unwrap();
             println!(
@@ -103,7 +109,10 @@ fn everyone_done_means_everyone_switches_close_together() {
             );
             match rule {
                 ConsensusRule::MinPlus { .. } => {
-                    assert!(together <= d && staggered <= d, "{rname} on {gname}: spread above D")
+                    assert!(
+                        together <= d && staggered <= d,
+                        "{rname} on {gname}: spread above D"
+                    )
                 }
                 ConsensusRule::Averaging { .. } => assert!(
                     together <= 2 * d + 2 && staggered <= 2 * d + 2,
@@ -140,7 +149,10 @@ fn the_threshold_trap_is_real_for_a_naive_threshold() {
         eta_bar: 0.99,
     };
     let ticks = simulate(&g, naive, &[Phase::START; N], |i, _| i != 0, 20_000);
-    assert!(ticks[N - 1].is_some(), "expected the far end to switch falsely");
+    assert!(
+        ticks[N - 1].is_some(),
+        "expected the far end to switch falsely"
+    );
     assert!(safe_averaging_threshold(&g) > stuck_agent_fixed_point(&g));
     assert!(safe_averaging_threshold(&g) > 0.99);
 }
@@ -162,14 +174,20 @@ fn a_neighbour_in_a_later_phase_never_stalls_an_agent() {
             let mut others_last = 0;
             for (i, t) in ticks.iter().enumerate().skip(1) {
                 let t = t.unwrap_or_else(|| panic!("{rname} on {gname}: agent {i} stalled"));
-                assert!(t <= 200 * (d + 1), "{rname} on {gname}: agent {i} took {t} ticks");
+                assert!(
+                    t <= 200 * (d + 1),
+                    "{rname} on {gname}: agent {i} took {t} ticks"
+                );
                 others_last = others_last.max(t);
             }
             // And a neighbour left behind counts as not done: agent 0, in
             // Execute(0) with s = 1, hears only earlier phases until the
             // others catch up, so it cannot finish behavior 0 before them.
             let t0 = ticks[0].unwrap_or_else(|| panic!("{rname} on {gname}: agent 0 stalled"));
-            assert!(t0 > others_last, "{rname} on {gname}: agent 0 ran ahead alone");
+            assert!(
+                t0 > others_last,
+                "{rname} on {gname}: agent 0 ran ahead alone"
+            );
         }
     }
 }

@@ -87,7 +87,9 @@ fn circle_configuration(rng: &mut StdRng) -> Configuration {
         let spacing = angles
             .windows(2)
             .map(|w| w[1] - w[0])
-            .chain(std::iter::once(std::f64::consts::TAU - (angles[n - 1] - angles[0])))
+            .chain(std::iter::once(
+                std::f64::consts::TAU - (angles[n - 1] - angles[0]),
+            ))
             .fold(f64::INFINITY, f64::min);
         if spacing < 0.35 {
             continue;
@@ -107,7 +109,10 @@ fn circle_configuration(rng: &mut StdRng) -> Configuration {
                 }
             }
         }
-        if edges.iter().any(|&(i, j)| (positions[i] - positions[j]).norm() > DELTA) {
+        if edges
+            .iter()
+            .any(|&(i, j)| (positions[i] - positions[j]).norm() > DELTA)
+        {
             return Configuration { positions, edges };
         }
     }
@@ -152,7 +157,10 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
     let dt = t_k / STEPS_PER_BOUND;
     let horizon = (horizon_bounds * STEPS_PER_BOUND) as usize + 4;
     let mut solver = ExactSolver::default();
-    let mut first_in: Vec<Option<usize>> = h0.iter().map(|&h| (h >= -H_TOLERANCE).then_some(0)).collect();
+    let mut first_in: Vec<Option<usize>> = h0
+        .iter()
+        .map(|&h| (h >= -H_TOLERANCE).then_some(0))
+        .collect();
     let mut min_h_after = vec![f64::INFINITY; cfg.edges.len()];
     // Σ dt²‖uᵢ−uⱼ‖² per edge, up to its entry.
     let mut deficit = vec![0.0; cfg.edges.len()];
@@ -175,14 +183,23 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
         for (i, ui) in u.iter_mut().enumerate() {
             rows.clear();
             for &(a, b) in &cfg.edges {
-                let j = if a == i { b } else if b == i { a } else { continue };
+                let j = if a == i {
+                    b
+                } else if b == i {
+                    a
+                } else {
+                    continue;
+                };
                 rows.push(connectivity_row(x[i], x[j], AgentId(j as u32), DELTA, alpha).plane);
             }
             match solver.solve(Vec2::zeros(), &rows) {
                 Ok(sol) => *ui = sol.u,
                 Err(err) => {
                     if std::env::var_os("BATON_DEBUG_FT").is_some() {
-                        eprintln!("step {step} agent {i}: {err} x={:?} rows={rows:?} alpha={alpha:?}", x[i]);
+                        eprintln!(
+                            "step {step} agent {i}: {err} x={:?} rows={rows:?} alpha={alpha:?}",
+                            x[i]
+                        );
                     }
                     infeasible_steps += 1
                 }
@@ -212,13 +229,21 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
         // An edge that never entered counts as entering after the horizon.
         let hit = first_in[e].unwrap_or(horizon + 1);
         if first_in[e].is_none() && std::env::var_os("BATON_DEBUG_FT").is_some() {
-            eprintln!("edge ({i},{j}) h0={} final h={} bound={} t_k={t_k} x0={:?}", h0[e], h_of(&x, (i, j)), bounds[e], cfg.positions);
+            eprintln!(
+                "edge ({i},{j}) h0={} final h={} bound={} t_k={t_k} x0={:?}",
+                h0[e],
+                h_of(&x, (i, j)),
+                bounds[e],
+                cfg.positions
+            );
         }
         result.entered_all &= first_in[e].is_some();
         result.lateness_steps = result.lateness_steps.max(hit as f64 - t_k / dt);
         result.edge_lateness_steps = result.edge_lateness_steps.max(hit as f64 - bounds[e] / dt);
         if min_h_after[e] < 0.0 {
-            result.dip_ratio = result.dip_ratio.max((-min_h_after[e] - H_TOLERANCE).max(0.0) / tol);
+            result.dip_ratio = result
+                .dip_ratio
+                .max((-min_h_after[e] - H_TOLERANCE).max(0.0) / tol);
         }
         if alpha.rho == 0.0 && h0[e] < 0.0 {
             let allowed = ((-h0[e] + deficit[e]) / (alpha.gamma * dt) * (1.0 + 1e-9)).ceil() + 1.0;
@@ -242,27 +267,35 @@ fn grid() -> Vec<FiniteTimeAlpha> {
 fn required_edges_assemble_within_the_theorem_bound_and_stay() {
     let mut rng = StdRng::seed_from_u64(20_261_213);
     let configs: Vec<Configuration> = (0..CONFIGURATIONS).map(|_| star_forest(&mut rng)).collect();
-    assert!(configs.iter().all(|c| c
-        .edges
-        .iter()
-        .any(|&(i, j)| (c.positions[i] - c.positions[j]).norm() > DELTA)));
+    assert!(configs.iter().all(|c| {
+        c.edges
+            .iter()
+            .any(|&(i, j)| (c.positions[i] - c.positions[j]).norm() > DELTA)
+    }));
     let mut runs = 0;
     for alpha in grid() {
         let (mut late, mut edge_late, mut dip) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64);
         for (c, cfg) in configs.iter().enumerate() {
             let r = run(cfg, &alpha, 2.0);
-            assert_eq!(r.infeasible_steps, 0, "configuration {c}: a QP became infeasible");
+            assert_eq!(
+                r.infeasible_steps, 0,
+                "configuration {c}: a QP became infeasible"
+            );
             assert!(r.entered_all, "configuration {c}: an edge never entered Δ");
             // 1e-9: Tₖ/dt is 2000 up to rounding.
             assert!(
                 r.lateness_steps <= 1.0 + 1e-9,
                 "ρ={} γ={} configuration {c}: an edge entered Δ {:.3} steps after Tₖ",
-                alpha.rho, alpha.gamma, r.lateness_steps
+                alpha.rho,
+                alpha.gamma,
+                r.lateness_steps
             );
             assert!(
                 r.dip_ratio <= 1.0,
                 "ρ={} γ={} configuration {c}: an edge left Δ by {:.3}× the discretisation tolerance",
-                alpha.rho, alpha.gamma, r.dip_ratio
+                alpha.rho,
+                alpha.gamma,
+                r.dip_ratio
             );
             late = late.max(r.lateness_steps);
             edge_late = edge_late.max(r.edge_lateness_steps);

@@ -34,7 +34,10 @@ fn columns(v: &Value) -> Vec<Vec2> {
     let rows = v.as_array().expect("2xN array");
     let xs = rows[0].as_array().unwrap();
     let ys = rows[1].as_array().unwrap();
-    xs.iter().zip(ys).map(|(x, y)| Vec2::new(num(x), num(y))).collect()
+    xs.iter()
+        .zip(ys)
+        .map(|(x, y)| Vec2::new(num(x), num(y)))
+        .collect()
 }
 
 fn dense_rows(qp: &TeamQp) -> Vec<Vec<f64>> {
@@ -54,7 +57,11 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 fn centralized_qp_reproduces_every_robotarium_case() {
     let data = fixture();
     let cases = data["si_cases"].as_array().expect("si_cases");
-    assert!(cases.len() >= 11, "expected the 11 recorded cases, found {}", cases.len());
+    assert!(
+        cases.len() >= 11,
+        "expected the 11 recorded cases, found {}",
+        cases.len()
+    );
     let mut worst = 0.0f64;
     for case in cases {
         let name = case["name"].as_str().unwrap();
@@ -65,8 +72,15 @@ fn centralized_qp_reproduces_every_robotarium_case() {
         let x = columns(&case["x"]);
         let nominal = columns(&case["dxi_nominal"]);
         let mut qp = robotarium_si_barrier(&x, &nominal, gain, radius, limit).unwrap();
-        if case["function"].as_str() == Some("create_single_integrator_barrier_certificate_with_boundary") {
-            let b: Vec<f64> = params["boundary_points"].as_array().unwrap().iter().map(num).collect();
+        if case["function"].as_str()
+            == Some("create_single_integrator_barrier_certificate_with_boundary")
+        {
+            let b: Vec<f64> = params["boundary_points"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(num)
+                .collect();
             qp.add_robotarium_boundary([b[0], b[1], b[2], b[3]], radius, gain);
         }
 
@@ -77,15 +91,30 @@ fn centralized_qp_reproduces_every_robotarium_case() {
             .iter()
             .map(|r| r.as_array().unwrap().iter().map(num).collect())
             .collect();
-        let h_rps: Vec<f64> = case["qp"]["h"].as_array().unwrap().iter().map(num).collect();
-        let q_rps: Vec<f64> = case["qp"]["q"].as_array().unwrap().iter().map(num).collect();
+        let h_rps: Vec<f64> = case["qp"]["h"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
+        let q_rps: Vec<f64> = case["qp"]["q"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(num)
+            .collect();
         let g = dense_rows(&qp);
         assert_eq!(g.len(), g_rps.len(), "{name}: row count");
         for (r, (ours, theirs)) in g.iter().zip(&g_rps).enumerate() {
             for (c, (a, b)) in ours.iter().zip(theirs).enumerate() {
                 assert!(close(*a, *b, 1e-9), "{name}: G[{r}][{c}] = {a} vs rps {b}");
             }
-            assert!(close(qp.problem().b[r], h_rps[r], 1e-9), "{name}: h[{r}] = {} vs rps {}", qp.problem().b[r], h_rps[r]);
+            assert!(
+                close(qp.problem().b[r], h_rps[r], 1e-9),
+                "{name}: h[{r}] = {} vs rps {}",
+                qp.problem().b[r],
+                h_rps[r]
+            );
         }
         for (k, (a, b)) in qp.problem().q.iter().zip(&q_rps).enumerate() {
             assert!(close(*a, *b, 1e-9), "{name}: q[{k}] = {a} vs rps {b}");
@@ -97,7 +126,10 @@ fn centralized_qp_reproduces_every_robotarium_case() {
         for (i, (u, r)) in out.iter().zip(&reference).enumerate() {
             let err = (u - r).amax();
             worst = worst.max(err);
-            assert!(err <= 1e-6, "{name}: robot {i}: {u:?} vs reference {r:?} (off by {err:e})");
+            assert!(
+                err <= 1e-6,
+                "{name}: robot {i}: {u:?} vs reference {r:?} (off by {err:e})"
+            );
         }
         // rps itself used loose tolerances: it agrees only to ~2e-2.
         let rps = columns(&case["dxi_out_rps"]);
@@ -139,8 +171,17 @@ fn unicycle_mapping_matches_the_recorded_case() {
         let cmd = map.to_unicycle(&pose, dxi[i]);
         assert!((cmd.v - si_to_uni[i].x).abs() < 1e-12, "robot {i}: v");
         assert!((cmd.omega - si_to_uni[i].y).abs() < 1e-12, "robot {i}: ω");
-        assert!((map.point(&pose) - uni_to_si_states[i]).amax() < 1e-12, "robot {i}: point");
-        let back = map.to_single_integrator(&pose, UnicycleCommand { v: dxu[i].x, omega: dxu[i].y });
+        assert!(
+            (map.point(&pose) - uni_to_si_states[i]).amax() < 1e-12,
+            "robot {i}: point"
+        );
+        let back = map.to_single_integrator(
+            &pose,
+            UnicycleCommand {
+                v: dxu[i].x,
+                omega: dxu[i].y,
+            },
+        );
         assert!((back - uni_to_si_dyn[i]).amax() < 1e-12, "robot {i}: ṗ");
     }
 }

@@ -4,7 +4,7 @@
 //! built to be infeasible (with a Farkas certificate).
 
 use agent::HalfPlane;
-use agent::qp::{ClarabelSolver, ExactSolver, QpError, Qp2Solver};
+use agent::qp::{ClarabelSolver, ExactSolver, Qp2Solver, QpError};
 use mission_kit::Vec2;
 use proptest::prelude::*;
 
@@ -17,13 +17,17 @@ fn vec2(range: f64) -> impl Strategy<Value = Vec2> {
 /// A row through or beyond a known feasible point `u0`: aᵀu0 ≤ b. A third
 /// of the rows pass exactly through u0 (degenerate vertices).
 fn row_around(u0: Vec2) -> impl Strategy<Value = HalfPlane> {
-    (0.0..std::f64::consts::TAU, 0.05f64..20.0, 0u8..3, 0.0f64..1.5).prop_map(
-        move |(theta, norm, kind, margin)| {
+    (
+        0.0..std::f64::consts::TAU,
+        0.05f64..20.0,
+        0u8..3,
+        0.0f64..1.5,
+    )
+        .prop_map(move |(theta, norm, kind, margin)| {
             let a = Vec2::new(theta.cos(), theta.sin()) * norm;
             let slack = if kind == 0 { 0.0 } else { margin * norm };
             HalfPlane::new(a, a.dot(&u0) + slack)
-        },
-    )
+        })
 }
 
 fn feasible_problem() -> impl Strategy<Value = (Vec2, Vec<HalfPlane>)> {
@@ -42,26 +46,33 @@ fn infeasible_problem() -> impl Strategy<Value = (Vec2, Vec<HalfPlane>)> {
         (0.0..std::f64::consts::TAU, 0.5f64..3.0),
         (0.2f64..2.0, 0.2f64..2.0, 0.2f64..2.0),
         0.05f64..1.0,
-        prop::collection::vec((0.0..std::f64::consts::TAU, 0.1f64..5.0, -1.0f64..1.0), 0..=21),
+        prop::collection::vec(
+            (0.0..std::f64::consts::TAU, 0.1f64..5.0, -1.0f64..1.0),
+            0..=21,
+        ),
     )
-        .prop_map(|(nominal, center, (t1, n1), (t2, n2), (l1, l2, l3), gap, extra)| {
-            let a1 = Vec2::new(t1.cos(), t1.sin()) * n1;
-            let a2 = Vec2::new(t2.cos(), t2.sin()) * n2;
-            let a3 = -(a1 * l1 + a2 * l2) / l3;
-            // b's such that Σλb = −gap.
-            let b1 = a1.dot(&center);
-            let b2 = a2.dot(&center);
-            let b3 = (-gap - l1 * b1 - l2 * b2) / l3;
-            let mut rows = vec![
-                HalfPlane::new(a1, b1),
-                HalfPlane::new(a2, b2),
-                HalfPlane::new(a3, b3),
-            ];
-            rows.extend(extra.into_iter().map(|(t, n, b)| {
-                HalfPlane::new(Vec2::new(t.cos(), t.sin()) * n, b)
-            }));
-            (nominal, rows)
-        })
+        .prop_map(
+            |(nominal, center, (t1, n1), (t2, n2), (l1, l2, l3), gap, extra)| {
+                let a1 = Vec2::new(t1.cos(), t1.sin()) * n1;
+                let a2 = Vec2::new(t2.cos(), t2.sin()) * n2;
+                let a3 = -(a1 * l1 + a2 * l2) / l3;
+                // b's such that Σλb = −gap.
+                let b1 = a1.dot(&center);
+                let b2 = a2.dot(&center);
+                let b3 = (-gap - l1 * b1 - l2 * b2) / l3;
+                let mut rows = vec![
+                    HalfPlane::new(a1, b1),
+                    HalfPlane::new(a2, b2),
+                    HalfPlane::new(a3, b3),
+                ];
+                rows.extend(
+                    extra
+                        .into_iter()
+                        .map(|(t, n, b)| HalfPlane::new(Vec2::new(t.cos(), t.sin()) * n, b)),
+                );
+                (nominal, rows)
+            },
+        )
         .prop_filter("a₃ not degenerate", |(_, rows)| rows[2].a.norm() > 1e-3)
 }
 
@@ -93,7 +104,9 @@ proptest! {
 #[test]
 fn feasible_nominal_is_returned_unchanged() {
     let rows = [HalfPlane::new(Vec2::new(1.0, 0.0), 1.0)];
-    let u = ExactSolver::default().solve(Vec2::new(0.5, 3.0), &rows).unwrap();
+    let u = ExactSolver::default()
+        .solve(Vec2::new(0.5, 3.0), &rows)
+        .unwrap();
     assert_eq!(u.u, Vec2::new(0.5, 3.0));
     assert!(u.active.is_empty());
 }
@@ -105,7 +118,9 @@ fn vertex_optimum_reports_both_active_rows() {
         HalfPlane::new(Vec2::new(1.0, 0.0), 0.0),
         HalfPlane::new(Vec2::new(0.0, 1.0), 0.0),
     ];
-    let s = ExactSolver::default().solve(Vec2::new(1.0, 1.0), &rows).unwrap();
+    let s = ExactSolver::default()
+        .solve(Vec2::new(1.0, 1.0), &rows)
+        .unwrap();
     assert!(s.u.norm() < 1e-15);
     let mut act = s.active.as_slice().to_vec();
     act.sort();

@@ -7,7 +7,7 @@
 //! [`tight_settings`] (gap and feasibility at 1e-11) bring it within ~1e-8,
 //! which the 1e-6 agreement tests need.
 
-use super::{ActiveRows, QpError, Qp2Solution, Qp2Solver};
+use super::{ActiveRows, Qp2Solution, Qp2Solver, QpError};
 use crate::constraints::HalfPlane;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -64,10 +64,7 @@ impl SparseQp {
 }
 
 /// Solves a [`SparseQp`] with Clarabel; returns x.
-pub fn solve_sparse_qp(
-    qp: &SparseQp,
-    settings: DefaultSettings<f64>,
-) -> Result<Vec<f64>, QpError> {
+pub fn solve_sparse_qp(qp: &SparseQp, settings: DefaultSettings<f64>) -> Result<Vec<f64>, QpError> {
     let n = qp.variables();
     if qp.p_diag.len() != n {
         return Err(QpError::Numerical(format!(
@@ -81,7 +78,9 @@ pub fn solve_sparse_qp(
     let (mut ri, mut ci, mut vi) = (Vec::new(), Vec::new(), Vec::new());
     for &(r, c, v) in &qp.a_entries {
         if r >= m || c >= n {
-            return Err(QpError::Numerical(format!("entry ({r}, {c}) outside {m}x{n}")));
+            return Err(QpError::Numerical(format!(
+                "entry ({r}, {c}) outside {m}x{n}"
+            )));
         }
         ri.push(r);
         ci.push(c);
@@ -102,7 +101,9 @@ pub fn solve_sparse_qp(
             if x.iter().all(|v| v.is_finite()) {
                 Ok(x)
             } else {
-                Err(QpError::Numerical("clarabel returned a non-finite x".into()))
+                Err(QpError::Numerical(
+                    "clarabel returned a non-finite x".into(),
+                ))
             }
         }
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {

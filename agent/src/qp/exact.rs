@@ -12,7 +12,7 @@
 //! the full problem (it has more rows). A step costs O(m); the loop usually
 //! ends in one to three steps.
 
-use super::{ActiveRows, QpError, Qp2Solution, Qp2Solver};
+use super::{ActiveRows, Qp2Solution, Qp2Solver, QpError};
 use crate::constraints::HalfPlane;
 use mission_kit::Vec2;
 
@@ -103,7 +103,10 @@ impl Qp2Solver for ExactSolver {
             // Candidates of the restricted QP over W ∪ {k}, k active.
             let mut best: Option<(f64, Vec2, ActiveRows)> = None;
             let mut consider = |point: Vec2, set: ActiveRows| {
-                let in_w = active.as_slice().iter().all(|&w| self.satisfies(&rows[w], point));
+                let in_w = active
+                    .as_slice()
+                    .iter()
+                    .all(|&w| self.satisfies(&rows[w], point));
                 if in_w && self.satisfies(rk, point) {
                     let d = (point - nominal).norm_squared();
                     if best.is_none_or(|(bd, _, _)| d < bd) {
