@@ -6,15 +6,21 @@
 //!   problem = reported time / 64). Problems look like a robot's: an
 //!   input-bound polygon plus neighbour rows through a feasible region,
 //!   with a nominal outside it so one or two rows end up active.
-//! - `centralized/<N>`: the Robotarium-form team QP (all pairs, γh³) for
-//!   N = 8, 50, 200 robots scattered with 0.25 m minimum spacing, heading
-//!   to random goals.
+//! - `centralized/<N>`: the team QP of Section IV for N = 8, 50, 200
+//!   robots scattered at 0.25 m minimum spacing (about one robot per
+//!   0.15 m²), heading to random goals: collision rows (α = 10h, Dₐ =
+//!   0.17 m) for the pairs within 1 m, and each robot's octagon input
+//!   bound (0.2 m/s).
+//! - `centralized_robotarium/<N>`: the Robotarium's certificate (all pairs,
+//!   γh³) at N = 8 and 50; at N = 200 its far-pair rows (right-hand sides
+//!   above 1e8) stall Clarabel, see `TeamQp::add_collision_pairs_within`.
 //!
 //! Run: `cargo bench -p baton-agent --bench qp`; medians are in
 //! `$CARGO_TARGET_DIR/criterion/<group>/<id>/new/estimates.json`.
 
+use agent::ClassK;
 use agent::HalfPlane;
-use agent::centralized::robotarium_si_barrier;
+use agent::centralized::{TeamQp, robotarium_si_barrier};
 use agent::constraints::input_bound_rows;
 use agent::qp::{ClarabelSolver, ExactSolver, Qp2Solver};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -72,10 +78,10 @@ fn per_robot(c: &mut Criterion) {
 }
 
 fn scatter(rng: &mut StdRng, n: usize) -> Vec<Vec2> {
-    let side = (n as f64 * 0.25).sqrt() * 1.2;
+    let half = (n as f64 * 0.15).sqrt() / 2.0;
     let mut pts: Vec<Vec2> = Vec::with_capacity(n);
     while pts.len() < n {
-        let p = Vec2::new(rng.random_range(-side..side), rng.random_range(-side..side));
+        let p = Vec2::new(rng.random_range(-half..half), rng.random_range(-half..half));
         if pts.iter().all(|q| (p - q).norm() >= 0.25) {
             pts.push(p);
         }
@@ -83,24 +89,37 @@ fn scatter(rng: &mut StdRng, n: usize) -> Vec<Vec2> {
     pts
 }
 
+fn team(n: usize) -> (Vec<Vec2>, Vec<Vec2>) {
+    let mut rng = StdRng::seed_from_u64(1000 + n as u64);
+    let x = scatter(&mut rng, n);
+    let goals = scatter(&mut rng, n);
+    let nominal = x.iter().zip(&goals).map(|(p, g)| g - p).collect();
+    (x, nominal)
+}
+
 fn centralized(c: &mut Criterion) {
     let mut group = c.benchmark_group("centralized");
     group.sample_size(10);
     for n in [8usize, 50, 200] {
-        let mut rng = StdRng::seed_from_u64(1000 + n as u64);
-        let x = scatter(&mut rng, n);
-        let goals = scatter(&mut rng, n);
-        let nominal: Vec<Vec2> = x.iter().zip(&goals).map(|(p, g)| g - p).collect();
-        group.bench_with_input(
-            BenchmarkId::from_parameter(n),
-            &(x, nominal),
-            |b, (x, v)| {
-                b.iter(|| {
-                    let qp = robotarium_si_barrier(x, v, 100.0, 0.17, 0.2).unwrap();
-                    black_box(qp.solve().unwrap())
-                })
-            },
-        );
+        group.bench_with_input(BenchmarkId::from_parameter(n), &team(n), |b, (x, v)| {
+            b.iter(|| {
+                let mut qp = TeamQp::new(x, v).unwrap();
+                qp.add_collision_pairs_within(0.17, &ClassK::Linear { gamma: 10.0 }, 1.0)
+                    .add_input_bounds(0.2, 8);
+                black_box(qp.solve().unwrap())
+            })
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("centralized_robotarium");
+    group.sample_size(10);
+    for n in [8usize, 50] {
+        group.bench_with_input(BenchmarkId::from_parameter(n), &team(n), |b, (x, v)| {
+            b.iter(|| {
+                let qp = robotarium_si_barrier(x, v, 100.0, 0.17, 0.2).unwrap();
+                black_box(qp.solve().unwrap())
+            })
+        });
     }
     group.finish();
 }

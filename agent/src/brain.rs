@@ -34,6 +34,13 @@ pub struct BrainConfig {
     pub walls: Vec<Segment>,
     /// Static elliptical obstacles.
     pub ellipses: Vec<Ellipse>,
+    /// The connectivity rows aim at Δ − this (m), while an edge counts as
+    /// assembled (sᵢ = 1 for η) at Δ. The barrier drives h to exactly 0,
+    /// where sampled control makes the length chatter by ~1e-5 m; aiming at
+    /// Δ itself would make the link and sᵢ flicker and restart consensus.
+    /// The finite-time bound computed with Δ still holds (the rows push
+    /// harder than a barrier at Δ would).
+    pub assembly_margin: f64,
 }
 
 impl BrainConfig {
@@ -44,6 +51,7 @@ impl BrainConfig {
             slack_penalty: 1e4,
             walls: Vec::new(),
             ellipses: Vec::new(),
+            assembly_margin: 2e-3,
         }
     }
 
@@ -197,13 +205,13 @@ impl AgentBrain {
                 .behavior(phase.k as usize)
                 .is_some_and(|b| b.is_complete(ctx)),
             Mode::Assemble => {
-                let delta = self.config.barrier.delta;
+                let reach = self.config.barrier.delta;
                 self.plan
                     .required_graph(phase.k as usize)
                     .neighbors(self.id)
                     .all(|j| {
                         ctx.neighbor(j)
-                            .is_some_and(|n| (n.position - ctx.position).norm() <= delta)
+                            .is_some_and(|n| (n.position - ctx.position).norm() <= reach)
                     })
             }
         }
@@ -233,10 +241,11 @@ impl AgentBrain {
         // 1. Consensus (Algorithm 1) on this tick's local flag.
         let before = self.sequencer.phase();
         let done = self.local_done(before, &context(percept.time - self.behavior_started));
+        // The same neighbours as the behavior sees: not self, finite position.
         let values: Vec<ConsensusValue> = percept
             .neighbors
             .iter()
-            .filter(|n| n.id != me)
+            .filter(|n| n.id != me && n.position.x.is_finite() && n.position.y.is_finite())
             .map(|n| n.consensus)
             .collect();
         let switched = self.sequencer.step(done, &values);
@@ -256,6 +265,7 @@ impl AgentBrain {
         let p = &self.config.barrier;
         self.rows.clear();
         let graph = self.constrained_graph(phase);
+        let aim = p.delta - self.config.assembly_margin;
         let mut unheard_required = Vec::new();
         for j in graph.neighbors(me) {
             let heard = ctx.neighbor(j).map(|n| n.position);
@@ -269,7 +279,7 @@ impl AgentBrain {
             match heard.or_else(relayed) {
                 Some(xj) => self
                     .rows
-                    .push(connectivity_row(x, xj, j, p.delta, &p.connectivity)),
+                    .push(connectivity_row(x, xj, j, aim, &p.connectivity)),
                 None => unheard_required.push(j),
             }
         }

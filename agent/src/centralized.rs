@@ -11,7 +11,7 @@
 //! `shared/fixtures/` check this assembly and the solve.
 
 use crate::class_k::{ClassK, FiniteTimeAlpha};
-use crate::qp::{QpError, SparseQp, solve_sparse_qp, tight_settings};
+use crate::qp::{QpError, SparseQp, solve_sparse_qp_robust};
 use mission_kit::Vec2;
 
 /// A team QP under construction. Robots are indexed 0..N.
@@ -53,10 +53,27 @@ impl TeamQp {
     /// Collision rows for every pair i < j:
     /// −2eᵀvᵢ + 2eᵀvⱼ ≤ α(‖e‖² − D²), e = xᵢ − xⱼ.
     pub fn add_collision_pairs(&mut self, d_a: f64, alpha: &ClassK) -> &mut Self {
+        self.add_collision_pairs_within(d_a, alpha, f64::INFINITY)
+    }
+
+    /// Collision rows for the pairs closer than `radius` only, as a robot's
+    /// sensing would give them. At scale this is the difference between a
+    /// solvable QP and a badly scaled one: with γh³ the rows of far pairs
+    /// have right-hand sides of 1e8 and more, and Clarabel stops making
+    /// progress on them (measured at N = 200 over a 17 m square).
+    pub fn add_collision_pairs_within(
+        &mut self,
+        d_a: f64,
+        alpha: &ClassK,
+        radius: f64,
+    ) -> &mut Self {
         let n = self.robots();
         for i in 0..n {
             for j in (i + 1)..n {
                 let e = self.positions[i] - self.positions[j];
+                if e.norm() > radius {
+                    continue;
+                }
                 let h = e.norm_squared() - d_a * d_a;
                 self.qp.push_row(
                     &[
@@ -124,9 +141,23 @@ impl TeamQp {
         self
     }
 
-    /// Solves with Clarabel at oracle tolerances; one velocity per robot.
+    /// ‖vᵢ‖ ≤ u_max for every robot, as the inscribed `sides`-gon of
+    /// [`crate::constraints::input_bound_rows`].
+    pub fn add_input_bounds(&mut self, u_max: f64, sides: usize) -> &mut Self {
+        for k in 0..self.robots() {
+            for row in crate::constraints::input_bound_rows(u_max, sides) {
+                let a = row.plane.a;
+                self.qp
+                    .push_row(&[(2 * k, a.x), (2 * k + 1, a.y)], row.plane.b);
+            }
+        }
+        self
+    }
+
+    /// Solves with Clarabel at oracle tolerances (falling back to its
+    /// defaults on badly scaled problems); one velocity per robot.
     pub fn solve(&self) -> Result<Vec<Vec2>, QpError> {
-        let x = solve_sparse_qp(&self.qp, tight_settings())?;
+        let x = solve_sparse_qp_robust(&self.qp)?;
         Ok(x.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect())
     }
 }

@@ -13,7 +13,7 @@
 //! command is always finite and, with an input bound, never beyond u_max.
 
 use crate::constraints::{HalfPlane, Row};
-use crate::qp::{ClarabelSolver, ExactSolver, Qp2Solver, QpError, SparseQp, solve_sparse_qp};
+use crate::qp::{ExactSolver, Qp2Solver, QpError, SparseQp, solve_sparse_qp_robust};
 use mission_kit::Vec2;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -141,7 +141,7 @@ impl<S: Qp2Solver> SafetyFilter<S> {
             for s in 2..n {
                 qp.push_row(&[(s, -1.0)], 0.0);
             }
-            match solve_sparse_qp(&qp, ClarabelSolver::default().settings) {
+            match solve_sparse_qp_robust(&qp) {
                 Ok(x) => {
                     self.counters.relaxed += 1;
                     let u = Vec2::new(x[0], x[1]);

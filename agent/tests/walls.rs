@@ -39,13 +39,22 @@ fn a_robot_aimed_at_an_l_shaped_building_keeps_its_clearance() {
             rows.extend(input_bound_rows(0.2, 8));
             let out = filter.filter((goal - x) * 2.0, &rows);
             x += out.u * dt;
-            let d = walls.iter().map(|w| w.distance(x)).fold(f64::INFINITY, f64::min);
+            let d = walls
+                .iter()
+                .map(|w| w.distance(x))
+                .fold(f64::INFINITY, f64::min);
             worst = worst.min(d);
-            assert!(!l_shape.contains(x), "start {k}: robot entered the building at {x:?}");
+            assert!(
+                !l_shape.contains(x),
+                "start {k}: robot entered the building at {x:?}"
+            );
         }
         assert_eq!(filter.counters.braked, 0);
     }
     // Linear α: each step can lose at most dt²‖u‖²-order distance.
-    assert!(worst >= clearance - 1e-3, "closest approach {worst} m < clearance {clearance} m");
+    assert!(
+        worst >= clearance - 1e-3,
+        "closest approach {worst} m < clearance {clearance} m"
+    );
     println!("closest approach to the L-shaped building: {worst:.6} m (clearance {clearance} m)");
 }

@@ -12,7 +12,10 @@
 mod clarabel_qp;
 mod exact;
 
-pub use clarabel_qp::{ClarabelSolver, SparseQp, solve_sparse_qp, tight_settings};
+pub use clarabel_qp::{
+    ClarabelSolver, SparseQp, quiet_default_settings, solve_sparse_qp, solve_sparse_qp_robust,
+    tight_settings,
+};
 pub use exact::ExactSolver;
 
 use crate::constraints::HalfPlane;

@@ -1,0 +1,24 @@
+//! # baton: the command-line tool's library
+//!
+//! The `baton` binary stays thin (DESIGN §10): it parses arguments and
+//! wires the libraries together. What it runs lives here, so integration
+//! tests drive the same code without a subprocess.
+//!
+//! # Layout
+//! - [`scenarios`]: the scenarios `baton run` knows (team, start, plan,
+//!   parameters), built from a name and a seed.
+//! - [`sim`]: the in-process kinematic simulation: one `AgentBrain` per
+//!   robot in lockstep, range-limited radio (with a gossip stand-in for
+//!   future neighbours), Euler integration.
+//! - [`metrics`]: the run's bookkeeping: phase events, transition timings
+//!   against the finite-time bound, distances, connectivity.
+//! - [`report`]: the run report, as terminal text and JSON.
+
+pub mod metrics;
+pub mod report;
+pub mod scenarios;
+pub mod sim;
+
+pub use report::RunReport;
+pub use scenarios::{Scenario, ScenarioError, build};
+pub use sim::{SimError, SimOptions, run};

@@ -1,0 +1,352 @@
+//! The run's bookkeeping, kept apart from the loop that steps the robots:
+//! team phase events, transition timings against the finite-time bound,
+//! minimum distance and collisions, connectivity of the running behavior's
+//! graph. [`Tracker::finish`] turns it all into a [`RunReport`].
+
+use crate::report::{AgentCounters, EdgeReport, Entry, RunReport, TeamEvent, TransitionReport};
+use agent::consensus::{Mode, Phase};
+use agent::{AgentBrain, BarrierParams};
+use mission_kit::{AgentId, Graph, Plan, Vec2};
+use std::collections::BTreeMap;
+
+/// Distances this far below Dₐ count as a collision (m): the Euler step
+/// holds u over dt, so the discrete barrier can dip a hair below zero.
+pub const COLLISION_TOLERANCE: f64 = 1e-3;
+/// Edges this far beyond Δ count as a connectivity violation (m), for the
+/// same reason (DESIGN §2: holding u adds −dt²‖uᵢ−uⱼ‖² to h per step).
+pub const CONNECTIVITY_TOLERANCE: f64 = 1e-3;
+
+/// The graph whose edges the running behavior needs in `phase`: bₖ's while
+/// executing it, bₖ₋₁'s while assembling 𝒢ₖ (bₖ₋₁ still runs), none at the
+/// start or once finished. Mirrors `AgentBrain`'s choice of controller.
+pub fn running_graph(plan: &Plan, phase: Phase) -> Option<Graph> {
+    let k = phase.k as usize;
+    match phase.mode {
+        Mode::Execute if k < plan.len() => Some(plan.required_graph(k)),
+        Mode::Assemble if k > 0 && k < plan.len() => Some(plan.required_graph(k - 1)),
+        _ => None,
+    }
+}
+
+/// A label for a phase, behaviors numbered from 0 with their names.
+pub fn phase_label(plan: &Plan, phase: Phase) -> (String, String) {
+    let k = phase.k as usize;
+    let name = |k: usize| plan.behavior(k).map_or("?", |b| b.name()).to_string();
+    if k >= plan.len() {
+        return ("finished".into(), "finished".into());
+    }
+    match phase.mode {
+        Mode::Assemble => (
+            "assemble".into(),
+            format!("assemble graph of {k} ({})", name(k)),
+        ),
+        Mode::Execute => ("execute".into(), format!("execute {k} ({})", name(k))),
+    }
+}
+
+/// Bookkeeping of one run.
+#[derive(Debug)]
+pub struct Tracker {
+    plan: std::sync::Arc<Plan>,
+    ids: Vec<AgentId>,
+    index: BTreeMap<AgentId, usize>,
+    barrier: BarrierParams,
+    phases: Vec<Phase>,
+    events: Vec<TeamEvent>,
+    transitions: Vec<TransitionReport>,
+    min_distance: f64,
+    min_pair: (u32, u32),
+    min_time: f64,
+    collision_ticks: u64,
+    violations: u64,
+    max_edge: f64,
+}
+
+impl Tracker {
+    /// Starts the books with every agent in `Phase::START` at `positions`.
+    pub fn new(
+        plan: std::sync::Arc<Plan>,
+        ids: Vec<AgentId>,
+        barrier: BarrierParams,
+        positions: &[Vec2],
+    ) -> Self {
+        let index = ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        let n = ids.len();
+        let mut t = Tracker {
+            plan,
+            ids,
+            index,
+            barrier,
+            phases: vec![Phase::START; n],
+            events: Vec::new(),
+            transitions: Vec::new(),
+            min_distance: f64::INFINITY,
+            min_pair: (0, 0),
+            min_time: 0.0,
+            collision_ticks: 0,
+            violations: 0,
+            max_edge: 0.0,
+        };
+        let (mode, label) = phase_label(&t.plan, Phase::START);
+        t.events.push(TeamEvent {
+            time: 0.0,
+            tick: 0,
+            k: 0,
+            mode,
+            label,
+            entry: Entry::All,
+            agent: t.ids.first().map_or(0, |a| a.0),
+            entered: n,
+            team: n,
+        });
+        t.open_transition(0, 0.0, positions);
+        t.observe_positions(0.0, positions);
+        t
+    }
+
+    /// Events recorded so far.
+    pub fn events(&self) -> &[TeamEvent] {
+        &self.events
+    }
+
+    fn distance(&self, positions: &[Vec2], a: AgentId, b: AgentId) -> f64 {
+        (positions[self.index[&a]] - positions[self.index[&b]]).norm()
+    }
+
+    fn open_transition(&mut self, k: u32, time: f64, positions: &[Vec2]) {
+        let kk = k as usize;
+        if kk >= self.plan.len() {
+            return;
+        }
+        let graph = self.plan.required_graph(kk);
+        let previous = if kk == 0 {
+            Graph::default()
+        } else {
+            self.plan.required_graph(kk - 1)
+        };
+        let delta2 = self.barrier.delta * self.barrier.delta;
+        let new_edges: Vec<EdgeReport> = graph
+            .edges_missing_from(&previous)
+            .into_iter()
+            .map(|e| {
+                let (a, b) = e.ends();
+                let d = self.distance(positions, a, b);
+                let h0 = delta2 - d * d;
+                EdgeReport {
+                    a: a.0,
+                    b: b.0,
+                    distance_at_start: d,
+                    h0,
+                    bound: self.barrier.connectivity.time_bound(h0),
+                    distance_at_first_execute: None,
+                    distance_at_last_execute: None,
+                }
+            })
+            .collect();
+        let bound = new_edges.iter().map(|e| e.bound).fold(0.0, f64::max);
+        let assembled = new_edges
+            .iter()
+            .all(|e| e.distance_at_start <= self.barrier.delta);
+        self.transitions.push(TransitionReport {
+            k,
+            behavior: self.plan.behavior(kk).map_or("?", |b| b.name()).to_string(),
+            start: time,
+            end: None,
+            duration: None,
+            assembled_at: assembled.then_some(time),
+            bound,
+            new_edges,
+        });
+    }
+
+    /// Records the phases after tick `tick` (decided at `time` on
+    /// `positions`); returns the team events it made. Agents entering the
+    /// same phase in the same tick make one event.
+    pub fn observe_phases(
+        &mut self,
+        tick: u64,
+        time: f64,
+        positions: &[Vec2],
+        brains: &[AgentBrain],
+    ) -> Vec<TeamEvent> {
+        let n = self.ids.len();
+        let before = self.phases.clone();
+        let mut entered_now: BTreeMap<Phase, Vec<usize>> = BTreeMap::new();
+        for (i, brain) in brains.iter().enumerate() {
+            let phase = brain.phase();
+            if phase != self.phases[i] {
+                self.phases[i] = phase;
+                entered_now.entry(phase).or_default().push(i);
+            }
+        }
+        let mut made = Vec::new();
+        for (phase, agents) in entered_now {
+            let was = before.iter().filter(|&&p| p >= phase).count();
+            let now = self.phases.iter().filter(|&&p| p >= phase).count();
+            let (first, last) = (was == 0, now == n);
+            if !(first || last) {
+                continue;
+            }
+            if first && phase.mode == Mode::Assemble {
+                self.open_transition(phase.k, time, positions);
+            }
+            if phase.mode == Mode::Execute {
+                self.mark_execute(phase.k, time, positions, first, last);
+            }
+            let (mode, label) = phase_label(&self.plan, phase);
+            let event = TeamEvent {
+                time,
+                tick,
+                k: phase.k,
+                mode,
+                label,
+                entry: match (first, last) {
+                    (true, true) => Entry::All,
+                    (true, false) => Entry::First,
+                    _ => Entry::Last,
+                },
+                agent: self.ids[if first {
+                    agents[0]
+                } else {
+                    agents[agents.len() - 1]
+                }]
+                .0,
+                entered: now,
+                team: n,
+            };
+            self.events.push(event.clone());
+            made.push(event);
+        }
+        made
+    }
+
+    /// Notes the new edges' lengths when the first / last agent starts bₖ.
+    fn mark_execute(&mut self, k: u32, time: f64, positions: &[Vec2], first: bool, last: bool) {
+        let at: Vec<f64> = self
+            .transition_edges(k)
+            .iter()
+            .map(|&(a, b)| self.distance(positions, AgentId(a), AgentId(b)))
+            .collect();
+        if let Some(t) = self.transitions.iter_mut().find(|t| t.k == k) {
+            for (e, d) in t.new_edges.iter_mut().zip(at) {
+                if first {
+                    e.distance_at_first_execute = Some(d);
+                }
+                if last {
+                    e.distance_at_last_execute = Some(d);
+                }
+            }
+            if last {
+                t.end = Some(time);
+                t.duration = Some(time - t.start);
+            }
+        }
+    }
+
+    fn transition_edges(&self, k: u32) -> Vec<(u32, u32)> {
+        self.transitions
+            .iter()
+            .find(|t| t.k == k)
+            .map(|t| t.new_edges.iter().map(|e| (e.a, e.b)).collect())
+            .unwrap_or_default()
+    }
+
+    /// Records distances at `time`: minimum distance, collisions, edges of
+    /// running behaviors beyond Δ, and open assemblies that completed.
+    pub fn observe_positions(&mut self, time: f64, positions: &[Vec2]) {
+        let n = self.ids.len();
+        let mut tick_min = f64::INFINITY;
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = (positions[i] - positions[j]).norm();
+                tick_min = tick_min.min(d);
+                if d < self.min_distance {
+                    self.min_distance = d;
+                    self.min_pair = (self.ids[i].0, self.ids[j].0);
+                    self.min_time = time;
+                }
+            }
+        }
+        if tick_min < self.barrier.safety_distance - COLLISION_TOLERANCE {
+            self.collision_ticks += 1;
+        }
+        let delta = self.barrier.delta;
+        let mut violated = false;
+        for (i, &phase) in self.phases.iter().enumerate() {
+            let Some(graph) = running_graph(&self.plan, phase) else {
+                continue;
+            };
+            for j in graph.neighbors(self.ids[i]) {
+                let d = (positions[i] - positions[self.index[&j]]).norm();
+                self.max_edge = self.max_edge.max(d);
+                violated |= d > delta + CONNECTIVITY_TOLERANCE;
+            }
+        }
+        if violated {
+            self.violations += 1;
+        }
+        for k in 0..self.transitions.len() {
+            let t = &self.transitions[k];
+            if t.assembled_at.is_none()
+                && t.new_edges
+                    .iter()
+                    .all(|e| self.distance(positions, AgentId(e.a), AgentId(e.b)) <= delta)
+            {
+                self.transitions[k].assembled_at = Some(time);
+            }
+        }
+    }
+
+    /// The report, given the run's facts the tracker does not see.
+    #[allow(clippy::too_many_arguments)]
+    pub fn finish(
+        self,
+        scenario: &str,
+        seed: u64,
+        dt: f64,
+        ticks: u64,
+        wall_time: f64,
+        finished: bool,
+        brains: &[AgentBrain],
+    ) -> RunReport {
+        let agents: Vec<AgentCounters> = brains
+            .iter()
+            .map(|b| {
+                let c = b.counters();
+                AgentCounters {
+                    id: b.id().0,
+                    steps: c.steps,
+                    relaxed: c.relaxed,
+                    braked: c.braked,
+                    solver_faults: c.solver_faults,
+                }
+            })
+            .collect();
+        RunReport {
+            scenario: scenario.to_string(),
+            seed,
+            dt,
+            team: self.ids.len(),
+            finished,
+            sim_time: ticks as f64 * dt,
+            ticks,
+            wall_time,
+            events: self.events,
+            transitions: self.transitions,
+            delta: self.barrier.delta,
+            safety_distance: self.barrier.safety_distance,
+            min_distance: self.min_distance,
+            min_distance_pair: self.min_pair,
+            min_distance_time: self.min_time,
+            collision_ticks: self.collision_ticks,
+            collision_tolerance: COLLISION_TOLERANCE,
+            connectivity_violations: self.violations,
+            connectivity_tolerance: CONNECTIVITY_TOLERANCE,
+            max_required_edge: self.max_edge,
+            relaxed: agents.iter().map(|a| a.relaxed).sum(),
+            braked: agents.iter().map(|a| a.braked).sum(),
+            solver_faults: agents.iter().map(|a| a.solver_faults).sum(),
+            agents,
+        }
+    }
+}

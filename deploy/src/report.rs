@@ -1,0 +1,210 @@
+//! What a run reports: the team's phase changes as they happen, and a final
+//! summary (times, transitions against their finite-time bounds, safety and
+//! connectivity, filter counters), printable and serialisable as JSON.
+//!
+//! Behaviors are numbered from 0 here, as in the code (`Phase::k`); the
+//! text adds each behavior's name so nobody has to count.
+
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Whether a team event marks the first agent entering a phase or the last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Entry {
+    First,
+    Last,
+    /// The first is also the last (the start, or a one-robot team).
+    All,
+}
+
+/// A phase change of the team: an agent entering a phase, reported for
+/// the first agent to enter it and for the last.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TeamEvent {
+    pub time: f64,
+    pub tick: u64,
+    /// Behavior index (from 0); equal to the plan length once finished.
+    pub k: u32,
+    /// `"assemble"` or `"execute"` (or `"finished"` past the last behavior).
+    pub mode: String,
+    /// What the phase is, e.g. `assemble graph of 1 (formation-with-leader)`.
+    pub label: String,
+    pub entry: Entry,
+    /// The agent whose step made the event.
+    pub agent: u32,
+    /// Agents in this phase or later, and the team size.
+    pub entered: usize,
+    pub team: usize,
+}
+
+impl TeamEvent {
+    /// One line for the terminal.
+    pub fn line(&self) -> String {
+        let who = match self.entry {
+            Entry::All if self.tick == 0 => format!("all {} agents", self.team),
+            Entry::All => format!("all {} agents in the same tick", self.team),
+            Entry::First => format!("first agent: {}", self.agent),
+            Entry::Last => format!("all {} agents (last: {})", self.team, self.agent),
+        };
+        format!("[{:8.3} s] {:<46} {}", self.time, self.label, who)
+    }
+}
+
+/// One required edge that a transition had to build.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct EdgeReport {
+    pub a: u32,
+    pub b: u32,
+    /// Distance when the first agent entered the assembly phase (m).
+    pub distance_at_start: f64,
+    /// h₀ = Δ² − d² at that moment.
+    pub h0: f64,
+    /// FiniteTimeAlpha::time_bound(h₀) (s).
+    pub bound: f64,
+    /// Distance when the first / the last agent entered execution (m).
+    pub distance_at_first_execute: Option<f64>,
+    pub distance_at_last_execute: Option<f64>,
+}
+
+/// One transition: from the first agent entering Assemble(k) to the last
+/// agent entering Execute(k).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TransitionReport {
+    pub k: u32,
+    pub behavior: String,
+    pub start: f64,
+    /// When the last agent entered Execute(k), if it did.
+    pub end: Option<f64>,
+    pub duration: Option<f64>,
+    /// The first time every new edge was within Δ (what the bound bounds).
+    pub assembled_at: Option<f64>,
+    /// Max over new edges of the finite-time bound at the start (s).
+    pub bound: f64,
+    pub new_edges: Vec<EdgeReport>,
+}
+
+/// One agent's safety-filter counters (agent::safety::FilterCounters).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct AgentCounters {
+    pub id: u32,
+    pub steps: u64,
+    pub relaxed: u64,
+    pub braked: u64,
+    pub solver_faults: u64,
+}
+
+/// The summary of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RunReport {
+    pub scenario: String,
+    pub seed: u64,
+    pub dt: f64,
+    pub team: usize,
+    /// Every agent finished the plan.
+    pub finished: bool,
+    pub sim_time: f64,
+    pub ticks: u64,
+    pub wall_time: f64,
+    pub events: Vec<TeamEvent>,
+    pub transitions: Vec<TransitionReport>,
+    /// Δ and Dₐ of the run (m).
+    pub delta: f64,
+    pub safety_distance: f64,
+    /// Smallest distance between two robots over the run (m), its pair and time.
+    pub min_distance: f64,
+    pub min_distance_pair: (u32, u32),
+    pub min_distance_time: f64,
+    /// Ticks with two robots closer than Dₐ − `collision_tolerance`.
+    pub collision_ticks: u64,
+    pub collision_tolerance: f64,
+    /// Ticks with an edge of a running behavior's graph longer than
+    /// Δ + `connectivity_tolerance`, and the longest such edge seen (m).
+    pub connectivity_violations: u64,
+    pub connectivity_tolerance: f64,
+    pub max_required_edge: f64,
+    pub relaxed: u64,
+    pub braked: u64,
+    pub solver_faults: u64,
+    pub agents: Vec<AgentCounters>,
+}
+
+fn secs(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".to_string(), |t| format!("{t:.3} s"))
+}
+
+impl RunReport {
+    /// The human summary printed at the end of `baton run`.
+    pub fn summary(&self) -> String {
+        let mut s = String::new();
+        let status = if self.finished {
+            "finished"
+        } else {
+            "NOT finished"
+        };
+        let _ = writeln!(s, "== {} (seed {}): {status} ==", self.scenario, self.seed);
+        let _ = writeln!(
+            s,
+            "sim time {:.3} s ({} ticks of {} s), wall time {:.3} s",
+            self.sim_time, self.ticks, self.dt, self.wall_time
+        );
+        for t in &self.transitions {
+            let _ = writeln!(
+                s,
+                "transition to {} {}: {} (edges assembled after {}; finite-time bound {:.3} s)",
+                t.k,
+                t.behavior,
+                secs(t.duration),
+                secs(t.assembled_at.map(|a| a - t.start)),
+                t.bound
+            );
+            let in_range = t.new_edges.iter().filter(|e| e.h0 >= 0.0).count();
+            if in_range > 0 {
+                let _ = writeln!(
+                    s,
+                    "  {in_range} new edge(s) already within Delta at the start"
+                );
+            }
+            for e in t.new_edges.iter().filter(|e| e.h0 < 0.0) {
+                let _ = writeln!(
+                    s,
+                    "  new edge ({}, {}): {:.3} m at start (h0 {:.4}, bound {:.3} s), {} m when execution began",
+                    e.a,
+                    e.b,
+                    e.distance_at_start,
+                    e.h0,
+                    e.bound,
+                    e.distance_at_first_execute
+                        .map_or_else(|| "—".to_string(), |d| format!("{d:.4}"))
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "min inter-robot distance {:.4} m (agents {} and {} at {:.3} s; D_a = {} m), collisions: {} ticks",
+            self.min_distance,
+            self.min_distance_pair.0,
+            self.min_distance_pair.1,
+            self.min_distance_time,
+            self.safety_distance,
+            self.collision_ticks
+        );
+        let _ = writeln!(
+            s,
+            "connectivity violations while executing: {} ticks (longest required edge {:.5} m, Delta = {} m)",
+            self.connectivity_violations, self.max_required_edge, self.delta
+        );
+        let _ = write!(
+            s,
+            "safety filter: {} relaxed, {} braked, {} solver faults",
+            self.relaxed, self.braked, self.solver_faults
+        );
+        s
+    }
+
+    /// The report as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self)
+            .expect("a report of plain numbers and strings serialises")
+    }
+}

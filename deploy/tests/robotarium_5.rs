@@ -1,0 +1,117 @@
+//! `robotarium-5` end to end through the library (no subprocess): the run
+//! finishes, nobody collides, no required edge of a running behavior leaves
+//! Δ, and the formation starts only once (2,5) and (3,5) are within Δ.
+
+use baton::metrics::{COLLISION_TOLERANCE, CONNECTIVITY_TOLERANCE};
+use baton::report::{Entry, RunReport};
+use baton::scenarios::{self, robotarium5};
+use baton::sim::{self, SimError, SimOptions};
+
+fn run(seed: u64) -> RunReport {
+    let scenario = scenarios::build("robotarium-5", seed).expect("robotarium-5 builds");
+    let mut events = Vec::new();
+    let report = sim::run(&scenario, &SimOptions::for_scenario(&scenario), &mut |e| {
+        events.push(e.clone())
+    })
+    .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+    assert_eq!(
+        events, report.events,
+        "every event is reported live and in the report"
+    );
+    report
+}
+
+#[test]
+fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
+    for seed in [0, 1, 2] {
+        let r = run(seed);
+        assert!(r.finished);
+        assert!(r.sim_time < 120.0, "seed {seed}: took {} s", r.sim_time);
+
+        // Safety: never closer than Dₐ (up to the discrete-time hair).
+        assert_eq!(r.collision_ticks, 0, "seed {seed}");
+        assert!(
+            r.min_distance >= robotarium5::SAFETY_DISTANCE - COLLISION_TOLERANCE,
+            "seed {seed}: min distance {}",
+            r.min_distance
+        );
+        // Connectivity: required edges stay within Δ while their behavior runs.
+        assert_eq!(r.connectivity_violations, 0, "seed {seed}");
+        assert!(r.max_required_edge <= robotarium5::DELTA + CONNECTIVITY_TOLERANCE);
+        assert_eq!(r.braked, 0, "seed {seed}");
+
+        // The formation's new edges: out of range when the transition
+        // starts, within Δ when the formation starts.
+        let t = r
+            .transitions
+            .iter()
+            .find(|t| t.k == 1)
+            .expect("transition to the formation");
+        assert_eq!(t.behavior, "formation-with-leader");
+        let pairs: Vec<(u32, u32)> = t.new_edges.iter().map(|e| (e.a, e.b)).collect();
+        assert_eq!(pairs, vec![(2, 5), (3, 5)]);
+        for e in &t.new_edges {
+            assert!(
+                e.distance_at_start > robotarium5::DELTA,
+                "seed {seed}: {e:?}"
+            );
+            assert!(e.bound > 0.0);
+            let first = e.distance_at_first_execute.expect("formation started");
+            let last = e.distance_at_last_execute.expect("every agent started it");
+            assert!(
+                first <= robotarium5::DELTA,
+                "seed {seed}: ({}, {}) at {first}",
+                e.a,
+                e.b
+            );
+            assert!(
+                last <= robotarium5::DELTA,
+                "seed {seed}: ({}, {}) at {last}",
+                e.a,
+                e.b
+            );
+        }
+        // The edges were in range before the finite-time bound ran out
+        // (allowing two ticks of discrete-time lateness, DESIGN §2).
+        let assembled = t.assembled_at.expect("assembled") - t.start;
+        assert!(
+            assembled <= t.bound + 2.0 * r.dt,
+            "seed {seed}: {assembled} > {}",
+            t.bound
+        );
+
+        // Phases in plan order, ending with everyone finished.
+        let last = r.events.last().expect("events");
+        assert_eq!(last.mode, "finished");
+        assert!(matches!(last.entry, Entry::All | Entry::Last));
+        assert!(r.events.windows(2).all(|w| w[0].time <= w[1].time));
+    }
+}
+
+#[test]
+fn unknown_scenarios_are_refused_with_the_known_list() {
+    let err = scenarios::build("securing-a-building", 0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("securing-a-building") && err.contains("robotarium-5"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_short_time_limit_fails_with_a_partial_report() {
+    let scenario = scenarios::build("robotarium-5", 0).unwrap();
+    let options = SimOptions {
+        dt: 0.01,
+        max_time: 5.0,
+    };
+    match sim::run(&scenario, &options, &mut |_| {}) {
+        Err(SimError::NotFinished { where_, report, .. }) => {
+            assert!(!report.finished);
+            assert!(where_.contains("cyclic-pursuit"), "{where_}");
+            assert!(report.to_json().contains("\"finished\": false"));
+        }
+        other => panic!("expected a timeout, got {other:?}"),
+    }
+}
