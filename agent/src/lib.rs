@@ -22,6 +22,9 @@
 //!   expresses the Robotarium barrier certificate.
 //! - [`unicycle`]: the near-identity diffeomorphism between single
 //!   integrator and unicycle.
+//! - [`radio`]: the radio layer without a transport: range filtering by
+//!   the link graph, the paper's uniform delays and packet loss, and the
+//!   multi-hop estimate table for future neighbours.
 //! - [`brain`]: [`AgentBrain`], one agent's step: behaviors, sequencer,
 //!   rows and filter put together.
 
@@ -31,6 +34,7 @@ pub mod class_k;
 pub mod consensus;
 pub mod constraints;
 pub mod qp;
+pub mod radio;
 pub mod safety;
 pub mod unicycle;
 
