@@ -237,8 +237,8 @@ impl Graph {
         while let Some(n) = queue.pop_front() {
             let d = dist[&n];
             for &m in &adj[&n] {
-                if !dist.contains_key(&m) {
-                    dist.insert(m, d + 1);
+                if let std::collections::btree_map::Entry::Vacant(slot) = dist.entry(m) {
+                    slot.insert(d + 1);
                     queue.push_back(m);
                 }
             }
