@@ -21,6 +21,8 @@
 //! - [`behaviors`]: the behaviors shipped so far.
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs.
+//! - [`wire`]: the wire protocol: key expressions, messages and their CBOR
+//!   encoding, with decoding that never panics.
 
 pub mod behavior;
 pub mod behaviors;
@@ -29,6 +31,7 @@ pub mod graph;
 pub mod ids;
 pub mod plan;
 pub mod pose;
+pub mod wire;
 
 pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};

@@ -1,0 +1,77 @@
+//! The link graph: who can talk to whom this tick.
+//!
+//! (i, j) is linked iff ‖xᵢ − xⱼ‖ ≤ Δ and, with occlusion on, nothing
+//! static cuts the segment between them (DESIGN §4). The rule lives in one
+//! function, [`link_graph_with`], that takes the line-of-sight test as a
+//! closure: the world passes its rapier ray cast, and
+//! [`geometric_link_graph`] passes the exact f64 segment test, so the two
+//! differ only in how they answer "is this segment cut?".
+//!
+//! Every robot is a node of the graph, linked or not.
+
+use crate::statics::StaticGeometry;
+use mission_kit::{AgentId, Graph, Vec2};
+use std::collections::BTreeMap;
+
+/// The link graph over `positions` with radio range `range`, asking
+/// `line_of_sight(xᵢ, xⱼ)` only for pairs within range (so pass
+/// `|_, _| true` for no occlusion).
+pub fn link_graph_with(
+    positions: &BTreeMap<AgentId, Vec2>,
+    range: f64,
+    mut line_of_sight: impl FnMut(Vec2, Vec2) -> bool,
+) -> Graph {
+    let mut graph = Graph::empty(positions.keys().copied());
+    let list: Vec<(AgentId, Vec2)> = positions.iter().map(|(&id, &p)| (id, p)).collect();
+    for (i, &(a, pa)) in list.iter().enumerate() {
+        for &(b, pb) in &list[i + 1..] {
+            if (pa - pb).norm() <= range && line_of_sight(pa, pb) {
+                graph.add_pair(a, b);
+            }
+        }
+    }
+    graph
+}
+
+/// The link graph by pure geometry: range check, and with `occluders`
+/// given, exact segment intersection against its walls and building edges.
+/// The reference the world's ray-cast graph is tested against.
+pub fn geometric_link_graph(
+    positions: &BTreeMap<AgentId, Vec2>,
+    range: f64,
+    occluders: Option<&StaticGeometry>,
+) -> Graph {
+    match occluders {
+        Some(g) => link_graph_with(positions, range, |a, b| g.geometric_line_of_sight(a, b)),
+        None => link_graph_with(positions, range, |_, _| true),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Arena;
+    use mission_kit::Segment;
+
+    #[test]
+    fn range_is_inclusive_and_isolated_robots_are_nodes() {
+        let positions = BTreeMap::from([
+            (AgentId(1), Vec2::new(0.0, 0.0)),
+            (AgentId(2), Vec2::new(0.5, 0.0)),
+            (AgentId(3), Vec2::new(3.0, 0.0)),
+        ]);
+        let g = geometric_link_graph(&positions, 0.5, None);
+        assert!(g.has_pair(AgentId(1), AgentId(2)));
+        assert_eq!(g.edge_count(), 1);
+        assert_eq!(g.node_count(), 3);
+        let wall = StaticGeometry::new(
+            Arena::centered(10.0, 10.0),
+            vec![Segment::new(Vec2::new(0.25, -1.0), Vec2::new(0.25, 1.0))],
+            vec![],
+        );
+        assert_eq!(
+            geometric_link_graph(&positions, 0.5, Some(&wall)).edge_count(),
+            0
+        );
+    }
+}

@@ -1,0 +1,128 @@
+//! The static geometry: walls, building edges and the arena boundary.
+//!
+//! Every static piece of the world is a [`Segment`] labelled with the
+//! [`Obstacle`] it belongs to, in one fixed order (walls, then each
+//! building's edges, then the arena's four sides). The physics layer builds
+//! one rapier collider per segment in that order, and contacts name the
+//! obstacle they touched.
+//!
+//! [`StaticGeometry::geometric_line_of_sight`] is the pure-geometry
+//! occlusion rule (exact segment intersection in f64). The world answers
+//! line-of-sight with a rapier ray cast; this function is the reference
+//! the tests check the ray cast against.
+
+use crate::config::{Arena, WorldConfig};
+use mission_kit::{Polygon, Segment, Vec2};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which static thing a segment belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Obstacle {
+    /// `walls[i]` of the config.
+    Wall(usize),
+    /// `buildings[i]` of the config.
+    Building(usize),
+    /// The arena's boundary.
+    ArenaBoundary,
+}
+
+impl fmt::Display for Obstacle {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Obstacle::Wall(i) => write!(f, "wall {i}"),
+            Obstacle::Building(i) => write!(f, "building {i}"),
+            Obstacle::ArenaBoundary => write!(f, "the arena boundary"),
+        }
+    }
+}
+
+/// Walls, buildings and arena of a world.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StaticGeometry {
+    pub arena: Arena,
+    pub walls: Vec<Segment>,
+    pub buildings: Vec<Polygon>,
+}
+
+impl StaticGeometry {
+    pub fn new(arena: Arena, walls: Vec<Segment>, buildings: Vec<Polygon>) -> Self {
+        StaticGeometry {
+            arena,
+            walls,
+            buildings,
+        }
+    }
+
+    pub fn from_config(config: &WorldConfig) -> Self {
+        StaticGeometry::new(config.arena, config.walls.clone(), config.buildings.clone())
+    }
+
+    /// Every static segment with its owner: walls, building edges, arena
+    /// sides, in that order.
+    pub fn segments(&self) -> impl Iterator<Item = (Obstacle, Segment)> + '_ {
+        let walls = self
+            .walls
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (Obstacle::Wall(i), *s));
+        let buildings = self
+            .buildings
+            .iter()
+            .enumerate()
+            .flat_map(|(i, b)| b.edges().map(move |e| (Obstacle::Building(i), e)));
+        let arena: Vec<Segment> = self.arena.polygon().edges().collect();
+        walls
+            .chain(buildings)
+            .chain(arena.into_iter().map(|e| (Obstacle::ArenaBoundary, e)))
+    }
+
+    /// The segments that block the radio and sight: walls and building
+    /// edges (the arena boundary cannot lie between two robots inside it).
+    pub fn occluders(&self) -> impl Iterator<Item = Segment> + '_ {
+        self.segments()
+            .filter(|(o, _)| *o != Obstacle::ArenaBoundary)
+            .map(|(_, s)| s)
+    }
+
+    /// The closest wall or building edge to `p` and its distance, if any.
+    pub fn nearest_obstacle(&self, p: Vec2) -> Option<(Obstacle, f64)> {
+        self.segments()
+            .filter(|(o, _)| *o != Obstacle::ArenaBoundary)
+            .map(|(o, s)| (o, s.distance(p)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    /// The building whose interior holds `p`, if any.
+    pub fn building_containing(&self, p: Vec2) -> Option<usize> {
+        self.buildings.iter().position(|b| b.contains(p))
+    }
+
+    /// Pure-geometry line of sight: no wall or building edge shares a
+    /// point with the closed segment from `a` to `b`.
+    pub fn geometric_line_of_sight(&self, a: Vec2, b: Vec2) -> bool {
+        let ab = Segment::new(a, b);
+        !self.occluders().any(|s| s.intersects(&ab))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_are_labelled_in_order() {
+        let g = StaticGeometry::new(
+            Arena::centered(4.0, 4.0),
+            vec![Segment::new(Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0))],
+            vec![Polygon::rectangle(Vec2::new(1.0, 1.0), Vec2::new(1.5, 1.5))],
+        );
+        let owners: Vec<Obstacle> = g.segments().map(|(o, _)| o).collect();
+        assert_eq!(owners[0], Obstacle::Wall(0));
+        assert_eq!(&owners[1..5], &[Obstacle::Building(0); 4]);
+        assert_eq!(&owners[5..], &[Obstacle::ArenaBoundary; 4]);
+        assert!(!g.geometric_line_of_sight(Vec2::new(-0.5, 0.0), Vec2::new(0.5, 0.0)));
+        assert!(g.geometric_line_of_sight(Vec2::new(-0.5, 1.5), Vec2::new(0.5, 1.5)));
+        assert_eq!(g.building_containing(Vec2::new(1.2, 1.2)), Some(0));
+    }
+}
