@@ -1,0 +1,25 @@
+//! # net: Baton's Zenoh plumbing
+//!
+//! Every Baton process (world, agent host, viewer bridge, CLI) talks over
+//! Zenoh with the same rules, kept here in one place (DESIGN §3):
+//!
+//! - sessions are peers with explicit endpoints: each listens (in tests on
+//!   `tcp/127.0.0.1:0`, a port picked by the system) and connects to the
+//!   endpoints it is given; gossip scouting is on so peers find each other
+//!   through the first one they reach (Zenoh 1.10 peers do not relay for
+//!   each other, so they must connect directly); multicast scouting is off
+//!   unless a config file turns it on;
+//! - payloads are [`mission_kit::wire`] messages, CBOR-encoded, sent with
+//!   `Encoding::APPLICATION_CBOR.with_schema("baton.<Type>/v<N>")`;
+//! - a payload that does not decode is dropped and counted, never a panic.
+//!
+//! # Layout
+//! - [`config`]: [`NetConfig`] (listen, connect, optional Zenoh config
+//!   file) and its translation into a `zenoh::Config`.
+//! - [`codec`]: typed `put` and decode of wire messages on Zenoh samples.
+
+pub mod codec;
+pub mod config;
+
+pub use codec::{decode_sample, encoding_of, put_message};
+pub use config::{NetConfig, NetError, free_loopback_endpoint, open_session};
