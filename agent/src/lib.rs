@@ -4,7 +4,7 @@
 //! Multi-Robot Behaviors" (Pierpaoli et al.), pure and transport-free: an
 //! agent's step takes what the robot knows (own pose, neighbours' shared
 //! states, the map) and returns a safe velocity command plus the values it
-//! shares. Zenoh I/O wraps this core elsewhere; nothing here does I/O.
+//! shares. Zenoh I/O wraps this core in [`node`]; nothing else does I/O.
 //!
 //! # Layout
 //! - [`class_k`]: ᾱ(h) = γ·sign(h)·|h|^ρ and the finite-time bound Tₖ;
@@ -27,12 +27,16 @@
 //!   multi-hop estimate table for future neighbours.
 //! - [`brain`]: [`AgentBrain`], one agent's step: behaviors, sequencer,
 //!   rows and filter put together.
+//! - [`node`]: the agent node on Zenoh: [`node::AgentHost`], one session
+//!   hosting one or many agents in lockstep with the world (the only
+//!   module here that does I/O).
 
 pub mod brain;
 pub mod centralized;
 pub mod class_k;
 pub mod consensus;
 pub mod constraints;
+pub mod node;
 pub mod qp;
 pub mod radio;
 pub mod safety;

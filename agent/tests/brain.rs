@@ -33,7 +33,7 @@ fn a_missing_edge_is_assembled_before_the_next_behavior_runs() {
         .map(|&id| AgentBrain::new(id, plan.clone(), config.clone()))
         .collect();
     // A bent line: (1,2) and (2,3) within Δ, (1,3) at 0.8 m.
-    let mut x = vec![
+    let mut x = [
         Vec2::new(0.0, 0.0),
         Vec2::new(0.4, 0.15),
         Vec2::new(0.8, 0.0),
@@ -74,10 +74,12 @@ fn a_missing_edge_is_assembled_before_the_next_behavior_runs() {
             });
             assert!(out.command.x.is_finite() && out.command.y.is_finite());
             assert!(out.command.norm() <= 0.2 + 1e-9);
-            if let Some(sw) = out.switched {
-                if sw.to.k == 1 && sw.to.mode == Mode::Execute && second_started_with.is_none() {
-                    second_started_with = Some((x[0] - x[2]).norm());
-                }
+            if let Some(sw) = out.switched
+                && sw.to.k == 1
+                && sw.to.mode == Mode::Execute
+                && second_started_with.is_none()
+            {
+                second_started_with = Some((x[0] - x[2]).norm());
             }
             commands.push(out.command);
         }

@@ -6,11 +6,12 @@
 //! occlusion by walls), contact and collision counting, simulated sensors,
 //! and the logic that decides *when* to step (lockstep or real time).
 //!
-//! Nothing here does I/O, spawns threads or reads a clock: a later layer
-//! wraps [`World`] in a Zenoh node, feeds it the agents' commands and
-//! publishes its [`TickReport`]s. That keeps every rule of the world
-//! testable in a plain `cargo test`, and a run reproducible bit for bit
-//! (same config and commands give identical reports).
+//! Nothing in the core does I/O, spawns threads or reads a clock: the
+//! [`node`] module wraps [`World`] in a Zenoh node that feeds it the
+//! agents' commands and publishes its [`TickReport`]s. That keeps every
+//! rule of the world testable in a plain `cargo test`, and a run
+//! reproducible bit for bit (same config and commands give identical
+//! reports).
 //!
 //! ```
 //! use std::collections::BTreeMap;
@@ -47,6 +48,9 @@
 //! - `start`: the checks on starting poses behind [`World::new`]'s errors.
 //! - [`error`]: [`WorldError`], one variant per way the input can be wrong,
 //!   each naming the agent or config field at fault.
+//! - [`node`]: [`WorldNode`], the world on Zenoh: liveliness, startup wait,
+//!   lockstep or real-time stepping on the agents' commands, ticks and
+//!   events published, [`WorldRunSummary`] at the end.
 
 pub mod clock;
 pub mod command;
@@ -54,6 +58,7 @@ pub mod config;
 pub mod contacts;
 pub mod error;
 pub mod links;
+pub mod node;
 mod physics;
 pub mod sensor;
 mod start;
@@ -66,6 +71,7 @@ pub use config::{Arena, Dynamics, UnicycleLimits, WheelLimits, WorldConfig};
 pub use contacts::{Contact, ContactCounters};
 pub use error::WorldError;
 pub use links::{geometric_link_graph, link_graph_with};
+pub use node::{ClockMode, NodeOptions, StopHandle, WorldNode, WorldRunSummary};
 pub use sensor::{Detection, Marker, MarkerSensor, Sensor, WorldView};
 pub use statics::{Obstacle, StaticGeometry};
 pub use world::{CommandStats, TickReport, World, WorldCounters};

@@ -1,0 +1,306 @@
+//! The host's task: one loop over network inputs and deadlines.
+//!
+//! Zenoh callbacks only forward raw payloads into a channel ([`Input`]);
+//! this loop decodes (dropping and counting bad payloads), keeps who is
+//! alive and the latest `seq` heard from each agent, and steps each hosted
+//! agent of the pending tick t as soon as every agent linked to it in t's
+//! graph and alive has been heard at seq t − 1, or at the wait deadline.
+//! Timers are deadlines on the loop's `select!`, never sleeps.
+
+use super::HostConfig;
+use super::hosted::{HostedAgent, Outbox};
+use super::report::{AgentReport, HostReport};
+use mission_kit::wire::{AgentState, Role, Topic, WorldTick};
+use mission_kit::{AgentId, Graph};
+use std::collections::{BTreeMap, BTreeSet};
+use tokio::sync::{mpsc, oneshot, watch};
+use tokio::time::Instant;
+
+/// What the subscriptions forward to the loop.
+#[derive(Debug)]
+pub(crate) enum Input {
+    Tick(Vec<u8>),
+    State { key: String, bytes: Vec<u8> },
+    Alive { key: String, alive: bool },
+}
+
+struct Pending {
+    tick: WorldTick,
+    links: Graph,
+    deadline: Instant,
+    waiting: BTreeSet<AgentId>,
+}
+
+pub(crate) struct Engine {
+    config: HostConfig,
+    session: zenoh::Session,
+    agents: BTreeMap<AgentId, HostedAgent>,
+    latest_seq: BTreeMap<AgentId, u64>,
+    alive: BTreeSet<AgentId>,
+    pending: Option<Pending>,
+    last_tick_at: Option<Instant>,
+    report: HostReport,
+    publish: watch::Sender<HostReport>,
+}
+
+impl Engine {
+    pub(crate) fn new(
+        config: HostConfig,
+        session: zenoh::Session,
+        agents: BTreeMap<AgentId, HostedAgent>,
+        publish: watch::Sender<HostReport>,
+    ) -> Self {
+        let alive: BTreeSet<AgentId> = agents.keys().copied().collect();
+        let mut engine = Engine {
+            config,
+            session,
+            agents,
+            latest_seq: BTreeMap::new(),
+            alive,
+            pending: None,
+            last_tick_at: None,
+            report: HostReport::default(),
+            publish,
+        };
+        engine.refresh();
+        engine
+    }
+
+    /// Runs until `shutdown` fires or every input sender is gone.
+    pub(crate) async fn run(
+        mut self,
+        mut inputs: mpsc::UnboundedReceiver<Input>,
+        mut shutdown: oneshot::Receiver<()>,
+    ) -> HostReport {
+        loop {
+            let wake = self.next_wake();
+            tokio::select! {
+                biased;
+                _ = &mut shutdown => break,
+                input = inputs.recv() => match input {
+                    Some(input) => self.handle(input).await,
+                    None => break,
+                },
+                _ = sleep_until_opt(wake) => self.on_timer().await,
+            }
+        }
+        self.report
+    }
+
+    fn next_wake(&self) -> Option<Instant> {
+        match (&self.pending, self.last_tick_at) {
+            (Some(p), _) => Some(p.deadline),
+            (None, Some(at)) if !self.report.world_stopped => Some(at + self.config.world_silence),
+            _ => None,
+        }
+    }
+
+    async fn handle(&mut self, input: Input) {
+        match input {
+            Input::Tick(bytes) => {
+                if let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes) {
+                    self.on_tick(tick).await;
+                }
+            }
+            Input::State { key, bytes } => {
+                let state = self.report.decode.decode::<AgentState>(&bytes);
+                if let Some(state) = state {
+                    match self.config.keys.parse(&key) {
+                        Some(Topic::AgentState(id)) if id == state.id => self.on_state(state),
+                        _ => self.report.misaddressed += 1,
+                    }
+                }
+            }
+            Input::Alive { key, alive } => match self.config.keys.parse(&key) {
+                Some(Topic::Alive(Role::Agent, id)) => {
+                    let id = AgentId(id);
+                    if alive || self.agents.contains_key(&id) {
+                        self.alive.insert(id);
+                    } else {
+                        self.alive.remove(&id);
+                    }
+                }
+                Some(Topic::Alive(Role::World, _)) if !alive => self.report.world_stopped = true,
+                _ => {}
+            },
+        }
+        self.progress().await;
+        self.refresh();
+    }
+
+    fn on_state(&mut self, state: AgentState) {
+        let seq = self.latest_seq.entry(state.id).or_insert(state.seq);
+        *seq = (*seq).max(state.seq);
+        for agent in self.agents.values_mut() {
+            agent.hear(state.clone());
+        }
+    }
+
+    async fn on_tick(&mut self, tick: WorldTick) {
+        let newest = self
+            .pending
+            .as_ref()
+            .map(|p| p.tick.tick)
+            .or(self.report.last_tick);
+        if newest.is_some_and(|n| tick.tick <= n) {
+            self.report.stale_ticks += 1;
+            return;
+        }
+        if self.pending.is_some() {
+            self.report.superseded_ticks += 1;
+            self.flush(false).await;
+        }
+        let now = Instant::now();
+        self.last_tick_at = Some(now);
+        self.report.world_stopped = false;
+        let waiting = self
+            .agents
+            .keys()
+            .copied()
+            .filter(|&id| tick.pose_of(id).is_some())
+            .collect();
+        self.pending = Some(Pending {
+            links: tick.link_graph(),
+            tick,
+            deadline: now + self.config.wait_deadline,
+            waiting,
+        });
+    }
+
+    async fn on_timer(&mut self) {
+        if self
+            .pending
+            .as_ref()
+            .is_some_and(|p| Instant::now() >= p.deadline)
+        {
+            self.flush(true).await;
+        } else if self.pending.is_none()
+            && self
+                .last_tick_at
+                .is_some_and(|at| at.elapsed() >= self.config.world_silence)
+        {
+            self.report.world_stopped = true;
+        }
+        self.refresh();
+    }
+
+    /// Whether agent `id` has heard, at seq t − 1, every agent linked to
+    /// it in tick t and alive.
+    fn ready(&self, id: AgentId, t: u64, links: &Graph) -> bool {
+        t == 0
+            || links.neighbors(id).all(|j| {
+                !self.alive.contains(&j) || self.latest_seq.get(&j).is_some_and(|&s| s + 1 >= t)
+            })
+    }
+
+    /// Steps every waiting agent that is ready.
+    async fn progress(&mut self) {
+        let Some(p) = &self.pending else { return };
+        let t = p.tick.tick;
+        let ready: Vec<AgentId> = p
+            .waiting
+            .iter()
+            .copied()
+            .filter(|&id| self.ready(id, t, &p.links))
+            .collect();
+        for id in ready {
+            self.step_one(id, false).await;
+        }
+        self.close_if_done();
+    }
+
+    /// Steps every agent still waiting (`at_deadline`: counted as waits
+    /// that hit the deadline).
+    async fn flush(&mut self, at_deadline: bool) {
+        let waiting: Vec<AgentId> = self
+            .pending
+            .as_ref()
+            .map(|p| p.waiting.iter().copied().collect())
+            .unwrap_or_default();
+        for id in waiting {
+            self.step_one(id, at_deadline).await;
+        }
+        self.close_if_done();
+    }
+
+    async fn step_one(&mut self, id: AgentId, at_deadline: bool) {
+        let Some(p) = self.pending.as_mut() else {
+            return;
+        };
+        p.waiting.remove(&id);
+        let Some(agent) = self.agents.get_mut(&id) else {
+            return;
+        };
+        let outbox = agent.step(&p.tick, &p.links);
+        if at_deadline {
+            self.report.deadline_waits += 1;
+            self.report
+                .agents
+                .entry(id)
+                .and_modify(|a| a.deadline_waits += 1);
+        }
+        if let Some(outbox) = outbox {
+            self.publish_outbox(id, &outbox).await;
+        }
+    }
+
+    fn close_if_done(&mut self) {
+        if self.pending.as_ref().is_some_and(|p| p.waiting.is_empty()) {
+            let p = self.pending.take().expect("checked");
+            self.report.ticks += 1;
+            self.report.last_tick = Some(p.tick.tick);
+        }
+    }
+
+    async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
+        let keys = &self.config.keys;
+        let s = &self.session;
+        let mut results = vec![
+            net::put_message(s, &keys.agent_state(id), &out.state).await,
+            net::put_message(s, &keys.agent_telemetry(id), &out.telemetry).await,
+        ];
+        if let Some(event) = &out.event {
+            results.push(net::put_message(s, &keys.events(), event).await);
+        }
+        results.push(net::put_message(s, &keys.agent_cmd(id), &out.command).await);
+        self.report.publish_errors += results.iter().filter(|r| r.is_err()).count() as u64;
+    }
+
+    /// Copies the agents' counters into the report and publishes it.
+    fn refresh(&mut self) {
+        for (&id, agent) in &self.agents {
+            let entry = self.report.agents.entry(id).or_insert(AgentReport {
+                phase: agent.brain().phase(),
+                finished: false,
+                steps: 0,
+                last_tick: None,
+                deadline_waits: 0,
+                radio: Default::default(),
+                filter: Default::default(),
+            });
+            entry.phase = agent.brain().phase();
+            entry.finished = agent.is_finished();
+            entry.last_tick = agent.last_tick();
+            entry.steps = agent.brain().counters().steps;
+            entry.radio = agent.radio_counters();
+            entry.filter = agent.brain().counters();
+        }
+        self.report.alive = self.alive.clone();
+        let report = &self.report;
+        self.publish.send_if_modified(|r| {
+            if r == report {
+                false
+            } else {
+                r.clone_from(report);
+                true
+            }
+        });
+    }
+}
+
+async fn sleep_until_opt(at: Option<Instant>) {
+    match at {
+        Some(at) => tokio::time::sleep_until(at).await,
+        None => std::future::pending().await,
+    }
+}

@@ -1,0 +1,75 @@
+//! The agent node: [`AgentBrain`](crate::AgentBrain)s on Zenoh (DESIGN §3, §5).
+//!
+//! An [`AgentHost`] is one Zenoh session hosting one or many agents. It
+//! declares a liveliness token `alive/agent/<id>` per hosted agent and
+//! subscribes to the world's ticks, every agent's shared state and every
+//! liveliness token. The protocol, in lockstep with the world:
+//!
+//! 1. the world publishes `WorldTick` t (poses and link graph);
+//! 2. each hosted agent i in the tick waits, up to a deadline, until the
+//!    state of seq t − 1 has arrived from every agent linked to i in t's
+//!    graph whose token is alive (nobody at t = 0);
+//! 3. those states go through i's radio (range by the link graph, delay
+//!    and loss in sim time), their relayed sightings into i's estimate
+//!    table, and the brain steps;
+//! 4. i publishes, in order, its `AgentState` (seq t), `Telemetry`, an
+//!    `Event` if its phase switched, and its `Command` for tick t.
+//!
+//! Hosted agents hear each other through the same subscription as remote
+//! ones (Zenoh delivers a session's own puts to its own subscribers).
+//! Malformed payloads are dropped and counted, never a panic.
+//!
+//! # Layout
+//! - [`convert`]: `Phase`/`Mode` ⇄ `WirePhase`/`WireMode`, sightings ⇄
+//!   relayed estimates, step telemetry → `Telemetry`.
+//! - [`hosted`]: [`HostedAgent`], one agent's tick without I/O.
+//! - `engine`: the host's loop (waiting, deadlines, publishing).
+//! - [`host`]: [`AgentHost`], the session, its subscriptions and tokens.
+//! - [`report`]: [`HostReport`], [`AgentReport`], [`RunOutcome`].
+
+pub mod convert;
+mod engine;
+pub mod host;
+pub mod hosted;
+pub mod report;
+
+pub use host::{AgentHost, HostError};
+pub use hosted::{HostedAgent, Outbox};
+pub use report::{AgentReport, HostReport, RunOutcome};
+
+use crate::radio::RadioConfig;
+use mission_kit::wire::Keys;
+use std::time::Duration;
+
+/// How a host runs.
+#[derive(Clone, Debug)]
+pub struct HostConfig {
+    /// The swarm's keys.
+    pub keys: Keys,
+    /// How long an agent waits for its linked neighbours' previous states
+    /// before stepping without them.
+    pub wait_deadline: Duration,
+    /// The radio's imperfections (range always applies).
+    pub radio: RadioConfig,
+    /// Relayed estimates older than this are forgotten (s, sim time).
+    pub estimate_max_age: f64,
+    /// Estimates are extrapolated along their velocity at most this long.
+    pub estimate_max_extrapolation: f64,
+    /// The world counts as stopped after this long without a tick.
+    pub world_silence: Duration,
+}
+
+impl HostConfig {
+    /// Defaults: 500 ms wait deadline, perfect radio within range,
+    /// estimates kept 5 s and extrapolated up to 1 s, world silent after 5 s.
+    pub fn new(keys: Keys) -> Self {
+        HostConfig {
+            keys,
+            wait_deadline: Duration::from_millis(500),
+            radio: RadioConfig::default(),
+            estimate_max_age: 5.0,
+            estimate_max_extrapolation: 1.0,
+            world_silence: Duration::from_secs(5),
+        }
+    }
+}

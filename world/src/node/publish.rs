@@ -1,0 +1,164 @@
+//! What the world node sends: [`WorldTick`]s and [`Event`]s.
+//!
+//! The conversions from the core's [`TickReport`] are plain functions
+//! (testable without zenoh); [`Outbox`] puts the results on the swarm's
+//! keys with their CBOR schema encoding and blocking congestion control
+//! (a lockstep world that loses a tick waits for a deadline, so ticks and
+//! events are never dropped by a full queue). A failed put is logged once
+//! and counted, never fatal: the run goes on.
+
+use crate::contacts::ContactCounters;
+use crate::sensor::Detection;
+use crate::world::TickReport;
+use mission_kit::AgentId;
+use mission_kit::wire::{
+    AgentPose, CollisionCounters, Event, EventKind, Keys, WireMessage, WorldTick,
+};
+use zenoh::qos::CongestionControl;
+
+/// The `agent` (reporter) of the events the world itself publishes
+/// (agent lost, notes): an id no scenario gives a robot.
+pub const WORLD_REPORTER: AgentId = AgentId(u32::MAX);
+
+/// The wire tick for a report, with the collision totals since the start.
+pub fn world_tick(report: &TickReport, contacts: &ContactCounters) -> WorldTick {
+    WorldTick {
+        version: WorldTick::VERSION,
+        tick: report.tick,
+        time: report.time,
+        poses: report
+            .poses
+            .iter()
+            .map(|(&id, &pose)| AgentPose { id, pose })
+            .collect(),
+        links: report.links.edges().map(|e| e.ends()).collect(),
+        collisions: CollisionCounters {
+            agent_agent: contacts.robot_robot_contacts,
+            agent_wall: contacts.robot_wall_contacts,
+        },
+    }
+}
+
+/// The event for one detection, reported by the robot that sensed it.
+pub fn detection_event(time: f64, d: &Detection) -> Event {
+    Event {
+        version: Event::VERSION,
+        time,
+        agent: d.agent,
+        kind: EventKind::Detection {
+            what: d.kind.clone(),
+            position: d.position,
+        },
+    }
+}
+
+/// An event the world reports about itself or an agent.
+pub fn world_event(time: f64, kind: EventKind) -> Event {
+    Event {
+        version: Event::VERSION,
+        time,
+        agent: WORLD_REPORTER,
+        kind,
+    }
+}
+
+/// Puts ticks and events on the swarm's keys.
+pub struct Outbox {
+    session: zenoh::Session,
+    tick_key: String,
+    events_key: String,
+    /// Puts that failed.
+    pub failures: u64,
+    log: bool,
+}
+
+impl Outbox {
+    pub fn new(session: zenoh::Session, keys: &Keys, log: bool) -> Self {
+        Outbox {
+            session,
+            tick_key: keys.world_tick(),
+            events_key: keys.events(),
+            failures: 0,
+            log,
+        }
+    }
+
+    pub async fn tick(&mut self, tick: &WorldTick) {
+        let key = self.tick_key.clone();
+        self.put(&key, tick).await;
+    }
+
+    pub async fn event(&mut self, event: &Event) {
+        let key = self.events_key.clone();
+        self.put(&key, event).await;
+    }
+
+    async fn put<M: WireMessage>(&mut self, key: &str, message: &M) {
+        let result = self
+            .session
+            .put(key, message.encode())
+            .encoding(net::encoding_of::<M>())
+            .congestion_control(CongestionControl::Block)
+            .await;
+        if let Err(e) = result {
+            if self.failures == 0 && self.log {
+                eprintln!("baton world: put on {key} failed: {e} (further failures only counted)");
+            }
+            self.failures += 1;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{World, WorldConfig};
+    use mission_kit::{Pose, Vec2};
+
+    #[test]
+    fn tick_carries_poses_links_and_collisions() {
+        let robots = [
+            (AgentId(1), Pose::new(0.0, 0.0, 0.0)),
+            (AgentId(2), Pose::new(0.3, 0.0, 0.0)),
+            (AgentId(3), Pose::new(1.2, 0.0, 0.0)),
+        ];
+        let world = World::new(WorldConfig::robotarium(), &robots).unwrap();
+        let contacts = ContactCounters {
+            robot_wall_contacts: 2,
+            ..ContactCounters::default()
+        };
+        let snapshot = world.snapshot();
+        let t = world_tick(&snapshot, &contacts);
+        assert_eq!(t.tick, 0);
+        assert_eq!(t.poses.len(), 3);
+        assert_eq!(
+            t.pose_of(AgentId(2)),
+            snapshot.poses.get(&AgentId(2)).copied()
+        );
+        assert_eq!(t.links, vec![(AgentId(1), AgentId(2))]);
+        assert_eq!(t.collisions.agent_wall, 2);
+        assert_eq!(WorldTick::decode(&t.encode()), Ok(t));
+    }
+
+    #[test]
+    fn detection_is_reported_by_its_robot() {
+        let d = Detection {
+            agent: AgentId(4),
+            kind: "target".into(),
+            position: Vec2::new(1.0, 2.0),
+        };
+        let e = detection_event(0.5, &d);
+        assert_eq!(e.agent, AgentId(4));
+        assert_eq!(
+            e.kind,
+            EventKind::Detection {
+                what: "target".into(),
+                position: Vec2::new(1.0, 2.0)
+            }
+        );
+        assert_eq!(
+            world_event(0.0, EventKind::AgentLost { id: AgentId(4) }).agent,
+            WORLD_REPORTER
+        );
+    }
+}

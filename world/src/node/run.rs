@@ -1,0 +1,399 @@
+//! The world node's run: declarations, startup wait, and the two loops.
+//!
+//! One task does everything: it waits on the command and liveliness
+//! subscribers, the stop signal and the next deadline (whichever comes
+//! first), so no state is shared and the order of what happened is the
+//! order it was handled in.
+
+use super::inbox::{Inbox, Liveness};
+use super::publish::{Outbox, detection_event, world_event, world_tick};
+use super::{ClockMode, LostAgent, NodeError, RunEnd, TickHook, WorldNode, WorldRunSummary};
+use crate::clock::{Answer, LatestCommands, LockstepClock, RealtimeClock};
+use crate::command::Command;
+use crate::world::{TickReport, World};
+use mission_kit::AgentId;
+use mission_kit::wire::{EventKind, Role};
+use std::collections::{BTreeMap, BTreeSet};
+use std::time::{Duration, Instant};
+use tokio::sync::watch;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::pubsub::Subscriber;
+use zenoh::sample::{Sample, SampleKind};
+
+type Sub = Subscriber<FifoChannelHandler<Sample>>;
+
+/// What woke the loop.
+enum Input {
+    Cmd(Sample),
+    Alive(Sample),
+    Timeout,
+    Stop,
+    Closed,
+}
+
+enum Mode {
+    Lockstep(LockstepClock),
+    Realtime(RealtimeClock, LatestCommands),
+}
+
+/// What liveliness changes act on.
+enum ModeRef<'a> {
+    Lockstep(&'a mut LockstepClock),
+    Realtime(&'a mut LatestCommands),
+}
+
+impl Mode {
+    fn targets(&mut self) -> ModeRef<'_> {
+        match self {
+            Mode::Lockstep(c) => ModeRef::Lockstep(c),
+            Mode::Realtime(_, l) => ModeRef::Realtime(l),
+        }
+    }
+}
+
+struct Runner {
+    world: World,
+    robots: BTreeSet<AgentId>,
+    inbox: Inbox,
+    outbox: Outbox,
+    cmds: Sub,
+    alive: Sub,
+    stop: watch::Receiver<bool>,
+    hook: Option<TickHook>,
+    log: bool,
+    dead: BTreeSet<AgentId>,
+    lost: Vec<LostAgent>,
+    never_seen: Vec<AgentId>,
+    /// The report last published.
+    last: Option<TickReport>,
+}
+
+fn declare_err(what: &'static str, key: String) -> impl FnOnce(zenoh::Error) -> NodeError {
+    move |e| NodeError::Declare {
+        what,
+        key,
+        reason: e.to_string(),
+    }
+}
+
+pub(super) async fn run(
+    node: WorldNode,
+    max_ticks: Option<u64>,
+) -> Result<WorldRunSummary, NodeError> {
+    let WorldNode {
+        world,
+        keys,
+        session,
+        options,
+        hook,
+        stop,
+    } = node;
+    let key = keys.alive_of_role(Role::Agent);
+    let alive = session
+        .liveliness()
+        .declare_subscriber(&key)
+        .history(true)
+        .await
+        .map_err(declare_err("the agents' liveliness subscriber", key))?;
+    let key = keys.all_agent_cmds();
+    let cmds = session
+        .declare_subscriber(&key)
+        .await
+        .map_err(declare_err("the command subscriber", key))?;
+    // Declared last: an agent that sees it knows the world hears it.
+    let key = keys.alive(Role::World, 0);
+    let _token = session
+        .liveliness()
+        .declare_token(&key)
+        .await
+        .map_err(declare_err("the world's liveliness token", key))?;
+
+    let mut runner = Runner {
+        robots: world.agents().collect(),
+        world,
+        inbox: Inbox::new(keys.clone()),
+        outbox: Outbox::new(session, &keys, options.log),
+        cmds,
+        alive,
+        stop: stop.0.subscribe(),
+        hook,
+        log: options.log,
+        dead: BTreeSet::new(),
+        lost: Vec::new(),
+        never_seen: Vec::new(),
+        last: None,
+    };
+    let mut mode = match options.clock {
+        ClockMode::Lockstep { deadline } => {
+            Mode::Lockstep(LockstepClock::new(runner.robots.iter().copied(), deadline))
+        }
+        ClockMode::Realtime {
+            max_command_age,
+            max_catch_up,
+        } => {
+            let dt = Duration::from_secs_f64(runner.world.config().dt);
+            Mode::Realtime(
+                RealtimeClock::new(dt, Instant::now()).with_max_catch_up(max_catch_up),
+                LatestCommands::new(max_command_age),
+            )
+        }
+    };
+    let end = runner.startup(&mut mode, options.startup_timeout).await;
+    if let (Mode::Realtime(clock, _), ClockMode::Realtime { max_catch_up, .. }) =
+        (&mut mode, options.clock)
+    {
+        // Wall time starts with tick 0, not with the startup wait.
+        *clock = RealtimeClock::new(clock.dt(), Instant::now()).with_max_catch_up(max_catch_up);
+    }
+    let end = match end {
+        Some(end) => end,
+        None => match &mut mode {
+            Mode::Lockstep(clock) => runner.lockstep(clock, max_ticks).await,
+            Mode::Realtime(clock, latest) => runner.realtime(clock, latest, max_ticks).await,
+        },
+    };
+    Ok(runner.summary(end, &mode))
+}
+
+impl Runner {
+    /// The next input, or `Timeout` at `until` (never, if `None`).
+    async fn next(&mut self, until: Option<Instant>) -> Input {
+        if *self.stop.borrow() {
+            return Input::Stop;
+        }
+        let sleep = async {
+            match until {
+                Some(t) => tokio::time::sleep_until(t.into()).await,
+                None => std::future::pending().await,
+            }
+        };
+        let stop = &mut self.stop;
+        tokio::select! {
+            biased;
+            _ = stop.changed() => Input::Stop,
+            s = self.alive.recv_async() => s.map_or(Input::Closed, Input::Alive),
+            s = self.cmds.recv_async() => s.map_or(Input::Closed, Input::Cmd),
+            () = sleep => Input::Timeout,
+        }
+    }
+
+    fn done(&self, max_ticks: Option<u64>) -> Option<RunEnd> {
+        if *self.stop.borrow() {
+            Some(RunEnd::Stopped)
+        } else if max_ticks.is_some_and(|m| self.world.tick() >= m) {
+            Some(RunEnd::MaxTicks)
+        } else {
+            None
+        }
+    }
+
+    /// Waits for every robot's token; marks the missing ones dead. Returns
+    /// an end if the run is over before it began.
+    async fn startup(&mut self, mode: &mut Mode, timeout: Duration) -> Option<RunEnd> {
+        let until = Instant::now() + timeout;
+        while !self.robots.iter().all(|&r| self.inbox.has_seen(r)) {
+            match self.next(Some(until)).await {
+                Input::Alive(s) => self.on_alive(&s, mode.targets()).await,
+                Input::Cmd(s) => {
+                    // Nothing is published yet: any command is early.
+                    if self.receive(&s).is_some() {
+                        self.inbox.commands.future += 1;
+                    }
+                }
+                Input::Timeout => break,
+                Input::Stop => return Some(RunEnd::Stopped),
+                Input::Closed => return Some(RunEnd::SessionClosed),
+            }
+        }
+        let missing: Vec<AgentId> = (self.robots.iter().copied())
+            .filter(|&r| !self.inbox.has_seen(r))
+            .collect();
+        for id in missing {
+            let text = format!(
+                "agent {} never came alive within {:.1} s of the world starting: \
+                 its robot stays still and the world does not wait for it",
+                id.0,
+                timeout.as_secs_f64()
+            );
+            self.say(&text);
+            let time = self.world.time();
+            self.outbox
+                .event(&world_event(time, EventKind::Note { text }))
+                .await;
+            self.mark_dead(id, mode.targets()).await;
+            self.never_seen.push(id);
+        }
+        None
+    }
+
+    async fn lockstep(&mut self, clock: &mut LockstepClock, max_ticks: Option<u64>) -> RunEnd {
+        let mut commands: BTreeMap<AgentId, Command> = BTreeMap::new();
+        let report = self.world.snapshot();
+        self.publish(&report).await;
+        let mut published_at = Instant::now();
+        clock.published(report.tick, published_at);
+        loop {
+            if let Some(end) = self.done(max_ticks) {
+                return end;
+            }
+            let reason = loop {
+                if let Some(reason) = clock.should_step(Instant::now()) {
+                    break reason;
+                }
+                match self.next(Some(published_at + clock.deadline())).await {
+                    Input::Cmd(s) => {
+                        if let Some(r) = self.receive(&s)
+                            && self.inbox.commands.count(clock.answer(r.agent, r.tick))
+                        {
+                            commands.insert(r.agent, r.command);
+                        }
+                    }
+                    Input::Alive(s) => self.on_alive(&s, ModeRef::Lockstep(clock)).await,
+                    Input::Timeout => {}
+                    Input::Stop => return RunEnd::Stopped,
+                    Input::Closed => return RunEnd::SessionClosed,
+                }
+            };
+            clock.stepped(reason);
+            let report = self.world.step(&std::mem::take(&mut commands));
+            self.publish(&report).await;
+            published_at = Instant::now();
+            clock.published(report.tick, published_at);
+        }
+    }
+
+    async fn realtime(
+        &mut self,
+        clock: &mut RealtimeClock,
+        latest: &mut LatestCommands,
+        max_ticks: Option<u64>,
+    ) -> RunEnd {
+        let report = self.world.snapshot();
+        self.publish(&report).await;
+        loop {
+            if let Some(end) = self.done(max_ticks) {
+                return end;
+            }
+            match self.next(Some(clock.next_step_at())).await {
+                Input::Cmd(s) => {
+                    let Some(r) = self.receive(&s) else { continue };
+                    let answer = if !self.robots.contains(&r.agent) {
+                        Answer::Unknown
+                    } else if self.dead.contains(&r.agent) {
+                        Answer::Dead
+                    } else {
+                        Answer::Accepted
+                    };
+                    if self.inbox.commands.count(answer) {
+                        latest.update(r.agent, r.command, Instant::now());
+                    }
+                }
+                Input::Alive(s) => {
+                    self.on_alive(&s, ModeRef::Realtime(latest)).await;
+                }
+                Input::Timeout => {
+                    let now = Instant::now();
+                    for _ in 0..clock.poll(now) {
+                        if self.done(max_ticks).is_some() {
+                            break;
+                        }
+                        let report = self.world.step(&latest.current(now));
+                        self.publish(&report).await;
+                    }
+                }
+                Input::Stop => return RunEnd::Stopped,
+                Input::Closed => return RunEnd::SessionClosed,
+            }
+        }
+    }
+
+    /// Decodes a command sample (counted by the inbox).
+    fn receive(&mut self, s: &Sample) -> Option<super::Received> {
+        let encoding = s.encoding().to_string();
+        let payload = s.payload().to_bytes();
+        self.inbox
+            .command(s.key_expr().as_str(), &encoding, &payload)
+    }
+
+    async fn on_alive(&mut self, s: &Sample, mode: ModeRef<'_>) {
+        let appeared = s.kind() == SampleKind::Put;
+        match self.inbox.liveliness(s.key_expr().as_str(), appeared) {
+            Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
+                self.say(&format!("agent {} is alive again", id.0));
+                if let ModeRef::Lockstep(clock) = mode {
+                    clock.mark_alive(id);
+                }
+            }
+            Some(Liveness::Vanished(id))
+                if self.robots.contains(&id) && !self.dead.contains(&id) =>
+            {
+                self.say(&format!(
+                    "agent {} lost (liveliness token gone) at tick {}",
+                    id.0,
+                    self.world.tick()
+                ));
+                self.lost.push(LostAgent {
+                    id,
+                    tick: self.world.tick(),
+                });
+                self.mark_dead(id, mode).await;
+            }
+            _ => {}
+        }
+    }
+
+    /// Stops waiting for `id` and announces it on `events`.
+    async fn mark_dead(&mut self, id: AgentId, mode: ModeRef<'_>) {
+        self.dead.insert(id);
+        match mode {
+            ModeRef::Lockstep(clock) => clock.mark_dead(id),
+            ModeRef::Realtime(latest) => latest.forget(id),
+        }
+        let event = world_event(self.world.time(), EventKind::AgentLost { id });
+        self.outbox.event(&event).await;
+    }
+
+    async fn publish(&mut self, report: &TickReport) {
+        let tick = world_tick(report, &self.world.counters().contacts);
+        self.outbox.tick(&tick).await;
+        for d in &report.detections {
+            self.outbox.event(&detection_event(report.time, d)).await;
+        }
+        if let Some(hook) = &mut self.hook {
+            hook(report);
+        }
+        self.last = Some(report.clone());
+    }
+
+    fn say(&self, text: &str) {
+        if self.log {
+            eprintln!("baton world: {text}");
+        }
+    }
+
+    fn summary(self, end: RunEnd, mode: &Mode) -> WorldRunSummary {
+        let (complete, deadline, missed, skipped) = match mode {
+            Mode::Lockstep(c) => {
+                let n = c.counters();
+                (n.complete_steps, n.deadline_steps, n.missed_answers, 0)
+            }
+            Mode::Realtime(c, _) => (0, 0, 0, c.steps_skipped()),
+        };
+        WorldRunSummary {
+            ticks: self.world.tick(),
+            end,
+            complete_steps: complete,
+            deadline_steps: deadline,
+            missed_answers: missed,
+            realtime_skipped: skipped,
+            dead_agents: self.dead.iter().copied().collect(),
+            lost: self.lost,
+            never_seen: self.never_seen,
+            decode: self.inbox.decode,
+            commands: self.inbox.commands,
+            publish_failures: self.outbox.failures,
+            final_report: self.last.unwrap_or_else(|| self.world.snapshot()),
+            counters: self.world.counters().clone(),
+        }
+    }
+}
