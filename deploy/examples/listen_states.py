@@ -35,6 +35,9 @@ def main() -> int:
                     help="stop after this many states (0: run until --seconds)")
     ap.add_argument("--seconds", type=float, default=30.0, help="stop after this long")
     ap.add_argument("--quiet", action="store_true", help="print only the summary")
+    ap.add_argument("--ready-token", default=None,
+                    help="once subscribed, declare this liveliness token and print READY "
+                         "(lets a test start the swarm only when the listener hears it)")
     args = ap.parse_args()
 
     conf = zenoh.Config()
@@ -70,8 +73,14 @@ def main() -> int:
 
     with zenoh.open(conf) as session:
         sub = session.declare_subscriber(f"baton/{args.swarm}/agent/*/state", on_state)
+        token = None
+        if args.ready_token:
+            token = session.liveliness().declare_token(args.ready_token)
+            print("READY", flush=True)
         done.wait(timeout=args.seconds)
         sub.undeclare()
+        if token is not None:
+            token.undeclare()
     with lock:
         ids = ",".join(str(a) for a in sorted(agents))
         print(f"SUMMARY states={counts['states']} agents={ids} "
