@@ -10,15 +10,23 @@
 //! - [`sim`]: the in-process kinematic simulation: one `AgentBrain` per
 //!   robot in lockstep, range-limited radio (with a gossip stand-in for
 //!   future neighbours), Euler integration.
+//! - [`swarm`]: the same scenario over Zenoh in one process: the rapier
+//!   world node and one agent host (own session) per agent, on loopback,
+//!   lockstep or real time. `baton run`'s default.
+//! - [`collect`]: the Zenoh run's books, kept in tick order from the
+//!   world's tick reports and the agents' states.
 //! - [`metrics`]: the run's bookkeeping: phase events, transition timings
 //!   against the finite-time bound, distances, connectivity.
 //! - [`report`]: the run report, as terminal text and JSON.
 
+pub mod collect;
 pub mod metrics;
 pub mod report;
 pub mod scenarios;
 pub mod sim;
+pub mod swarm;
 
 pub use report::RunReport;
 pub use scenarios::{Scenario, ScenarioError, build};
 pub use sim::{SimError, SimOptions, run};
+pub use swarm::{SwarmClock, SwarmOptions};

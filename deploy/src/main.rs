@@ -1,10 +1,12 @@
-//! `baton`: run Baton scenarios. For now `baton run <scenario>` executes an
-//! in-process kinematic simulation (see the library's `sim` module); the
-//! Zenoh world service, agents and viewer come later.
+//! `baton`: run Baton scenarios. `baton run <scenario>` runs the world node
+//! and one agent host per agent over Zenoh on 127.0.0.1 in this process
+//! (the library's `swarm` module); `--transport inproc` runs the in-process
+//! kinematic simulation instead (the `sim` module).
 
 use baton::scenarios::{self, SCENARIOS};
 use baton::sim::{self, SimError, SimOptions};
-use clap::{Parser, Subcommand};
+use baton::swarm::{self, SwarmClock, SwarmOptions};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -19,9 +21,27 @@ struct Cli {
     command: Command,
 }
 
+/// What carries the swarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum Transport {
+    /// The world node (rapier2d bodies, walls, link graph with occlusion)
+    /// and one agent host per agent, each with its own Zenoh session on
+    /// 127.0.0.1, all in this process.
+    Zenoh,
+    /// No network, no physics: every brain stepped in one loop, Euler
+    /// integration of the single integrators, a radio and gossip stand-in.
+    Inproc,
+}
+
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run a scenario to the end of its plan and print a summary.
+    ///
+    /// By default the swarm runs over Zenoh on loopback in lockstep (the
+    /// world steps once every agent has answered: deterministic, as fast
+    /// as the CPU allows); `--realtime` steps the world every dt of wall
+    /// time instead. `--transport inproc` runs the kinematic simulation
+    /// without Zenoh or physics (faster; no contact or message counters).
     Run {
         /// The scenario's name (e.g. robotarium-5).
         scenario: String,
@@ -37,6 +57,15 @@ enum Command {
         /// Give up after this much simulated time (default: the scenario's).
         #[arg(long, value_name = "SECONDS")]
         max_time: Option<f64>,
+        /// What carries the swarm.
+        #[arg(long, value_enum, default_value_t = Transport::Zenoh)]
+        transport: Transport,
+        /// Zenoh: step the world when every agent answered (the default).
+        #[arg(long, conflicts_with = "realtime")]
+        lockstep: bool,
+        /// Zenoh: step the world every dt of wall time (sim time = wall time).
+        #[arg(long)]
+        realtime: bool,
     },
 }
 
@@ -52,7 +81,14 @@ fn main() -> ExitCode {
         report,
         dt,
         max_time,
+        transport,
+        lockstep: _,
+        realtime,
     } = Cli::parse().command;
+    if realtime && transport == Transport::Inproc {
+        eprintln!("baton: --realtime needs --transport zenoh");
+        return ExitCode::from(2);
+    }
     let scenario = match scenarios::build(&scenario, seed) {
         Ok(s) => s,
         Err(e) => {
@@ -66,14 +102,35 @@ fn main() -> ExitCode {
     let mut options = SimOptions::for_scenario(&scenario);
     options.dt = dt.unwrap_or(options.dt);
     options.max_time = max_time.unwrap_or(options.max_time);
+    let clock = if realtime {
+        SwarmClock::Realtime
+    } else {
+        SwarmClock::Lockstep
+    };
+    let how = match (transport, clock) {
+        (Transport::Inproc, _) => "in-process simulation",
+        (Transport::Zenoh, SwarmClock::Lockstep) => "zenoh on 127.0.0.1, lockstep",
+        (Transport::Zenoh, SwarmClock::Realtime) => "zenoh on 127.0.0.1, real time",
+    };
     println!(
-        "baton run {} (seed {seed}, dt {} s, max time {} s, {} robots)",
+        "baton run {} (seed {seed}, dt {} s, max time {} s, {} robots, {how})",
         scenario.name,
         options.dt,
         options.max_time,
         scenario.start.len()
     );
-    let outcome = sim::run(&scenario, &options, &mut |e| println!("{}", e.line()));
+    let mut print = |e: &baton::report::TeamEvent| println!("{}", e.line());
+    let outcome = match transport {
+        Transport::Inproc => sim::run(&scenario, &options, &mut print),
+        Transport::Zenoh => {
+            let swarm_options = SwarmOptions {
+                sim: options,
+                clock,
+                log: true,
+            };
+            swarm::run_blocking(&scenario, &swarm_options, &mut print)
+        }
+    };
     let (result, failure) = match outcome {
         Ok(r) => (r, None),
         Err(SimError::NotFinished {

@@ -104,6 +104,15 @@ impl Tracker {
         t
     }
 
+    /// Every agent's phase as last observed, in id order.
+    pub fn phases(&self) -> Vec<(AgentId, Phase)> {
+        self.ids
+            .iter()
+            .copied()
+            .zip(self.phases.iter().copied())
+            .collect()
+    }
+
     /// Events recorded so far.
     pub fn events(&self) -> &[TeamEvent] {
         &self.events
@@ -160,20 +169,26 @@ impl Tracker {
     }
 
     /// Records the phases after tick `tick` (decided at `time` on
-    /// `positions`); returns the team events it made. Agents entering the
-    /// same phase in the same tick make one event.
+    /// `positions`, the tick's positions in id order); returns the team
+    /// events it made. Agents entering the same phase in the same tick
+    /// make one event. Agents not listed keep their phase; unknown ids are
+    /// ignored.
     pub fn observe_phases(
         &mut self,
         tick: u64,
         time: f64,
         positions: &[Vec2],
-        brains: &[AgentBrain],
+        phases: &[(AgentId, Phase)],
     ) -> Vec<TeamEvent> {
         let n = self.ids.len();
         let before = self.phases.clone();
         let mut entered_now: BTreeMap<Phase, Vec<usize>> = BTreeMap::new();
-        for (i, brain) in brains.iter().enumerate() {
-            let phase = brain.phase();
+        let mut listed: Vec<(usize, Phase)> = phases
+            .iter()
+            .filter_map(|(id, p)| self.index.get(id).map(|&i| (i, *p)))
+            .collect();
+        listed.sort_by_key(|&(i, _)| i);
+        for (i, phase) in listed {
             if phase != self.phases[i] {
                 self.phases[i] = phase;
                 entered_now.entry(phase).or_default().push(i);
@@ -297,7 +312,9 @@ impl Tracker {
         }
     }
 
-    /// The report, given the run's facts the tracker does not see.
+    /// The report, given the run's facts the tracker does not see; the
+    /// transport-specific parts (`transport`, `world`, `messages`) are
+    /// left for the caller to fill in.
     #[allow(clippy::too_many_arguments)]
     pub fn finish(
         self,
@@ -307,22 +324,12 @@ impl Tracker {
         ticks: u64,
         wall_time: f64,
         finished: bool,
-        brains: &[AgentBrain],
+        agents: Vec<AgentCounters>,
     ) -> RunReport {
-        let agents: Vec<AgentCounters> = brains
-            .iter()
-            .map(|b| {
-                let c = b.counters();
-                AgentCounters {
-                    id: b.id().0,
-                    steps: c.steps,
-                    relaxed: c.relaxed,
-                    braked: c.braked,
-                    solver_faults: c.solver_faults,
-                }
-            })
-            .collect();
         RunReport {
+            transport: "inproc".to_string(),
+            world: None,
+            messages: None,
             scenario: scenario.to_string(),
             seed,
             dt,
@@ -349,4 +356,21 @@ impl Tracker {
             agents,
         }
     }
+}
+
+/// Per-agent counters of in-process brains.
+pub fn brain_counters(brains: &[AgentBrain]) -> Vec<AgentCounters> {
+    brains
+        .iter()
+        .map(|b| {
+            let c = b.counters();
+            AgentCounters {
+                id: b.id().0,
+                steps: c.steps,
+                relaxed: c.relaxed,
+                braked: c.braked,
+                solver_faults: c.solver_faults,
+            }
+        })
+        .collect()
 }

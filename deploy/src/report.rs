@@ -94,9 +94,56 @@ pub struct AgentCounters {
     pub solver_faults: u64,
 }
 
+/// Contacts the rapier world saw up to the run's last tick (Zenoh runs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct WorldContacts {
+    /// Robot–robot / robot–wall pairs that started touching.
+    pub robot_robot: u64,
+    pub robot_wall: u64,
+    /// Sum over ticks of pairs touching.
+    pub robot_robot_ticks: u64,
+    pub robot_wall_ticks: u64,
+    /// Commands the world clipped to the speed limit.
+    pub clipped_commands: u64,
+}
+
+/// What went over Zenoh in a run, and how it was timed. These numbers
+/// depend on scheduling (the world runs on after the team finishes until
+/// it is stopped), so two runs of one seed may differ here only.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct MessageCounters {
+    /// Ticks the world published in all (≥ the report's `ticks`).
+    pub world_ticks: u64,
+    /// Payloads the agent hosts received (ticks and states) and dropped.
+    pub host_received: u64,
+    pub host_dropped: u64,
+    /// Radio: states offered, delivered, lost, dropped as out of range.
+    pub radio_sent: u64,
+    pub radio_delivered: u64,
+    pub radio_lost: u64,
+    pub radio_out_of_range: u64,
+    /// Commands the world received, used, and ignored (late, duplicate…).
+    pub world_commands_received: u64,
+    pub world_commands_accepted: u64,
+    pub world_commands_ignored: u64,
+    pub world_commands_dropped: u64,
+    /// Lockstep steps the world took at its deadline, and the answers
+    /// missing then; agent steps taken at the host's wait deadline.
+    pub world_deadline_steps: u64,
+    pub world_missed_answers: u64,
+    pub host_deadline_waits: u64,
+    /// Real-time steps skipped because the world fell behind.
+    pub realtime_skipped: u64,
+    /// States and telemetry the run's monitor decoded and dropped.
+    pub monitor_received: u64,
+    pub monitor_dropped: u64,
+}
+
 /// The summary of a run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RunReport {
+    /// `inproc`, `zenoh-lockstep` or `zenoh-realtime`.
+    pub transport: String,
     pub scenario: String,
     pub seed: u64,
     pub dt: f64,
@@ -127,6 +174,10 @@ pub struct RunReport {
     pub braked: u64,
     pub solver_faults: u64,
     pub agents: Vec<AgentCounters>,
+    /// The rapier world's contacts (Zenoh runs only).
+    pub world: Option<WorldContacts>,
+    /// Message counters (Zenoh runs only).
+    pub messages: Option<MessageCounters>,
 }
 
 fn secs(v: Option<f64>) -> String {
@@ -142,7 +193,11 @@ impl RunReport {
         } else {
             "NOT finished"
         };
-        let _ = writeln!(s, "== {} (seed {}): {status} ==", self.scenario, self.seed);
+        let _ = writeln!(
+            s,
+            "== {} (seed {}, {}): {status} ==",
+            self.scenario, self.seed, self.transport
+        );
         let _ = writeln!(
             s,
             "sim time {:.3} s ({} ticks of {} s), wall time {:.3} s",
@@ -189,6 +244,17 @@ impl RunReport {
             self.safety_distance,
             self.collision_ticks
         );
+        if let Some(w) = &self.world {
+            let _ = writeln!(
+                s,
+                "world contacts: {} robot-robot, {} robot-wall ({} and {} contact ticks), {} commands clipped",
+                w.robot_robot,
+                w.robot_wall,
+                w.robot_robot_ticks,
+                w.robot_wall_ticks,
+                w.clipped_commands
+            );
+        }
         let _ = writeln!(
             s,
             "connectivity violations while executing: {} ticks (longest required edge {:.5} m, Delta = {} m)",
@@ -199,7 +265,39 @@ impl RunReport {
             "safety filter: {} relaxed, {} braked, {} solver faults",
             self.relaxed, self.braked, self.solver_faults
         );
+        if let Some(m) = &self.messages {
+            let _ = write!(
+                s,
+                "\nmessages: hosts received {} ({} dropped); radio {} sent, {} delivered, {} lost, {} out of range; \
+                 world commands {} received, {} accepted, {} ignored, {} dropped; \
+                 deadline steps: world {} ({} answers missing), hosts {}; {} world ticks published",
+                m.host_received,
+                m.host_dropped,
+                m.radio_sent,
+                m.radio_delivered,
+                m.radio_lost,
+                m.radio_out_of_range,
+                m.world_commands_received,
+                m.world_commands_accepted,
+                m.world_commands_ignored,
+                m.world_commands_dropped,
+                m.world_deadline_steps,
+                m.world_missed_answers,
+                m.host_deadline_waits,
+                m.world_ticks
+            );
+        }
         s
+    }
+
+    /// The report without what depends on timing (wall time and message
+    /// counters), for comparing two runs of one seed.
+    pub fn deterministic_part(&self) -> RunReport {
+        RunReport {
+            wall_time: 0.0,
+            messages: None,
+            ..self.clone()
+        }
     }
 
     /// The report as pretty JSON.

@@ -26,6 +26,7 @@ use mission_kit::{AgentId, Behavior, Graph, Plan, Pose, Vec2};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use thiserror::Error;
+use world::Arena;
 
 /// A runnable scenario.
 #[derive(Clone, Debug)]
@@ -36,6 +37,8 @@ pub struct Scenario {
     pub config: BrainConfig,
     /// Every robot and its starting pose, in id order.
     pub start: Vec<(AgentId, Pose)>,
+    /// The arena the Zenoh run's world builds (walls at its edges).
+    pub arena: Arena,
     /// Default tick (s) and time limit (s) of `baton run`.
     pub dt: f64,
     pub max_time: f64,
@@ -187,6 +190,7 @@ pub fn robotarium_5(seed: u64) -> Result<Scenario, ScenarioError> {
         plan: Arc::new(plan),
         config,
         start,
+        arena: Arena::centered(3.2, 2.0),
         dt: 0.01,
         max_time: 300.0,
     })

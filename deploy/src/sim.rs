@@ -18,9 +18,10 @@
 //! [`PositionEstimate`], which the brain uses for connectivity rows only.
 //! Nothing is invented: an unreachable neighbour stays unknown.
 
-use crate::metrics::Tracker;
+use crate::metrics::{Tracker, brain_counters};
 use crate::report::{RunReport, TeamEvent};
 use crate::scenarios::Scenario;
+use agent::consensus::Phase;
 use agent::{AgentBrain, NeighborReport, Percept, PositionEstimate};
 use mission_kit::{AgentId, Pose, Vec2};
 use std::collections::{BTreeSet, VecDeque};
@@ -44,6 +45,27 @@ impl SimOptions {
             max_time: scenario.max_time,
         }
     }
+
+    /// Checks that dt and the time limit are positive numbers.
+    pub fn check(&self) -> Result<(), SimError> {
+        let SimOptions { dt, max_time } = *self;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(SimError::BadOptions(format!(
+                "dt must be a positive number of seconds, got {dt}"
+            )));
+        }
+        if !(max_time.is_finite() && max_time > 0.0) {
+            return Err(SimError::BadOptions(format!(
+                "max-time must be a positive number of seconds, got {max_time}"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Ticks of dt within the time limit.
+    pub fn max_ticks(&self) -> u64 {
+        (self.max_time / self.dt).ceil() as u64
+    }
 }
 
 /// Why a run gave no complete report. `NotFinished` carries the partial
@@ -52,6 +74,9 @@ impl SimOptions {
 pub enum SimError {
     #[error("invalid option: {0}")]
     BadOptions(String),
+    /// The Zenoh run could not be set up (sessions, world, hosts).
+    #[error("{0}")]
+    Setup(String),
     #[error("the run did not finish within --max-time {max_time} s: {where_}")]
     NotFinished {
         max_time: f64,
@@ -104,17 +129,8 @@ pub fn run(
     options: &SimOptions,
     on_event: &mut dyn FnMut(&TeamEvent),
 ) -> Result<RunReport, SimError> {
+    options.check()?;
     let SimOptions { dt, max_time } = *options;
-    if !(dt.is_finite() && dt > 0.0) {
-        return Err(SimError::BadOptions(format!(
-            "dt must be a positive number of seconds, got {dt}"
-        )));
-    }
-    if !(max_time.is_finite() && max_time > 0.0) {
-        return Err(SimError::BadOptions(format!(
-            "max-time must be a positive number of seconds, got {max_time}"
-        )));
-    }
     let wall = Instant::now();
     let ids: Vec<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
     let n = ids.len();
@@ -136,7 +152,7 @@ pub fn run(
     }
     // history[0]: this tick's positions; history[h]: h ticks older.
     let mut history: VecDeque<Vec<Vec2>> = VecDeque::with_capacity(n + 1);
-    let max_ticks = (max_time / dt).ceil() as u64;
+    let max_ticks = options.max_ticks();
     let mut tick: u64 = 0;
     let mut finished = false;
     let mut heard: Vec<NeighborReport> = Vec::with_capacity(n);
@@ -193,7 +209,8 @@ pub fn run(
             commands[i] = out.command;
             all_finished &= out.finished;
         }
-        for event in tracker.observe_phases(tick, time, &x, &brains) {
+        let phases: Vec<(AgentId, Phase)> = brains.iter().map(|b| (b.id(), b.phase())).collect();
+        for event in tracker.observe_phases(tick, time, &x, &phases) {
             on_event(&event);
         }
         for (xi, ui) in x.iter_mut().zip(&commands) {
@@ -209,7 +226,13 @@ pub fn run(
     let where_ = if finished {
         String::new()
     } else {
-        describe_phases(scenario, &brains)
+        describe_phases(
+            scenario,
+            &brains
+                .iter()
+                .map(|b| (b.id(), b.phase()))
+                .collect::<Vec<_>>(),
+        )
     };
     let report = tracker.finish(
         scenario.name,
@@ -218,7 +241,7 @@ pub fn run(
         tick,
         wall.elapsed().as_secs_f64(),
         finished,
-        &brains,
+        brain_counters(&brains),
     );
     if finished {
         Ok(report)
@@ -231,13 +254,13 @@ pub fn run(
     }
 }
 
-/// "agents 1, 2 in execute 1 (formation-with-leader); agent 3 in …".
-fn describe_phases(scenario: &Scenario, brains: &[AgentBrain]) -> String {
-    let mut groups: Vec<(agent::consensus::Phase, Vec<u32>)> = Vec::new();
-    for b in brains {
-        match groups.iter_mut().find(|(p, _)| *p == b.phase()) {
-            Some((_, ids)) => ids.push(b.id().0),
-            None => groups.push((b.phase(), vec![b.id().0])),
+/// "agent(s) 1, 2 in execute 1 (formation-with-leader); agent(s) 3 in …".
+pub fn describe_phases(scenario: &Scenario, phases: &[(AgentId, Phase)]) -> String {
+    let mut groups: Vec<(Phase, Vec<u32>)> = Vec::new();
+    for &(id, phase) in phases {
+        match groups.iter_mut().find(|(p, _)| *p == phase) {
+            Some((_, ids)) => ids.push(id.0),
+            None => groups.push((phase, vec![id.0])),
         }
     }
     groups.sort();

@@ -1,0 +1,103 @@
+//! `baton run robotarium-5` over Zenoh in one process (deploy's `swarm`
+//! module): the rapier world node and five agent hosts, each on its own
+//! loopback session, in lockstep and in real time.
+
+use baton::report::RunReport;
+use baton::scenarios::{self, robotarium5};
+use baton::sim::SimError;
+use baton::swarm::{self, SwarmClock, SwarmOptions};
+use std::time::Instant;
+
+/// Runs robotarium-5 with `seed` over Zenoh; returns the report whether
+/// or not the plan finished, and the lines printed for team events.
+async fn run(
+    seed: u64,
+    clock: SwarmClock,
+    dt: Option<f64>,
+    max_time: Option<f64>,
+) -> (RunReport, Vec<String>) {
+    let scenario = scenarios::build("robotarium-5", seed).unwrap();
+    let mut options = SwarmOptions::for_scenario(&scenario);
+    options.clock = clock;
+    options.sim.dt = dt.unwrap_or(options.sim.dt);
+    options.sim.max_time = max_time.unwrap_or(options.sim.max_time);
+    let mut lines = Vec::new();
+    let outcome = swarm::run(&scenario, &options, &mut |e| lines.push(e.line())).await;
+    let report = match outcome {
+        Ok(r) => r,
+        Err(SimError::NotFinished { report, .. }) => *report,
+        Err(e) => panic!("the run failed: {e}"),
+    };
+    (report, lines)
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn lockstep_run_is_safe_connected_and_reproducible() {
+    let started = Instant::now();
+    let (a, lines) = run(3, SwarmClock::Lockstep, None, None).await;
+    let first = started.elapsed();
+    eprintln!("{}\n{}", lines.join("\n"), a.summary());
+    assert!(a.finished, "{}", a.summary());
+    assert_eq!(a.transport, "zenoh-lockstep");
+    let world = a.world.expect("a Zenoh run reports the world's contacts");
+    assert_eq!((world.robot_robot, world.robot_wall), (0, 0), "{world:?}");
+    assert_eq!(a.collision_ticks, 0);
+    assert!(a.min_distance >= robotarium5::SAFETY_DISTANCE - 1e-3);
+    assert_eq!(a.connectivity_violations, 0, "{}", a.summary());
+    // The formation starts only once (2,5) and (3,5) are within Δ.
+    let formation = a
+        .transitions
+        .iter()
+        .find(|t| t.k == 1)
+        .expect("transition to 1");
+    let pairs: Vec<(u32, u32)> = formation.new_edges.iter().map(|e| (e.a, e.b)).collect();
+    assert_eq!(pairs, vec![(2, 5), (3, 5)]);
+    for e in &formation.new_edges {
+        let d = e.distance_at_first_execute.expect("formation started");
+        assert!(
+            d <= robotarium5::DELTA,
+            "edge ({}, {}) {d} m when formation began",
+            e.a,
+            e.b
+        );
+    }
+    let m = a.messages.expect("a Zenoh run counts messages");
+    assert_eq!(
+        (m.host_dropped, m.world_commands_dropped, m.monitor_dropped),
+        (0, 0, 0)
+    );
+    assert!(m.world_ticks >= a.ticks);
+
+    // Same seed, same books: everything but wall time and message counts.
+    let (b, _) = run(3, SwarmClock::Lockstep, None, None).await;
+    eprintln!(
+        "lockstep runs: {:.1} s and {:.1} s of wall time for {} ticks",
+        first.as_secs_f64(),
+        started.elapsed().as_secs_f64() - first.as_secs_f64(),
+        a.ticks
+    );
+    assert_eq!(a.deterministic_part(), b.deterministic_part());
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn realtime_run_steps_on_the_wall_clock() {
+    // 3 s of sim time at dt = 0.05 s: 60 steps, about 3 s of wall time.
+    let started = Instant::now();
+    let (r, lines) = run(0, SwarmClock::Realtime, Some(0.05), Some(3.0)).await;
+    let wall = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{}\n{}\nrealtime run: {wall:.2} s of wall time",
+        lines.join("\n"),
+        r.summary()
+    );
+    assert_eq!(r.transport, "zenoh-realtime");
+    assert!(!r.finished, "the plan takes about a minute");
+    let m = r.messages.expect("message counters");
+    assert_eq!(m.world_ticks, 60, "{m:?}");
+    // Real time: the world's 60 steps took about 3 s, never much less.
+    assert!(r.wall_time >= 2.9, "{} s", r.wall_time);
+    assert!(r.ticks >= 55, "{} ticks counted", r.ticks);
+    assert!(lines.iter().any(|l| l.contains("execute 0")), "{lines:?}");
+    let world = r.world.expect("contacts");
+    assert_eq!((world.robot_robot, world.robot_wall), (0, 0));
+}
