@@ -44,7 +44,16 @@ impl NetConfig {
         }
     }
 
-    /// The same, also connecting to `endpoint`.
+    /// A peer listening on exactly `endpoint` (the first peer of a swarm,
+    /// whose address the others are given).
+    pub fn listening_on(endpoint: &str) -> Self {
+        NetConfig {
+            listen: vec![endpoint.to_string()],
+            ..NetConfig::default()
+        }
+    }
+
+    /// A loopback peer (system-chosen port) connecting to `endpoint`.
     pub fn loopback_connecting_to(endpoint: &str) -> Self {
         NetConfig {
             connect: vec![endpoint.to_string()],

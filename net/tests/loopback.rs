@@ -23,12 +23,7 @@ fn state(id: u32, seq: u64) -> AgentState {
 async fn a_state_crosses_between_peers_and_garbage_is_counted() {
     let keys = Keys::new("net-test").unwrap();
     let hub = free_loopback_endpoint().unwrap();
-    let a = open_session(&NetConfig {
-        listen: vec![hub.clone()],
-        ..NetConfig::default()
-    })
-    .await
-    .unwrap();
+    let a = open_session(&NetConfig::listening_on(&hub)).await.unwrap();
     let b = open_session(&NetConfig::loopback_connecting_to(&hub))
         .await
         .unwrap();

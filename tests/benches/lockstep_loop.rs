@@ -72,12 +72,9 @@ async fn measure(n: usize, per_host: usize) -> Vec<f64> {
     );
     let keys = Keys::new(&format!("bench-{n}")).unwrap();
     let endpoint = free_loopback_endpoint().unwrap();
-    let world_session = open_session(&NetConfig {
-        listen: vec![endpoint.clone()],
-        ..NetConfig::default()
-    })
-    .await
-    .unwrap();
+    let world_session = open_session(&NetConfig::listening_on(&endpoint))
+        .await
+        .unwrap();
     let mut hosts = Vec::new();
     for chunk in ids.chunks(per_host) {
         let session = open_session(&NetConfig::loopback_connecting_to(&endpoint))

@@ -34,12 +34,9 @@ async fn the_python_client_decodes_every_agents_state() {
     let ids: Vec<AgentId> = (1..=5).map(AgentId).collect();
     let keys = Keys::new(SWARM).unwrap();
     let endpoint = free_loopback_endpoint().unwrap();
-    let world_session = open_session(&NetConfig {
-        listen: vec![endpoint.clone()],
-        ..NetConfig::default()
-    })
-    .await
-    .unwrap();
+    let world_session = open_session(&NetConfig::listening_on(&endpoint))
+        .await
+        .unwrap();
 
     // The third-party listener, connected to the world's endpoint only.
     let script = concat!(
