@@ -13,6 +13,8 @@
 //! - [`swarm`]: the same scenario over Zenoh in one process: the rapier
 //!   world node and one agent host (own session) per agent, on loopback,
 //!   lockstep or real time. `baton run`'s default.
+//! - [`parts`]: the swarm's parts as separate processes: `baton world`,
+//!   `baton agent`, `baton router`, and what happens when an agent dies.
 //! - [`collect`]: the Zenoh run's books, kept in tick order from the
 //!   world's tick reports and the agents' states.
 //! - [`metrics`]: the run's bookkeeping: phase events, transition timings
@@ -21,6 +23,7 @@
 
 pub mod collect;
 pub mod metrics;
+pub mod parts;
 pub mod report;
 pub mod scenarios;
 pub mod sim;

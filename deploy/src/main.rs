@@ -1,8 +1,11 @@
 //! `baton`: run Baton scenarios. `baton run <scenario>` runs the world node
 //! and one agent host per agent over Zenoh on 127.0.0.1 in this process
 //! (the library's `swarm` module); `--transport inproc` runs the in-process
-//! kinematic simulation instead (the `sim` module).
+//! kinematic simulation instead (the `sim` module). `baton world`,
+//! `baton agent` and `baton router` run the swarm's parts as separate
+//! processes (the `parts` module).
 
+use baton::parts::{self, agent::AgentArgs, world::WorldArgs};
 use baton::scenarios::{self, SCENARIOS};
 use baton::sim::{self, SimError, SimOptions};
 use baton::swarm::{self, SwarmClock, SwarmOptions};
@@ -67,6 +70,38 @@ enum Command {
         #[arg(long)]
         realtime: bool,
     },
+    /// Run only the world node of a scenario; agents join with `baton agent`.
+    ///
+    /// Listens on --listen (default: a free tcp/127.0.0.1 port, printed
+    /// first as `listening on <endpoint>`), waits until every robot's agent
+    /// is ready, then steps (lockstep by default). Prints the team's phase
+    /// events, `tick <n>` every 100 ticks and a summary; exits 0 once every
+    /// agent is past its plan, 1 at --max-time, when every agent left
+    /// before finishing, or on Ctrl-C.
+    ///
+    /// When an agent dies (its Zenoh session and liveliness token vanish),
+    /// the world logs `agent <id> lost` on stderr, publishes an AgentLost
+    /// event on baton/<swarm>/events, stops that robot (no command: zero
+    /// velocity) and stops waiting for it; the other agents drop it from
+    /// their waits and keep running, its consensus values no longer arrive
+    /// and count as not heard, so behaviors that need it do not complete
+    /// and the world runs on until --max-time.
+    World(WorldArgs),
+    /// Host some of a scenario's agents in one process and run them with
+    /// the world (`--connect` to its endpoint).
+    ///
+    /// --ids A..B hosts agents A to B-1 (A..=B includes B); ids the
+    /// scenario does not have are rejected. Exits 0 when the world stopped
+    /// after every hosted agent finished the plan, 1 when it stopped (or
+    /// never ticked) before that.
+    Agent(AgentArgs),
+    /// Run an embedded Zenoh router (mode router, multicast scouting off)
+    /// until Ctrl-C; prints `listening on <endpoint>` when it chose it.
+    Router {
+        /// Endpoint to listen on (repeatable; default a free loopback port).
+        #[arg(long, value_name = "ENDPOINT")]
+        listen: Vec<String>,
+    },
 }
 
 fn write_report(path: &Path, json: &str) -> Result<(), String> {
@@ -75,6 +110,12 @@ fn write_report(path: &Path, json: &str) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    let run = match Cli::parse().command {
+        Command::World(args) => return parts::world::main(args),
+        Command::Agent(args) => return parts::agent::main(args),
+        Command::Router { listen } => return parts::router(listen),
+        run @ Command::Run { .. } => run,
+    };
     let Command::Run {
         scenario,
         seed,
@@ -84,7 +125,10 @@ fn main() -> ExitCode {
         transport,
         lockstep: _,
         realtime,
-    } = Cli::parse().command;
+    } = run
+    else {
+        unreachable!("the other commands returned above")
+    };
     if realtime && transport == Transport::Inproc {
         eprintln!("baton: --realtime needs --transport zenoh");
         return ExitCode::from(2);

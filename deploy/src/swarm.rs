@@ -85,11 +85,23 @@ fn setup<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> SimError {
     move |e| SimError::Setup(format!("{what}: {e}"))
 }
 
-/// A swarm name no other run in this process (or another) uses.
+/// The swarm name of a scenario's parts (`baton world`, `baton agent`)
+/// unless `--swarm` says otherwise: the scenario's name. `baton run`
+/// extends it (see [`swarm_name`]).
+pub fn default_swarm_name(scenario: &str) -> String {
+    scenario.to_string()
+}
+
+/// A swarm name no other run in this process (or another) uses:
+/// [`default_swarm_name`], the process id and a counter.
 fn swarm_name(scenario: &str) -> String {
     static RUNS: AtomicU64 = AtomicU64::new(0);
     let n = RUNS.fetch_add(1, Ordering::Relaxed);
-    format!("{scenario}-{}-{n}", std::process::id())
+    format!(
+        "{}-{}-{n}",
+        default_swarm_name(scenario),
+        std::process::id()
+    )
 }
 
 /// What reaches the run's loop.

@@ -1,0 +1,313 @@
+//! The swarm's parts as separate processes: `baton world` and one
+//! `baton agent --id k` per robot, talking over Zenoh on 127.0.0.1.
+//!
+//! - the five agents and the world complete robotarium-5 in lockstep and
+//!   all exit 0;
+//! - an agent killed (SIGKILL) mid-run is noticed by the world within 1 s
+//!   (an `AgentLost` event on `baton/<swarm>/events`, heard by the test's
+//!   own session, and a stderr line naming it), the world keeps ticking
+//!   with the survivors, nobody collides, and every process ends.
+//!
+//! Every wait has a deadline; a [`Part`] that is dropped (a failed
+//! assertion included) kills its process, so nothing is left running.
+
+use mission_kit::AgentId;
+use mission_kit::wire::{DecodeCounters, Event, EventKind, Keys, WorldTick};
+use net::{NetConfig, decode_sample, open_session};
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
+use std::time::{Duration, Instant};
+
+const BATON: &str = env!("CARGO_BIN_EXE_baton");
+const SCENARIO: &str = "robotarium-5";
+
+/// A line a part printed, or the end of one of its streams.
+enum Line {
+    Out(String),
+    Err(String),
+}
+
+/// A child process whose stdout and stderr lines come through a channel;
+/// killed when dropped.
+struct Part {
+    name: String,
+    child: Child,
+    lines: Receiver<Line>,
+    out: Vec<String>,
+    err: Vec<String>,
+}
+
+impl Part {
+    fn spawn(name: &str, args: &[&str]) -> Part {
+        let mut child = Command::new(BATON)
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("{name}: spawning {BATON}: {e}"));
+        let (tx, lines) = mpsc::channel();
+        let out = child.stdout.take().unwrap();
+        let t = tx.clone();
+        std::thread::spawn(move || {
+            for l in BufReader::new(out).lines().map_while(Result::ok) {
+                let _ = t.send(Line::Out(l));
+            }
+        });
+        let err = child.stderr.take().unwrap();
+        std::thread::spawn(move || {
+            for l in BufReader::new(err).lines().map_while(Result::ok) {
+                let _ = tx.send(Line::Err(l));
+            }
+        });
+        Part {
+            name: name.to_string(),
+            child,
+            lines,
+            out: Vec::new(),
+            err: Vec::new(),
+        }
+    }
+
+    /// Takes lines for up to `timeout`; false once both streams closed.
+    fn pump(&mut self, timeout: Duration) -> bool {
+        match self.lines.recv_timeout(timeout) {
+            Ok(Line::Out(l)) => self.out.push(l),
+            Ok(Line::Err(l)) => self.err.push(l),
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => return false,
+        }
+        while let Ok(l) = self.lines.try_recv() {
+            match l {
+                Line::Out(l) => self.out.push(l),
+                Line::Err(l) => self.err.push(l),
+            }
+        }
+        true
+    }
+
+    /// Waits for a stdout line starting with `prefix`; returns its rest.
+    fn wait_line(&mut self, prefix: &str, within: Duration) -> String {
+        let until = Instant::now() + within;
+        let mut seen = 0;
+        loop {
+            if let Some(l) = self.out[seen..].iter().find(|l| l.starts_with(prefix)) {
+                return l[prefix.len()..].trim().to_string();
+            }
+            seen = self.out.len();
+            let left = until.saturating_duration_since(Instant::now());
+            assert!(
+                !left.is_zero() && self.pump(left.min(Duration::from_millis(200))),
+                "{}: no line {prefix:?} within {within:?}\n{}",
+                self.name,
+                self.transcript()
+            );
+        }
+    }
+
+    /// Waits for the process to exit, at most `within`.
+    fn wait_exit(&mut self, within: Duration) -> ExitStatus {
+        let until = Instant::now() + within;
+        loop {
+            // Reading the streams to their end is how the exit is awaited.
+            let open = self.pump(Duration::from_millis(100));
+            if let Some(status) = self.child.try_wait().unwrap() {
+                while self.pump(Duration::from_millis(100)) {}
+                return status;
+            }
+            if !open {
+                // Both streams closed: the exit is a moment away.
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            assert!(
+                Instant::now() < until,
+                "{}: still running after {within:?}\n{}",
+                self.name,
+                self.transcript()
+            );
+        }
+    }
+
+    fn transcript(&self) -> String {
+        format!(
+            "--- stdout\n{}\n--- stderr\n{}",
+            self.out.join("\n"),
+            self.err.join("\n")
+        )
+    }
+}
+
+impl Drop for Part {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// A swarm name no other test run uses.
+fn swarm(test: &str) -> String {
+    format!("{test}-{}", std::process::id())
+}
+
+fn world(swarm: &str, extra: &[&str]) -> (Part, String) {
+    let mut args = vec!["world", SCENARIO, "--swarm", swarm];
+    args.extend_from_slice(extra);
+    let mut w = Part::spawn("world", &args);
+    let endpoint = w.wait_line("listening on", Duration::from_secs(20));
+    assert!(endpoint.starts_with("tcp/127.0.0.1:"), "{endpoint}");
+    (w, endpoint)
+}
+
+fn agents(swarm: &str, endpoint: &str) -> Vec<Part> {
+    (1..=5u32)
+        .map(|k| {
+            let id = k.to_string();
+            let args = [
+                "agent",
+                SCENARIO,
+                "--swarm",
+                swarm,
+                "--id",
+                &id,
+                "--connect",
+                endpoint,
+            ];
+            Part::spawn(&format!("agent {k}"), &args)
+        })
+        .collect()
+}
+
+#[test]
+fn world_and_five_agent_processes_complete_robotarium_5() {
+    let wall = Instant::now();
+    let swarm = swarm("complete");
+    let (mut world, endpoint) = world(&swarm, &[]);
+    let mut agents = agents(&swarm, &endpoint);
+    let status = world.wait_exit(Duration::from_secs(180));
+    assert!(status.success(), "world: {status}\n{}", world.transcript());
+    assert!(
+        world.out.iter().any(|l| l.contains("collisions: 0 ticks")),
+        "{}",
+        world.transcript()
+    );
+    for a in &mut agents {
+        let status = a.wait_exit(Duration::from_secs(20));
+        assert!(status.success(), "{}: {status}\n{}", a.name, a.transcript());
+    }
+    eprintln!("processes: robotarium-5 done in {:?}", wall.elapsed());
+}
+
+enum Heard {
+    Tick(WorldTick),
+    Event(Event),
+}
+
+#[test]
+fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
+    let swarm = swarm("kill");
+    let (mut world, endpoint) = world(&swarm, &["--max-time", "8"]);
+    let keys = Keys::new(&swarm).unwrap();
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    let (tx, heard) = mpsc::channel();
+    let (session, _subs) = runtime.block_on(async {
+        let session = open_session(&NetConfig::loopback_connecting_to(&endpoint))
+            .await
+            .unwrap();
+        let t = tx.clone();
+        let ticks = (session.declare_subscriber(keys.world_tick()))
+            .callback(move |s| {
+                if let Some(m) = decode_sample(&s, &mut DecodeCounters::default()) {
+                    let _ = t.send(Heard::Tick(m));
+                }
+            })
+            .await
+            .unwrap();
+        let events = (session.declare_subscriber(keys.events()))
+            .callback(move |s| {
+                if let Some(m) = decode_sample(&s, &mut DecodeCounters::default()) {
+                    let _ = tx.send(Heard::Event(m));
+                }
+            })
+            .await
+            .unwrap();
+        (session, (ticks, events))
+    });
+    let mut agents = agents(&swarm, &endpoint);
+    let victim = AgentId(3);
+    let next = |what: &str, until: Instant| -> Heard {
+        let left = until.saturating_duration_since(Instant::now());
+        heard
+            .recv_timeout(left)
+            .unwrap_or_else(|_| panic!("nothing heard in time while waiting for {what}"))
+    };
+
+    // Kill agent 3 once the world is 200 ticks in.
+    let until = Instant::now() + Duration::from_secs(60);
+    let kill_tick = loop {
+        if let Heard::Tick(t) = next("tick 200", until)
+            && t.tick >= 200
+        {
+            break t.tick;
+        }
+    };
+    agents[2].child.kill().unwrap();
+    let killed = Instant::now();
+    let until = killed + Duration::from_secs(5);
+    let mut last_tick = kill_tick;
+    let lost_after = loop {
+        match next("AgentLost", until) {
+            Heard::Event(Event {
+                kind: EventKind::AgentLost { id },
+                ..
+            }) if id == victim => break killed.elapsed(),
+            Heard::Tick(t) => last_tick = last_tick.max(t.tick),
+            Heard::Event(_) => {}
+        }
+    };
+    assert!(
+        lost_after < Duration::from_secs(1),
+        "lost after {lost_after:?}"
+    );
+
+    // The world keeps ticking with the survivors, and nobody collides.
+    // Survivors still waiting for the dead agent's states would take their
+    // 2 s wait deadline on every tick (200 ticks: 400 s); 30 s says they
+    // dropped it.
+    let after_loss = Instant::now();
+    let until = after_loss + Duration::from_secs(30);
+    while last_tick < kill_tick + 200 {
+        if let Heard::Tick(t) = next("ticks after the kill", until) {
+            assert_eq!(t.collisions.agent_agent, 0, "tick {}", t.tick);
+            assert_eq!(t.collisions.agent_wall, 0, "tick {}", t.tick);
+            last_tick = t.tick;
+        }
+    }
+
+    let go_on = after_loss.elapsed();
+    // Everything ends: the world at --max-time, the survivors with it.
+    let status = world.wait_exit(Duration::from_secs(120));
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "world: {status}\n{}",
+        world.transcript()
+    );
+    let named = format!("agent {} lost", victim.0);
+    assert!(
+        world.err.iter().any(|l| l.contains(&named)),
+        "the world names the lost agent\n{}",
+        world.transcript()
+    );
+    for (i, a) in agents.iter_mut().enumerate() {
+        let status = a.wait_exit(Duration::from_secs(20));
+        if i != 2 {
+            assert!(status.code().is_some(), "{}: {status}", a.name);
+        }
+    }
+    runtime.block_on(async { session.close().await.unwrap() });
+    eprintln!(
+        "processes: agent {} lost after {lost_after:?}; 200 more ticks in {go_on:?}",
+        victim.0
+    );
+}
