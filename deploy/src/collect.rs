@@ -202,6 +202,11 @@ impl Collector {
             let (x_now, x_after) = (self.positions(&now), self.positions(&after));
             let tracker = self.tracker.as_mut().expect("made above");
             events.extend(tracker.observe_phases(t, now.time, &x_now, &phases));
+            let (relaxed, braked) = self
+                .filter
+                .values()
+                .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
+            tracker.observe_filter(relaxed, braked);
             tracker.observe_positions(after.time, &x_after);
             let done = tracker.phases().iter().all(|(_, p)| p.k >= plan_len);
             self.count_contacts(&after);

@@ -60,6 +60,10 @@ pub struct Tracker {
     collision_ticks: u64,
     violations: u64,
     max_edge: f64,
+    /// The team's (relaxed, braked) filter totals after the last tick.
+    filter_totals: (u64, u64),
+    /// Per transition, the totals before its first tick.
+    transition_baselines: Vec<(u64, u64)>,
 }
 
 impl Tracker {
@@ -86,6 +90,8 @@ impl Tracker {
             collision_ticks: 0,
             violations: 0,
             max_edge: 0.0,
+            filter_totals: (0, 0),
+            transition_baselines: Vec::new(),
         };
         let (mode, label) = phase_label(&t.plan, Phase::START);
         t.events.push(TeamEvent {
@@ -165,7 +171,11 @@ impl Tracker {
             assembled_at: assembled.then_some(time),
             bound,
             new_edges,
+            relaxed_steps: 0,
+            braked_steps: 0,
+            needed_slack: false,
         });
+        self.transition_baselines.push(self.filter_totals);
     }
 
     /// Records the phases after tick `tick` (decided at `time` on
@@ -268,6 +278,21 @@ impl Tracker {
 
     /// Records distances at `time`: minimum distance, collisions, edges of
     /// running behaviors beyond Δ, and open assemblies that completed.
+    /// Records the team's safety-filter totals (relaxed, braked summed over
+    /// agents) after the tick just given to [`Tracker::observe_phases`]: a
+    /// transition still open counts the relaxed and braked steps since its
+    /// first tick, and is flagged `needed_slack` if any step was relaxed.
+    pub fn observe_filter(&mut self, relaxed: u64, braked: u64) {
+        self.filter_totals = (relaxed, braked);
+        for (t, base) in self.transitions.iter_mut().zip(&self.transition_baselines) {
+            if t.end.is_none() {
+                t.relaxed_steps = relaxed.saturating_sub(base.0);
+                t.braked_steps = braked.saturating_sub(base.1);
+                t.needed_slack = t.relaxed_steps > 0;
+            }
+        }
+    }
+
     pub fn observe_positions(&mut self, time: f64, positions: &[Vec2]) {
         let n = self.ids.len();
         let mut tick_min = f64::INFINITY;
@@ -373,4 +398,38 @@ pub fn brain_counters(brains: &[AgentBrain]) -> Vec<AgentCounters> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// robotarium-5's books, driven by hand: a transition opens when the
+    /// first agent enters Assemble(1) and closes when the last enters
+    /// Execute(1); only relaxed steps in between flag it.
+    fn run_transition(relaxed_during: u64) -> TransitionReport {
+        let s = crate::scenarios::build("robotarium-5", 0).unwrap();
+        let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
+        let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
+        let mut t = Tracker::new(s.plan.clone(), ids.clone(), s.config.barrier, &x);
+        let all = |k: u32, mode: Mode| -> Vec<(AgentId, Phase)> {
+            ids.iter().map(|&id| (id, Phase { k, mode })).collect()
+        };
+        t.observe_phases(1, 0.01, &x, &all(0, Mode::Execute));
+        t.observe_filter(3, 0); // relaxed before the transition: not counted
+        t.observe_phases(2, 0.02, &x, &all(1, Mode::Assemble));
+        t.observe_filter(3 + relaxed_during, 0);
+        t.observe_phases(3, 0.03, &x, &all(1, Mode::Execute));
+        t.observe_filter(100, 0); // after it: not counted either
+        t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
+    }
+
+    #[test]
+    fn a_transition_that_needed_slack_is_flagged() {
+        let clean = run_transition(0);
+        assert!(!clean.needed_slack && clean.relaxed_steps == 0);
+        let slack = run_transition(2);
+        assert!(slack.needed_slack);
+        assert_eq!(slack.relaxed_steps, 2);
+    }
 }

@@ -82,6 +82,13 @@ pub struct TransitionReport {
     /// Max over new edges of the finite-time bound at the start (s).
     pub bound: f64,
     pub new_edges: Vec<EdgeReport>,
+    /// Agent-steps of the transition whose QP needed slack on connectivity
+    /// rows, or had to brake (summed over agents).
+    pub relaxed_steps: u64,
+    pub braked_steps: u64,
+    /// Whether any agent needed slack during the transition: the
+    /// finite-time bound is only guaranteed without it.
+    pub needed_slack: bool,
 }
 
 /// One agent's safety-filter counters (agent::safety::FilterCounters).
@@ -213,6 +220,13 @@ impl RunReport {
                 secs(t.assembled_at.map(|a| a - t.start)),
                 t.bound
             );
+            if t.needed_slack || t.braked_steps > 0 {
+                let _ = writeln!(
+                    s,
+                    "  NEEDED SLACK: {} relaxed and {} braked agent-steps (the bound assumes none)",
+                    t.relaxed_steps, t.braked_steps
+                );
+            }
             let in_range = t.new_edges.iter().filter(|e| e.h0 >= 0.0).count();
             if in_range > 0 {
                 let _ = writeln!(

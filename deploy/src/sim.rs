@@ -213,6 +213,10 @@ pub fn run(
         for event in tracker.observe_phases(tick, time, &x, &phases) {
             on_event(&event);
         }
+        let (relaxed, braked) = brains.iter().fold((0, 0), |(r, b), brain| {
+            (r + brain.counters().relaxed, b + brain.counters().braked)
+        });
+        tracker.observe_filter(relaxed, braked);
         for (xi, ui) in x.iter_mut().zip(&commands) {
             *xi += dt * ui;
         }

@@ -44,6 +44,18 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
     assert_eq!(a.collision_ticks, 0);
     assert!(a.min_distance >= robotarium5::SAFETY_DISTANCE - 1e-3);
     assert_eq!(a.connectivity_violations, 0, "{}", a.summary());
+    // With the scenario's γ, ρ and u_max no transition needs slack, and
+    // each assembles its new edges within its finite-time bound (+1 tick).
+    for t in &a.transitions {
+        assert!(!t.needed_slack, "transition to {} needed slack", t.k);
+        if let Some(at) = t.assembled_at {
+            assert!(
+                at - t.start <= t.bound + a.dt + 1e-9,
+                "transition to {} late",
+                t.k
+            );
+        }
+    }
     // The formation starts only once (2,5) and (3,5) are within Δ.
     let formation = a
         .transitions
