@@ -55,17 +55,7 @@ pub fn parse_range(text: &str) -> Result<Vec<u32>, String> {
 
 /// Runs `baton agent`; returns the process's exit code.
 pub fn main(args: AgentArgs) -> ExitCode {
-    let rt = match super::runtime() {
-        Ok(rt) => rt,
-        Err(code) => return code,
-    };
-    match rt.block_on(run(args)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err((code, msg)) => {
-            eprintln!("baton agent: {msg}");
-            ExitCode::from(code)
-        }
-    }
+    super::block_on_part("agent", run(args))
 }
 
 async fn run(args: AgentArgs) -> Result<(), (u8, String)> {

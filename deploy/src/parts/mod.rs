@@ -150,6 +150,26 @@ pub fn runtime() -> Result<tokio::runtime::Runtime, ExitCode> {
         })
 }
 
+/// Runs a part's async main on a fresh runtime and turns its outcome into
+/// the process exit code: `Err((code, message))` prints
+/// `baton <part>: <message>` on stderr.
+pub fn block_on_part<F>(part: &str, future: F) -> ExitCode
+where
+    F: std::future::Future<Output = Result<(), (u8, String)>>,
+{
+    let rt = match runtime() {
+        Ok(rt) => rt,
+        Err(code) => return code,
+    };
+    match rt.block_on(future) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err((code, msg)) => {
+            eprintln!("baton {part}: {msg}");
+            ExitCode::from(code)
+        }
+    }
+}
+
 /// `baton router`: an embedded Zenoh router (mode router, multicast
 /// scouting off) listening on `listen` (default: a free loopback port,
 /// printed as `listening on <endpoint>`), until Ctrl-C.

@@ -61,17 +61,7 @@ fn id_of(key: &str) -> Option<AgentId> {
 
 /// Runs `baton world`; returns the process's exit code.
 pub fn main(args: WorldArgs) -> ExitCode {
-    let rt = match super::runtime() {
-        Ok(rt) => rt,
-        Err(code) => return code,
-    };
-    match rt.block_on(run(args)) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err((code, msg)) => {
-            eprintln!("baton world: {msg}");
-            ExitCode::from(code)
-        }
-    }
+    super::block_on_part("world", run(args))
 }
 
 async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
