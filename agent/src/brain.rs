@@ -236,6 +236,7 @@ impl AgentBrain {
             heading: percept.pose.heading,
             elapsed,
             neighbors: &states,
+            facts: mission_kit::Facts::none(),
         };
 
         // 1. Consensus (Algorithm 1) on this tick's local flag.

@@ -6,6 +6,7 @@
 //! (Algorithm 1). The framework (crate `agent`) makes ûᵢ safe and decides
 //! when to switch; a behavior only says what it would like to do.
 
+use crate::facts::Facts;
 use crate::geometry::Vec2;
 use crate::graph::Graph;
 use crate::ids::AgentId;
@@ -30,6 +31,9 @@ pub struct BehaviorContext<'a> {
     pub elapsed: f64,
     /// Neighbours whose shared state reached `me` this tick (in range).
     pub neighbors: &'a [NeighborState],
+    /// What `me` knows of the world so far (gossiped facts, see
+    /// [`crate::facts`]).
+    pub facts: &'a Facts,
 }
 
 impl BehaviorContext<'_> {

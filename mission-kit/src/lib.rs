@@ -19,23 +19,31 @@
 //! - [`behavior`]: the [`Behavior`] trait: nominal controller, required
 //!   graph, local completion test, parameters.
 //! - [`behaviors`]: the behaviors shipped so far.
+//! - [`facts`]: [`Facts`], what the team learns while a mission runs
+//!   (target building, subject), merged by gossip deterministically.
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs.
+//! - [`source`]: [`SourceError`], `file:line:column: message` for plan
+//!   and map files.
 //! - [`wire`]: the wire protocol: key expressions, messages and their CBOR
 //!   encoding, with decoding that never panics.
 
 pub mod behavior;
 pub mod behaviors;
+pub mod facts;
 pub mod geometry;
 pub mod graph;
 pub mod ids;
 pub mod plan;
 pub mod pose;
+pub mod source;
 pub mod wire;
 
 pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};
+pub use facts::{Fact, FactValue, Facts};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};
 pub use ids::AgentId;
 pub use plan::{Plan, PlanError};
 pub use pose::Pose;
+pub use source::{Location, SourceError};

@@ -292,6 +292,7 @@ mod tests {
                 heading: 0.0,
                 elapsed: 0.0,
                 neighbors: &all,
+                facts: crate::facts::Facts::none(),
             };
             let u = cp.nominal_control(&ctx);
             let p = pos(k) - c;
@@ -307,11 +308,13 @@ mod tests {
             heading: 0.0,
             elapsed: 0.5,
             neighbors: &all,
+            facts: crate::facts::Facts::none(),
         };
         assert!(!cp.is_complete(&ctx));
         let alone = BehaviorContext {
             elapsed: 5.0,
             neighbors: &[],
+            facts: crate::facts::Facts::none(),
             ..ctx
         };
         assert!(!cp.is_complete(&alone));

@@ -343,6 +343,7 @@ mod tests {
                 heading: 0.0,
                 elapsed: 0.0,
                 neighbors: &all,
+                facts: crate::facts::Facts::none(),
             };
             let u = f.nominal_control(&ctx);
             for axis in 0..2 {
@@ -409,6 +410,7 @@ mod tests {
             heading: 0.0,
             elapsed: 0.0,
             neighbors: &[],
+            facts: crate::facts::Facts::none(),
         };
         assert!((f.nominal_control(&ctx) - Vec2::new(0.1, 0.0)).norm() < 1e-12);
         assert!(!f.is_complete(&ctx));

@@ -60,6 +60,7 @@ fn context<'a>(
         heading: 0.0,
         elapsed: t,
         neighbors: all,
+        facts: crate::facts::Facts::none(),
     }
 }
 
