@@ -18,8 +18,8 @@ use crate::constraints::{
 };
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Graph, NeighborState, Plan, Polygon, Pose,
-    Segment, Vec2,
+    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, NeighborState, Plan, Polygon,
+    Pose, Segment, Vec2,
 };
 use std::sync::Arc;
 
@@ -132,6 +132,8 @@ pub struct AgentBrain {
     filter: SafetyFilter,
     behavior_started: f64,
     rows: Vec<Row>,
+    /// What this agent knows of the world (its sensors and gossip).
+    facts: Facts,
 }
 
 impl AgentBrain {
@@ -147,7 +149,19 @@ impl AgentBrain {
             filter,
             behavior_started: 0.0,
             rows: Vec::new(),
+            facts: Facts::new(),
         }
+    }
+
+    /// What this agent knows: its own detections and what gossip brought.
+    pub fn facts(&self) -> &Facts {
+        &self.facts
+    }
+
+    /// Merges facts (a detection, or a neighbour's table) by the
+    /// deterministic rule of `mission_kit::facts`; true if anything changed.
+    pub fn learn(&mut self, facts: &Facts) -> bool {
+        self.facts.merge(facts)
     }
 
     pub fn id(&self) -> AgentId {
@@ -236,7 +250,7 @@ impl AgentBrain {
             heading: percept.pose.heading,
             elapsed,
             neighbors: &states,
-            facts: mission_kit::Facts::none(),
+            facts: &self.facts,
         };
 
         // 1. Consensus (Algorithm 1) on this tick's local flag.

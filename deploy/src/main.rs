@@ -5,7 +5,7 @@
 //! `baton agent` and `baton router` run the swarm's parts as separate
 //! processes (the `parts` module).
 
-use baton::parts::{self, agent::AgentArgs, world::WorldArgs};
+use baton::parts::{self, RadioOpts, agent::AgentArgs, world::WorldArgs};
 use baton::scenarios::{self, SCENARIOS};
 use baton::sim::{self, SimError, SimOptions};
 use baton::swarm::{self, SwarmClock, SwarmOptions};
@@ -69,6 +69,8 @@ enum Command {
         /// Zenoh: step the world every dt of wall time (sim time = wall time).
         #[arg(long)]
         realtime: bool,
+        #[command(flatten)]
+        radio: RadioOpts,
     },
     /// Run only the world node of a scenario; agents join with `baton agent`.
     ///
@@ -125,6 +127,7 @@ fn main() -> ExitCode {
         transport,
         lockstep: _,
         realtime,
+        radio,
     } = run
     else {
         unreachable!("the other commands returned above")
@@ -133,6 +136,17 @@ fn main() -> ExitCode {
         eprintln!("baton: --realtime needs --transport zenoh");
         return ExitCode::from(2);
     }
+    if !radio.is_perfect() && transport == Transport::Inproc {
+        eprintln!("baton: --delay-min/--delay-max/--loss need --transport zenoh");
+        return ExitCode::from(2);
+    }
+    let radio = match radio.to_config(seed) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("baton: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let scenario = match scenarios::build(&scenario, seed) {
         Ok(s) => s,
         Err(e) => {
@@ -156,8 +170,16 @@ fn main() -> ExitCode {
         (Transport::Zenoh, SwarmClock::Lockstep) => "zenoh on 127.0.0.1, lockstep",
         (Transport::Zenoh, SwarmClock::Realtime) => "zenoh on 127.0.0.1, real time",
     };
+    let radio_note = if radio.delay_max > 0.0 || radio.loss > 0.0 {
+        format!(
+            ", radio delay U[{}, {}] s, loss {}",
+            radio.delay_min, radio.delay_max, radio.loss
+        )
+    } else {
+        String::new()
+    };
     println!(
-        "baton run {} (seed {seed}, dt {} s, max time {} s, {} robots, {how})",
+        "baton run {} (seed {seed}, dt {} s, max time {} s, {} robots, {how}{radio_note})",
         scenario.name,
         options.dt,
         options.max_time,
@@ -171,6 +193,7 @@ fn main() -> ExitCode {
                 sim: options,
                 clock,
                 log: true,
+                radio,
             };
             swarm::run_blocking(&scenario, &swarm_options, &mut print)
         }

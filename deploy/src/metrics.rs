@@ -3,7 +3,10 @@
 //! minimum distance and collisions, connectivity of the running behavior's
 //! graph. [`Tracker::finish`] turns it all into a [`RunReport`].
 
-use crate::report::{AgentCounters, EdgeReport, Entry, RunReport, TeamEvent, TransitionReport};
+use crate::report::{
+    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, RunReport, TeamEvent,
+    TransitionReport,
+};
 use agent::consensus::{Mode, Phase};
 use agent::{AgentBrain, BarrierParams};
 use mission_kit::{AgentId, Graph, Plan, Vec2};
@@ -64,6 +67,13 @@ pub struct Tracker {
     filter_totals: (u64, u64),
     /// Per transition, the totals before its first tick.
     transition_baselines: Vec<(u64, u64)>,
+    /// Per agent (id order): each phase it entered and when.
+    entered: Vec<Vec<(Phase, f64)>>,
+    /// Per agent: ∫‖u‖² dt so far, from the executed displacement.
+    effort: Vec<f64>,
+    /// The positions and time of the previous observation.
+    last_positions: Vec<Vec2>,
+    last_time: f64,
 }
 
 impl Tracker {
@@ -92,6 +102,10 @@ impl Tracker {
             max_edge: 0.0,
             filter_totals: (0, 0),
             transition_baselines: Vec::new(),
+            entered: vec![vec![(Phase::START, 0.0)]; n],
+            effort: vec![0.0; n],
+            last_positions: positions.to_vec(),
+            last_time: 0.0,
         };
         let (mode, label) = phase_label(&t.plan, Phase::START);
         t.events.push(TeamEvent {
@@ -201,6 +215,7 @@ impl Tracker {
         for (i, phase) in listed {
             if phase != self.phases[i] {
                 self.phases[i] = phase;
+                self.entered[i].push((phase, time));
                 entered_now.entry(phase).or_default().push(i);
             }
         }
@@ -295,6 +310,21 @@ impl Tracker {
 
     pub fn observe_positions(&mut self, time: f64, positions: &[Vec2]) {
         let n = self.ids.len();
+        // Control effort ∫‖u‖² dt with the velocity the robot executed over
+        // the last interval (after the world's clipping and contacts).
+        let elapsed = time - self.last_time;
+        if elapsed > 0.0 && positions.len() == n {
+            for i in 0..n {
+                let dx = positions[i] - self.last_positions[i];
+                if dx.norm_squared().is_finite() {
+                    self.effort[i] += dx.norm_squared() / elapsed;
+                }
+            }
+        }
+        if positions.len() == n {
+            self.last_positions.copy_from_slice(positions);
+            self.last_time = time;
+        }
         let mut tick_min = f64::INFINITY;
         for i in 0..n {
             for j in i + 1..n {
@@ -340,6 +370,41 @@ impl Tracker {
     /// The report, given the run's facts the tracker does not see; the
     /// transport-specific parts (`transport`, `world`, `messages`) are
     /// left for the caller to fill in.
+    /// Each agent's behaviors with start (it entered Execute(k)) and end
+    /// (it entered Assemble(k+1) or finished), and its control effort.
+    fn timelines(&self) -> Vec<AgentTimeline> {
+        let len = self.plan.len() as u32;
+        let name = |k: u32| (self.plan.behavior(k as usize)).map_or("?", |b| b.name()).to_string();
+        self.ids
+            .iter()
+            .zip(&self.entered)
+            .zip(&self.effort)
+            .map(|((id, entered), &effort)| {
+                let mut behaviors: Vec<BehaviorSpan> = Vec::new();
+                for &(phase, at) in entered {
+                    if let Some(open) = behaviors.last_mut().filter(|b| b.end.is_none())
+                        && phase > (Phase { k: open.k, mode: Mode::Execute })
+                    {
+                        open.end = Some(at);
+                    }
+                    if phase.mode == Mode::Execute && phase.k < len {
+                        behaviors.push(BehaviorSpan {
+                            k: phase.k,
+                            behavior: name(phase.k),
+                            start: at,
+                            end: None,
+                        });
+                    }
+                }
+                AgentTimeline {
+                    id: id.0,
+                    control_effort: effort,
+                    behaviors,
+                }
+            })
+            .collect()
+    }
+
     #[allow(clippy::too_many_arguments)]
     pub fn finish(
         self,
@@ -351,10 +416,13 @@ impl Tracker {
         finished: bool,
         agents: Vec<AgentCounters>,
     ) -> RunReport {
+        let timelines = self.timelines();
         RunReport {
             transport: "inproc".to_string(),
+            timelines,
             world: None,
             messages: None,
+            radio: None,
             scenario: scenario.to_string(),
             seed,
             dt,

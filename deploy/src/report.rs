@@ -101,6 +101,27 @@ pub struct AgentCounters {
     pub solver_faults: u64,
 }
 
+/// One behavior as one agent ran it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BehaviorSpan {
+    pub k: u32,
+    pub behavior: String,
+    /// When the agent entered Execute(k) (s).
+    pub start: f64,
+    /// When it left: entered Assemble(k+1), or finished the plan (s);
+    /// `null` if it was still running at the end.
+    pub end: Option<f64>,
+}
+
+/// One agent's run: the behaviors it executed and its control effort.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AgentTimeline {
+    pub id: u32,
+    /// ∫‖u‖² dt over the run (m²/s), u the velocity the robot executed.
+    pub control_effort: f64,
+    pub behaviors: Vec<BehaviorSpan>,
+}
+
 /// Contacts the rapier world saw up to the run's last tick (Zenoh runs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct WorldContacts {
@@ -181,10 +202,22 @@ pub struct RunReport {
     pub braked: u64,
     pub solver_faults: u64,
     pub agents: Vec<AgentCounters>,
+    /// Per agent: behaviors with start and end, control effort.
+    pub timelines: Vec<AgentTimeline>,
     /// The rapier world's contacts (Zenoh runs only).
     pub world: Option<WorldContacts>,
     /// Message counters (Zenoh runs only).
     pub messages: Option<MessageCounters>,
+    /// The agents' radio imperfections (Zenoh runs only).
+    pub radio: Option<RadioSettings>,
+}
+
+/// The radio's added delay (uniform, s) and loss probability.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct RadioSettings {
+    pub delay_min: f64,
+    pub delay_max: f64,
+    pub loss: f64,
 }
 
 fn secs(v: Option<f64>) -> String {
@@ -274,6 +307,16 @@ impl RunReport {
             "connectivity violations while executing: {} ticks (longest required edge {:.5} m, Delta = {} m)",
             self.connectivity_violations, self.max_required_edge, self.delta
         );
+        let total: f64 = self.timelines.iter().map(|a| a.control_effort).sum();
+        if let Some(max) = (self.timelines.iter())
+            .max_by(|a, b| a.control_effort.total_cmp(&b.control_effort))
+        {
+            let _ = writeln!(
+                s,
+                "control effort (integral of |u|^2 dt): {total:.4} m^2/s in all, most {:.4} (agent {})",
+                max.control_effort, max.id
+            );
+        }
         let _ = write!(
             s,
             "safety filter: {} relaxed, {} braked, {} solver faults",

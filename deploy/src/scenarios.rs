@@ -1,29 +1,26 @@
 //! The scenarios `baton run` knows: a team, its start, its plan and the
-//! framework's parameters, each built from a seed (which moves the start).
+//! framework's parameters, each built from a plan file and a seed (which
+//! moves the start).
 //!
-//! # `robotarium-5` (DESIGN §6)
-//! Five robots, ids 1..5, in a Robotarium-sized arena (3.2 m × 2 m).
-//! 1. Cyclic pursuit around the origin at R = 0.4 m on the cycle
-//!    1-2-3-4-5-1. On that circle a cycle edge is 2R·sin(π/5) = 0.470 m
-//!    and a diagonal 2R·sin(2π/5) = 0.761 m, so with Δ = 0.6 m the cycle
-//!    is in range and (2,5), (3,5) are not.
-//! 2. Formation with leader 1, goal (0.9, 0): a fan around robot 5, graph
-//!    1-2, 2-3, 3-4, 4-5, 5-1, 2-5, 3-5 (triangles (1,2,5), (2,3,5),
-//!    (3,4,5): minimally rigid), robots 1..4 at 60° steps 0.35 m from 5.
-//!    Its only edges outside the cycle are (2,5) and (3,5), which the
-//!    transition must assemble before the formation may start.
+//! Shipped scenarios are plan files under `missions/` compiled into the
+//! binary (so `baton run robotarium-5` works from anywhere); `baton run
+//! path/to/plan.toml` runs any plan file (see `mission_kit::plan_file` for
+//! the format).
 //!
-//! The robots start on an open arc west of the circle, ids counter-
-//! clockwise, with (1,5) beyond Δ: the first assembly has work to do too.
-//! Barrier: u_max = 0.2 m/s (octagon), Dₐ = 0.17 m, ᾱ(h) = 0.5·sign(h)|h|^0.5
-//! (ρ = 0.5, within the DESIGN's "on time" range), linear α = 10h for
-//! collisions; consensus: min-plus with n = 5 (exact, ≥ any diameter here).
+//! # `robotarium-5` (DESIGN §6, `missions/robotarium-5.toml`)
+//! Five robots, ids 1..5, in a Robotarium-sized arena (3.2 m × 2 m):
+//! cyclic pursuit on the cycle 1-2-3-4-5-1 at R = 0.4 m, then formation
+//! with leader 1 on a minimally rigid fan around robot 5, whose only new
+//! edges are (2,5) and (3,5). Barrier: u_max = 0.2 m/s (octagon),
+//! Dₐ = 0.17 m, ᾱ(h) = 0.5·sign(h)|h|^0.5 (ρ = 0.5), α = 10h for
+//! collisions; consensus: min-plus with n = 5. The file's comments give
+//! the geometry.
 
 use agent::consensus::ConsensusRule;
 use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
-use mission_kit::behaviors::{CyclicPursuit, FormationWithLeader};
-use mission_kit::{AgentId, Behavior, Graph, Plan, Pose, Vec2};
-use std::collections::BTreeMap;
+use mission_kit::plan_file::{ConsensusSpec, FrameworkSpec};
+use mission_kit::{AgentId, MissionPlan, Plan, Pose};
+use std::path::Path;
 use std::sync::Arc;
 use thiserror::Error;
 use world::Arena;
@@ -31,9 +28,11 @@ use world::Arena;
 /// A runnable scenario.
 #[derive(Clone, Debug)]
 pub struct Scenario {
-    pub name: &'static str,
+    pub name: String,
     pub seed: u64,
     pub plan: Arc<Plan>,
+    /// The teams of the plan file, by name.
+    pub teams: std::collections::BTreeMap<String, Vec<AgentId>>,
     pub config: BrainConfig,
     /// Every robot and its starting pose, in id order.
     pub start: Vec<(AgentId, Pose)>,
@@ -44,155 +43,109 @@ pub struct Scenario {
     pub max_time: f64,
 }
 
-/// A known scenario's name and one-line description.
+/// A known scenario's name, one-line description and plan file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ScenarioInfo {
     pub name: &'static str,
     pub summary: &'static str,
+    /// Where the plan lives in the repository, and its text.
+    pub file: &'static str,
+    pub text: &'static str,
 }
 
-/// Every scenario `build` knows.
+/// Every scenario shipped in the binary.
 pub const SCENARIOS: &[ScenarioInfo] = &[ScenarioInfo {
     name: "robotarium-5",
     summary: "5 robots: cyclic pursuit (cycle graph), then formation with leader 1 (assembles (2,5), (3,5))",
+    file: "missions/robotarium-5.toml",
+    text: include_str!("../../missions/robotarium-5.toml"),
 }];
 
 /// Why a scenario could not be built. Unknown names list the known ones,
 /// so the message alone tells the user what to type.
 #[derive(Debug, Error, PartialEq)]
 pub enum ScenarioError {
-    #[error("unknown scenario `{name}`; known scenarios: {known}")]
+    #[error("unknown scenario `{name}`; known scenarios: {known} (or give a plan file, e.g. missions/robotarium-5.toml)")]
     Unknown { name: String, known: String },
+    /// The plan file is wrong; the message is `file:line:column: …`.
+    #[error("{0}")]
+    Plan(String),
     #[error("scenario `{name}` is inconsistent: {reason}")]
-    Invalid { name: &'static str, reason: String },
+    Invalid { name: String, reason: String },
 }
 
-/// Builds the scenario called `name` with `seed`.
+/// Builds the scenario called `name` (a shipped scenario, or the path of a
+/// plan file ending in `.toml`) with `seed`.
 pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
-    match name {
-        "robotarium-5" => robotarium_5(seed),
-        _ => Err(ScenarioError::Unknown {
-            name: name.to_string(),
-            known: SCENARIOS
-                .iter()
-                .map(|s| s.name)
-                .collect::<Vec<_>>()
-                .join(", "),
-        }),
+    if let Some(info) = SCENARIOS.iter().find(|s| s.name == name) {
+        let plan = MissionPlan::from_toml_str(info.file, info.text)
+            .map_err(|e| ScenarioError::Plan(e.to_string()))?;
+        return from_plan(plan, seed);
     }
+    if name.ends_with(".toml") {
+        let plan = MissionPlan::load(Path::new(name)).map_err(|e| ScenarioError::Plan(e.to_string()))?;
+        return from_plan(plan, seed);
+    }
+    Err(ScenarioError::Unknown {
+        name: name.to_string(),
+        known: SCENARIOS
+            .iter()
+            .map(|s| s.name)
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
 }
 
-/// The constants of `robotarium-5`, public for tests and reports.
-pub mod robotarium5 {
-    use mission_kit::Vec2;
-
-    /// Δ, the range every required edge must keep (m).
-    pub const DELTA: f64 = 0.6;
-    /// Dₐ, the minimum centre distance between robots (m).
-    pub const SAFETY_DISTANCE: f64 = 0.17;
-    /// u_max (m/s).
-    pub const U_MAX: f64 = 0.2;
-    /// γ and ρ of the connectivity barrier's ᾱ.
-    pub const GAMMA: f64 = 0.5;
-    pub const RHO: f64 = 0.5;
-    /// Cyclic pursuit: centre, radius (m), angular speed (rad/s).
-    pub const CENTER: Vec2 = Vec2::new(0.0, 0.0);
-    pub const RADIUS: f64 = 0.4;
-    pub const ANGULAR_SPEED: f64 = 0.2;
-    /// Seconds each robot circles before it may call the pursuit done.
-    pub const PURSUIT_MIN_TIME: f64 = 15.0;
-    /// Formation: edge length of the fan (m), the leader's goal.
-    pub const FORMATION_SIDE: f64 = 0.35;
-    pub const GOAL: Vec2 = Vec2::new(0.9, 0.0);
-    /// Where the open start arc is centred, its radius and angular step.
-    pub const START_CENTER: Vec2 = Vec2::new(-0.95, 0.1);
-    pub const START_RADIUS: f64 = 0.4;
-    pub const START_STEP_DEG: f64 = 55.0;
-    /// Largest seed-driven displacement of a start position (m).
-    pub const START_JITTER: f64 = 0.04;
-}
-
-/// SplitMix64, enough to move a start by a seed.
-fn splitmix(state: &mut u64) -> f64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^= z >> 31;
-    (z >> 11) as f64 / (1u64 << 53) as f64
-}
-
-/// The `robotarium-5` scenario (see the module docs).
-pub fn robotarium_5(seed: u64) -> Result<Scenario, ScenarioError> {
-    use robotarium5::*;
-    let invalid = |reason: String| ScenarioError::Invalid {
-        name: "robotarium-5",
-        reason,
-    };
-    let ids: Vec<AgentId> = (1..=5).map(AgentId).collect();
-
-    let mut pursuit =
-        CyclicPursuit::new(&ids, CENTER, RADIUS).map_err(|e| invalid(e.to_string()))?;
-    pursuit.angular_speed = ANGULAR_SPEED;
-    pursuit.min_time = PURSUIT_MIN_TIME;
-
-    let fan = Graph::from_pairs([(1, 2), (2, 3), (3, 4), (4, 5), (5, 1), (2, 5), (3, 5)]);
-    let mut shape: BTreeMap<AgentId, Vec2> = (0..4u32)
-        .map(|k| {
-            let t = std::f64::consts::FRAC_PI_3 * k as f64;
-            (AgentId(k + 1), FORMATION_SIDE * Vec2::new(t.cos(), t.sin()))
-        })
-        .collect();
-    shape.insert(AgentId(5), Vec2::zeros());
-    let formation = FormationWithLeader::from_shape(fan, &shape, AgentId(1), GOAL)
-        .map_err(|e| invalid(e.to_string()))?;
-
-    let behaviors: Vec<Arc<dyn Behavior>> = vec![Arc::new(pursuit), Arc::new(formation)];
-    let plan = Plan::new(ids.iter().copied(), behaviors).map_err(|e| invalid(e.to_string()))?;
-
+/// The agent crate's settings for a plan's framework parameters. The
+/// averaging rule's thresholds sit above the stuck-agent fixed point of
+/// every graph consensus runs over in `plan` (each 𝒢ₖ and each 𝒢ₖ₋₁ ∪ 𝒢ₖ).
+pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, String> {
     let barrier = BarrierParams {
-        delta: DELTA,
-        connectivity: FiniteTimeAlpha::new(GAMMA, RHO).map_err(invalid)?,
-        safety_distance: SAFETY_DISTANCE,
-        collision: ClassK::Linear { gamma: 10.0 },
-        obstacle: ClassK::Linear { gamma: 10.0 },
+        delta: f.delta,
+        connectivity: FiniteTimeAlpha::new(f.gamma, f.rho)?,
+        safety_distance: f.safety_distance,
+        collision: ClassK::Linear { gamma: f.collision_gamma },
+        obstacle: ClassK::Linear { gamma: f.collision_gamma },
         wall_clearance: 0.1,
         obstacle_horizon: 1.0,
-        u_max: Some(U_MAX),
+        u_max: Some(f.u_max),
         input_polygon_sides: 8,
     };
-    let config = BrainConfig::new(
-        barrier,
-        ConsensusRule::MinPlus {
-            n: ids.len() as u32,
-        },
-    );
+    let consensus = match f.consensus {
+        ConsensusSpec::MinPlus { n } => ConsensusRule::MinPlus { n },
+        ConsensusSpec::Averaging => {
+            let bar = (0..plan.len())
+                .flat_map(|k| {
+                    let g = plan.required_graph(k);
+                    let both = if k == 0 { g.clone() } else { g.union(&plan.required_graph(k - 1)) };
+                    [g, both]
+                })
+                .map(|g| agent::consensus::safe_averaging_threshold(&g))
+                .fold(0.0, f64::max);
+            ConsensusRule::Averaging { sigma_bar: bar, eta_bar: bar }
+        }
+    };
+    Ok(BrainConfig::new(barrier, consensus))
+}
 
-    let mut state = seed ^ 0x5EED_0FBA_7000;
-    let start = ids
-        .iter()
-        .enumerate()
-        .map(|(k, &id)| {
-            let t = (k as f64 * START_STEP_DEG).to_radians();
-            let jitter_r = START_JITTER * splitmix(&mut state);
-            let jitter_t = std::f64::consts::TAU * splitmix(&mut state);
-            let p = START_CENTER
-                + START_RADIUS * Vec2::new(t.cos(), t.sin())
-                + jitter_r * Vec2::new(jitter_t.cos(), jitter_t.sin());
-            let heading = std::f64::consts::TAU * splitmix(&mut state);
-            (id, Pose::new(p.x, p.y, heading))
-        })
-        .collect();
-
+/// A scenario from a checked plan file.
+pub fn from_plan(plan: MissionPlan, seed: u64) -> Result<Scenario, ScenarioError> {
+    let invalid = |reason: String| ScenarioError::Invalid {
+        name: plan.name.clone(),
+        reason,
+    };
+    let config = brain_config(&plan.framework, &plan.plan).map_err(invalid)?;
+    let (w, h) = plan.arena.unwrap_or((10.0, 10.0));
     Ok(Scenario {
-        name: "robotarium-5",
+        start: plan.start.poses(&plan.agents, seed),
+        name: plan.name,
         seed,
-        plan: Arc::new(plan),
+        plan: Arc::new(plan.plan),
+        teams: plan.teams,
         config,
-        start,
-        arena: Arena::centered(3.2, 2.0),
-        dt: 0.01,
-        max_time: 300.0,
+        arena: Arena::centered(w, h),
+        dt: plan.dt,
+        max_time: plan.max_time,
     })
 }
 
@@ -203,16 +156,19 @@ mod tests {
     #[test]
     fn unknown_names_list_the_known_scenarios() {
         let err = build("securing-a-building", 0).unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "unknown scenario `securing-a-building`; known scenarios: robotarium-5"
+        assert!(
+            err.to_string().starts_with(
+                "unknown scenario `securing-a-building`; known scenarios: robotarium-5"
+            ),
+            "{err}"
         );
     }
 
     #[test]
     fn robotarium_5_geometry_fits_its_range() {
-        use robotarium5::*;
+        const RADIUS: f64 = 0.4; // the pursuit circle, in the plan file
         let s = build("robotarium-5", 7).unwrap();
+        let (DELTA, SAFETY_DISTANCE) = (s.config.barrier.delta, s.config.barrier.safety_distance);
         let side = 2.0 * RADIUS * (std::f64::consts::PI / 5.0).sin();
         let diagonal = 2.0 * RADIUS * (2.0 * std::f64::consts::PI / 5.0).sin();
         assert!(side < DELTA && diagonal > DELTA);

@@ -22,6 +22,7 @@ use crate::report::{MessageCounters, RunReport, TeamEvent};
 use crate::scenarios::Scenario;
 use crate::sim::{SimError, SimOptions, describe_phases};
 use agent::node::{AgentHost, HostConfig, HostReport};
+use agent::radio::RadioConfig;
 use mission_kit::AgentId;
 use mission_kit::wire::Keys;
 use net::{NetConfig, free_loopback_endpoint, open_session};
@@ -55,6 +56,8 @@ pub struct SwarmOptions {
     pub clock: SwarmClock,
     /// Let the world node log to stderr (lost agents, put failures).
     pub log: bool,
+    /// Every agent's radio (delay and loss on top of range).
+    pub radio: RadioConfig,
 }
 
 impl SwarmOptions {
@@ -64,6 +67,10 @@ impl SwarmOptions {
             sim: SimOptions::for_scenario(scenario),
             clock: SwarmClock::Lockstep,
             log: true,
+            radio: RadioConfig {
+                seed: scenario.seed,
+                ..RadioConfig::default()
+            },
         }
     }
 }
@@ -124,7 +131,7 @@ pub async fn run(
     let ids: Vec<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
     let world = World::new(world_config(scenario, dt), &scenario.start)
         .map_err(setup("the scenario's world"))?;
-    let keys = Keys::new(&swarm_name(scenario.name)).map_err(setup("swarm keys"))?;
+    let keys = Keys::new(&swarm_name(&scenario.name)).map_err(setup("swarm keys"))?;
     let endpoint = free_loopback_endpoint().map_err(setup("world endpoint"))?;
     let world_net = NetConfig {
         listen: vec![endpoint.clone()],
@@ -154,6 +161,7 @@ pub async fn run(
         .map_err(setup("subscribing to telemetry"))?;
 
     let mut host_config = HostConfig::new(keys.clone());
+    host_config.radio = options.radio;
     let mut node_options = NodeOptions::lockstep()
         .with_startup_timeout(STARTUP)
         .with_log(options.log);
@@ -274,6 +282,11 @@ pub async fn run(
     }
     .to_string();
     report.messages = Some(messages(&summary, &reports, monitor));
+    report.radio = Some(crate::report::RadioSettings {
+        delay_min: options.radio.delay_min,
+        delay_max: options.radio.delay_max,
+        loss: options.radio.loss,
+    });
     if report.finished {
         Ok(report)
     } else {

@@ -3,9 +3,10 @@
 //!
 //! - the five agents and the world complete robotarium-5 in lockstep and
 //!   all exit 0;
-//! - an agent killed (SIGKILL) mid-run is noticed by the world within 1 s
-//!   (an `AgentLost` event on `baton/<swarm>/events`, heard by the test's
-//!   own session, and a stderr line naming it), the world keeps ticking
+//! - an agent killed (SIGKILL) mid-run is noticed by the world and by its
+//!   neighbours within 1 s (an `AgentLost` event from each on
+//!   `baton/<swarm>/events`, heard by the test's own session, and stderr
+//!   lines naming it), the world keeps ticking
 //!   with the survivors, nobody collides, and every process ends.
 //!
 //! Every wait has a deadline; a [`Part`] that is dropped (a failed
@@ -15,6 +16,7 @@ use mission_kit::AgentId;
 use mission_kit::wire::{DecodeCounters, Event, EventKind, Keys, WorldTick};
 use net::{NetConfig, decode_sample, open_session};
 use std::io::{BufRead, BufReader};
+use world::node::WORLD_REPORTER;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
@@ -160,6 +162,10 @@ fn world(swarm: &str, extra: &[&str]) -> (Part, String) {
 }
 
 fn agents(swarm: &str, endpoint: &str) -> Vec<Part> {
+    agents_with(swarm, endpoint, &[])
+}
+
+fn agents_with(swarm: &str, endpoint: &str, extra: &[&str]) -> Vec<Part> {
     (1..=5u32)
         .map(|k| {
             let id = k.to_string();
@@ -173,6 +179,8 @@ fn agents(swarm: &str, endpoint: &str) -> Vec<Part> {
                 "--connect",
                 endpoint,
             ];
+            let mut args = args.to_vec();
+            args.extend_from_slice(extra);
             Part::spawn(&format!("agent {k}"), &args)
         })
         .collect()
@@ -196,6 +204,38 @@ fn world_and_five_agent_processes_complete_robotarium_5() {
         assert!(status.success(), "{}: {status}\n{}", a.name, a.transcript());
     }
     eprintln!("processes: robotarium-5 done in {:?}", wall.elapsed());
+}
+
+/// Through an embedded router: `baton router`, then the world and five
+/// agent processes connecting only to it, the world in real time with a
+/// lossy, delayed radio on the agents. The router brings the peers
+/// together (gossip); the world steps on the wall clock, 5 s of sim time.
+#[test]
+fn a_real_time_multi_process_run_through_baton_router() {
+    let swarm = swarm("router");
+    let mut router = Part::spawn("router", &["router"]);
+    let hub = router.wait_line("listening on", Duration::from_secs(20));
+    assert!(hub.starts_with("tcp/127.0.0.1:"), "{hub}");
+    let (mut world, _own) = world(&swarm, &["--connect", &hub, "--realtime", "--max-time", "5"]);
+    let radio = ["--delay-min", "0.01", "--delay-max", "0.05", "--loss", "0.05"];
+    let mut agents = agents_with(&swarm, &hub, &radio);
+    let started = Instant::now();
+    let status = world.wait_exit(Duration::from_secs(120));
+    let wall = started.elapsed();
+    // Not finished at --max-time (the plan takes about a minute): exit 1,
+    // with the summary printed and no collision.
+    assert_eq!(status.code(), Some(1), "world: {status}\n{}", world.transcript());
+    let out = world.out.join("\n");
+    assert!(out.contains("tick 400"), "the world ticked on the wall clock\n{out}");
+    assert!(out.contains("collisions: 0 ticks"), "{out}");
+    assert!(out.contains("execute 0"), "the team started the pursuit\n{out}");
+    // Real time: 5 s of sim time cannot take much less than 5 s.
+    assert!(wall >= Duration::from_millis(4500), "{wall:?}");
+    for a in &mut agents {
+        let status = a.wait_exit(Duration::from_secs(20));
+        assert_eq!(status.code(), Some(1), "{}: {status}\n{}", a.name, a.transcript());
+    }
+    drop(router);
 }
 
 enum Heard {
@@ -255,20 +295,31 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
     let killed = Instant::now();
     let until = killed + Duration::from_secs(5);
     let mut last_tick = kill_tick;
-    let lost_after = loop {
-        match next("AgentLost", until) {
+    // The world, and every hosted agent linked to the victim in the newest
+    // tick, publish an `AgentLost` event. The victim's cycle neighbours 2
+    // and 4 are kept in range by the barrier, so they must be among them.
+    let expected = [WORLD_REPORTER, AgentId(2), AgentId(4)];
+    let mut noticed: Vec<(AgentId, Duration)> = Vec::new();
+    while !expected.iter().all(|by| noticed.iter().any(|(n, _)| n == by)) {
+        match next("AgentLost from the world and the neighbours", until) {
             Heard::Event(Event {
                 kind: EventKind::AgentLost { id },
+                agent,
                 ..
-            }) if id == victim => break killed.elapsed(),
+            }) if id == victim => noticed.push((agent, killed.elapsed())),
             Heard::Tick(t) => last_tick = last_tick.max(t.tick),
             Heard::Event(_) => {}
         }
-    };
-    assert!(
-        lost_after < Duration::from_secs(1),
-        "lost after {lost_after:?}"
-    );
+    }
+    for (by, after) in &noticed {
+        assert!(
+            *after < Duration::from_secs(1),
+            "agent {} lost after {after:?} for {}",
+            victim.0,
+            if *by == WORLD_REPORTER { "the world".to_string() } else { format!("agent {}", by.0) }
+        );
+    }
+    let lost_after = noticed.iter().map(|(_, d)| *d).max().expect("three heard");
 
     // The world keeps ticking with the survivors, and nobody collides.
     // Survivors still waiting for the dead agent's states would take their
@@ -303,6 +354,15 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
         let status = a.wait_exit(Duration::from_secs(20));
         if i != 2 {
             assert!(status.code().is_some(), "{}: {status}", a.name);
+        }
+        if i == 1 || i == 3 {
+            let named = format!("agent {}: neighbour {} lost", i + 1, victim.0);
+            assert!(
+                a.err.iter().any(|l| l.contains(&named)),
+                "{} says it lost its neighbour\n{}",
+                a.name,
+                a.transcript()
+            );
         }
     }
     runtime.block_on(async { session.close().await.unwrap() });

@@ -4,7 +4,7 @@
 
 use baton::metrics::{COLLISION_TOLERANCE, CONNECTIVITY_TOLERANCE};
 use baton::report::{Entry, RunReport};
-use baton::scenarios::{self, robotarium5};
+use baton::scenarios;
 use baton::sim::{self, SimError, SimOptions};
 
 fn run(seed: u64) -> RunReport {
@@ -31,13 +31,13 @@ fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
         // Safety: never closer than Dₐ (up to the discrete-time hair).
         assert_eq!(r.collision_ticks, 0, "seed {seed}");
         assert!(
-            r.min_distance >= robotarium5::SAFETY_DISTANCE - COLLISION_TOLERANCE,
+            r.min_distance >= r.safety_distance - COLLISION_TOLERANCE,
             "seed {seed}: min distance {}",
             r.min_distance
         );
         // Connectivity: required edges stay within Δ while their behavior runs.
         assert_eq!(r.connectivity_violations, 0, "seed {seed}");
-        assert!(r.max_required_edge <= robotarium5::DELTA + CONNECTIVITY_TOLERANCE);
+        assert!(r.max_required_edge <= r.delta + CONNECTIVITY_TOLERANCE);
         assert_eq!(r.braked, 0, "seed {seed}");
 
         // The formation's new edges: out of range when the transition
@@ -52,20 +52,20 @@ fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
         assert_eq!(pairs, vec![(2, 5), (3, 5)]);
         for e in &t.new_edges {
             assert!(
-                e.distance_at_start > robotarium5::DELTA,
+                e.distance_at_start > r.delta,
                 "seed {seed}: {e:?}"
             );
             assert!(e.bound > 0.0);
             let first = e.distance_at_first_execute.expect("formation started");
             let last = e.distance_at_last_execute.expect("every agent started it");
             assert!(
-                first <= robotarium5::DELTA,
+                first <= r.delta,
                 "seed {seed}: ({}, {}) at {first}",
                 e.a,
                 e.b
             );
             assert!(
-                last <= robotarium5::DELTA,
+                last <= r.delta,
                 "seed {seed}: ({}, {}) at {last}",
                 e.a,
                 e.b

@@ -23,6 +23,8 @@
 //!   (target building, subject), merged by gossip deterministically.
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs.
+//! - [`plan_file`]: [`MissionPlan`], a plan file (TOML): teams, stages,
+//!   framework parameters, start; every error located.
 //! - [`source`]: [`SourceError`], `file:line:column: message` for plan
 //!   and map files.
 //! - [`wire`]: the wire protocol: key expressions, messages and their CBOR
@@ -35,6 +37,7 @@ pub mod geometry;
 pub mod graph;
 pub mod ids;
 pub mod plan;
+pub mod plan_file;
 pub mod pose;
 pub mod source;
 pub mod wire;
@@ -45,5 +48,6 @@ pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};
 pub use ids::AgentId;
 pub use plan::{Plan, PlanError};
+pub use plan_file::MissionPlan;
 pub use pose::Pose;
 pub use source::{Location, SourceError};

@@ -3,7 +3,7 @@
 //! loopback session, in lockstep and in real time.
 
 use baton::report::RunReport;
-use baton::scenarios::{self, robotarium5};
+use baton::scenarios;
 use baton::sim::SimError;
 use baton::swarm::{self, SwarmClock, SwarmOptions};
 use std::time::Instant;
@@ -42,7 +42,7 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
     let world = a.world.expect("a Zenoh run reports the world's contacts");
     assert_eq!((world.robot_robot, world.robot_wall), (0, 0), "{world:?}");
     assert_eq!(a.collision_ticks, 0);
-    assert!(a.min_distance >= robotarium5::SAFETY_DISTANCE - 1e-3);
+    assert!(a.min_distance >= a.safety_distance - 1e-3);
     assert_eq!(a.connectivity_violations, 0, "{}", a.summary());
     // With the scenario's γ, ρ and u_max no transition needs slack, and
     // each assembles its new edges within its finite-time bound (+1 tick).
@@ -67,7 +67,7 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
     for e in &formation.new_edges {
         let d = e.distance_at_first_execute.expect("formation started");
         assert!(
-            d <= robotarium5::DELTA,
+            d <= a.delta,
             "edge ({}, {}) {d} m when formation began",
             e.a,
             e.b
@@ -80,6 +80,26 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
     );
     assert!(m.world_ticks >= a.ticks);
 
+    // Per agent: both behaviors with start ≤ end, and the effort spent.
+    assert_eq!(a.timelines.len(), 5);
+    for t in &a.timelines {
+        let ks: Vec<u32> = t.behaviors.iter().map(|b| b.k).collect();
+        assert_eq!(ks, vec![0, 1], "agent {}", t.id);
+        for b in &t.behaviors {
+            let end = b.end.expect("finished runs close every behavior");
+            assert!(b.start <= end && end <= a.sim_time + 1e-9, "agent {}: {b:?}", t.id);
+        }
+        assert!(t.control_effort > 0.0 && t.control_effort.is_finite());
+    }
+    // Every key the report writes is documented in docs/report.md.
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/report.md"))
+        .expect("docs/report.md");
+    let json: serde_json::Value = serde_json::from_str(&a.to_json()).unwrap();
+    let mut keys = std::collections::BTreeSet::new();
+    collect_keys(&json, &mut keys);
+    let missing: Vec<&String> = keys.iter().filter(|k| !doc.contains(&format!("`{k}`"))).collect();
+    assert!(missing.is_empty(), "keys not in docs/report.md: {missing:?}");
+
     // Same seed, same books: everything but wall time and message counts.
     let (b, _) = run(3, SwarmClock::Lockstep, None, None).await;
     eprintln!(
@@ -89,6 +109,40 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
         a.ticks
     );
     assert_eq!(a.deterministic_part(), b.deterministic_part());
+}
+
+fn collect_keys(v: &serde_json::Value, keys: &mut std::collections::BTreeSet<String>) {
+    match v {
+        serde_json::Value::Object(m) => {
+            for (k, v) in m {
+                keys.insert(k.clone());
+                collect_keys(v, keys);
+            }
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|v| collect_keys(v, keys)),
+        _ => {}
+    }
+}
+
+/// The paper's robustness test: the agents' radios delay every
+/// neighbour's state by U[0.02, 0.1] s and lose 10 % of them. The run
+/// still finishes, safely and connected; losses are counted.
+#[tokio::test(flavor = "multi_thread")]
+async fn lockstep_run_with_radio_delay_and_loss_finishes_safely() {
+    let scenario = scenarios::build("robotarium-5", 5).unwrap();
+    let mut options = SwarmOptions::for_scenario(&scenario);
+    options.radio.delay_min = 0.02;
+    options.radio.delay_max = 0.1;
+    options.radio.loss = 0.1;
+    let r = swarm::run(&scenario, &options, &mut |_| {}).await.unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("{}", r.summary());
+    assert!(r.finished);
+    assert_eq!(r.collision_ticks, 0);
+    assert_eq!(r.connectivity_violations, 0, "{}", r.summary());
+    let m = r.messages.unwrap();
+    let lost = m.radio_lost as f64 / m.radio_sent as f64;
+    assert!((0.07..0.13).contains(&lost), "lost {lost} of states, asked 0.1");
+    assert_eq!(r.radio.unwrap().loss, 0.1);
 }
 
 #[tokio::test(flavor = "multi_thread")]

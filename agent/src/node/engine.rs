@@ -10,7 +10,7 @@
 use super::HostConfig;
 use super::hosted::{HostedAgent, Outbox};
 use super::report::{AgentReport, HostReport};
-use mission_kit::wire::{AgentState, Role, Topic, WorldTick};
+use mission_kit::wire::{AgentState, Event, EventKind, Role, Topic, WorldTick};
 use mission_kit::{AgentId, Graph};
 use std::collections::{BTreeMap, BTreeSet};
 use tokio::sync::{mpsc, oneshot, watch};
@@ -39,6 +39,10 @@ pub(crate) struct Engine {
     alive: BTreeSet<AgentId>,
     pending: Option<Pending>,
     last_tick_at: Option<Instant>,
+    /// The link graph and sim time of the newest tick: who counts as a
+    /// hosted agent's neighbour when a liveliness token goes away.
+    last_links: Graph,
+    last_time: f64,
     report: HostReport,
     publish: watch::Sender<HostReport>,
 }
@@ -59,6 +63,8 @@ impl Engine {
             alive,
             pending: None,
             last_tick_at: None,
+            last_links: Graph::default(),
+            last_time: 0.0,
             report: HostReport::default(),
             publish,
         };
@@ -116,8 +122,8 @@ impl Engine {
                     let id = AgentId(id);
                     if alive || self.agents.contains_key(&id) {
                         self.alive.insert(id);
-                    } else {
-                        self.alive.remove(&id);
+                    } else if self.alive.remove(&id) {
+                        self.on_agent_lost(id).await;
                     }
                 }
                 Some(Topic::Alive(Role::World, _)) if !alive => self.report.world_stopped = true,
@@ -126,6 +132,30 @@ impl Engine {
         }
         self.progress().await;
         self.refresh();
+    }
+
+    /// Agent `lost`'s liveliness token went away: every hosted agent that
+    /// had it as a neighbour in the newest link graph says so, in the
+    /// report and as an `AgentLost` event under its own id. The lockstep
+    /// wait stops waiting for `lost` at once (it is no longer alive).
+    async fn on_agent_lost(&mut self, lost: AgentId) {
+        let noticed_by: Vec<AgentId> = self
+            .agents
+            .keys()
+            .copied()
+            .filter(|&me| self.last_links.neighbors(me).any(|j| j == lost))
+            .collect();
+        for by in noticed_by {
+            self.report.lost_neighbors.push((by, lost));
+            let event = Event {
+                time: self.last_time,
+                agent: by,
+                kind: EventKind::AgentLost { id: lost },
+                ..Event::default()
+            };
+            let r = net::put_message(&self.session, &self.config.keys.events(), &event).await;
+            self.report.publish_errors += u64::from(r.is_err());
+        }
     }
 
     fn on_state(&mut self, state: AgentState) {
@@ -152,6 +182,8 @@ impl Engine {
         }
         let now = Instant::now();
         self.last_tick_at = Some(now);
+        self.last_links = tick.link_graph();
+        self.last_time = tick.time;
         self.report.world_stopped = false;
         let waiting = self
             .agents

@@ -46,6 +46,9 @@ pub struct HostReport {
     pub world_stopped: bool,
     /// Agents whose liveliness token is alive (hosted ones included).
     pub alive: BTreeSet<AgentId>,
+    /// (hosted agent, lost neighbour): a neighbour in the newest link
+    /// graph whose liveliness token went away, in the order noticed.
+    pub lost_neighbors: Vec<(AgentId, AgentId)>,
     pub agents: BTreeMap<AgentId, AgentReport>,
 }
 

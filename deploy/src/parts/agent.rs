@@ -10,7 +10,7 @@
 //! vanishes or it goes silent for 5 s). Exit 0 if all its agents finished
 //! the plan by then, 1 otherwise.
 
-use super::{HOST_WAIT_DEADLINE, NetOpts, STARTUP, ScenarioOpts, ready_key};
+use super::{HOST_WAIT_DEADLINE, NetOpts, RadioOpts, STARTUP, ScenarioOpts, ready_key};
 use agent::node::{AgentHost, HostConfig};
 use clap::Args;
 use mission_kit::AgentId;
@@ -22,6 +22,8 @@ pub struct AgentArgs {
     pub scenario: ScenarioOpts,
     #[command(flatten)]
     pub net: NetOpts,
+    #[command(flatten)]
+    pub radio: RadioOpts,
     /// An agent to host (repeatable).
     #[arg(long, value_name = "N", required_unless_present = "ids")]
     pub id: Vec<u32>,
@@ -92,6 +94,7 @@ async fn run(args: AgentArgs) -> Result<(), (u8, String)> {
         .map_err(|e| setup(e.to_string()))?;
     let mut config = HostConfig::new(keys.clone());
     config.wait_deadline = HOST_WAIT_DEADLINE;
+    config.radio = args.radio.to_config(args.scenario.seed).map_err(setup)?;
     let host = AgentHost::start(
         session.clone(),
         config,
@@ -131,9 +134,26 @@ async fn run(args: AgentArgs) -> Result<(), (u8, String)> {
         )),
         Some(_) => {
             let mut rx = host.watch();
-            tokio::select! {
-                _ = rx.wait_for(|r| r.world_stopped) => Ok(()),
-                _ = tokio::signal::ctrl_c() => Err((1, format!("agents {names}: interrupted"))),
+            let mut said = 0;
+            loop {
+                let report = rx.borrow_and_update().clone();
+                for (by, lost) in &report.lost_neighbors[said..] {
+                    eprintln!(
+                        "baton agent: agent {}: neighbour {} lost (liveliness token gone); \
+                         it is no longer waited for",
+                        by.0, lost.0
+                    );
+                }
+                said = report.lost_neighbors.len();
+                if report.world_stopped {
+                    break Ok(());
+                }
+                tokio::select! {
+                    changed = rx.changed() => if changed.is_err() { break Ok(()) },
+                    _ = tokio::signal::ctrl_c() => {
+                        break Err((1, format!("agents {names}: interrupted")))
+                    }
+                }
             }
         }
     };

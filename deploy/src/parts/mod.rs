@@ -54,6 +54,7 @@
 pub mod agent;
 pub mod world;
 
+use agent::radio::RadioConfig;
 use clap::Args;
 use mission_kit::wire::Keys;
 use net::NetConfig;
@@ -93,6 +94,57 @@ impl NetOpts {
     }
 }
 
+/// The paper's communication imperfections (Section V's robustness
+/// test), applied by each agent's radio to what it hears from neighbours:
+/// a uniformly distributed delay and independent packet loss. Range (the
+/// world's link graph) always applies. `baton run` and `baton agent` take
+/// them; the seed is `--seed`, mixed with each agent's id.
+#[derive(Args, Clone, Debug, Default)]
+pub struct RadioOpts {
+    /// Smallest delay added to a neighbour's message (s of sim time).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    pub delay_min: f64,
+    /// Largest delay added to a neighbour's message (s of sim time);
+    /// delays are uniform in [--delay-min, --delay-max].
+    #[arg(long, value_name = "SECONDS")]
+    pub delay_max: Option<f64>,
+    /// Probability that a neighbour's message is lost, in [0, 1).
+    #[arg(long, value_name = "P", default_value_t = 0.0)]
+    pub loss: f64,
+}
+
+impl RadioOpts {
+    /// The radio these options describe, or an error naming the flag.
+    pub fn to_config(&self, seed: u64) -> Result<RadioConfig, String> {
+        let delay_max = self.delay_max.unwrap_or(self.delay_min);
+        if !(self.delay_min >= 0.0 && self.delay_min.is_finite()) {
+            return Err(format!("--delay-min must be a finite number ≥ 0 s, got {}", self.delay_min));
+        }
+        if !(delay_max >= self.delay_min && delay_max.is_finite()) {
+            return Err(format!(
+                "--delay-max must be finite and ≥ --delay-min ({} s), got {delay_max}",
+                self.delay_min
+            ));
+        }
+        if !(0.0..1.0).contains(&self.loss) {
+            return Err(format!("--loss must be in [0, 1), got {}", self.loss));
+        }
+        let config = RadioConfig {
+            delay_min: self.delay_min,
+            delay_max,
+            loss: self.loss,
+            seed,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Whether the radio is imperfect at all.
+    pub fn is_perfect(&self) -> bool {
+        self.delay_min == 0.0 && self.delay_max.unwrap_or(0.0) == 0.0 && self.loss == 0.0
+    }
+}
+
 /// Scenario options every part takes.
 #[derive(Args, Clone, Debug)]
 pub struct ScenarioOpts {
@@ -116,7 +168,7 @@ impl ScenarioOpts {
             format!("{e}\n{}", known.join("\n"))
         })?;
         let name =
-            (self.swarm.clone()).unwrap_or_else(|| crate::swarm::default_swarm_name(scenario.name));
+            (self.swarm.clone()).unwrap_or_else(|| crate::swarm::default_swarm_name(&scenario.name));
         let keys = Keys::new(&name).map_err(|e| format!("swarm name {name:?}: {e}"))?;
         Ok((scenario, keys))
     }

@@ -9,11 +9,14 @@
 //! - [`FormationWithLeader`]: the paper's distance-based formation law
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
+//! - [`Stage`]: a plan step in which each team runs its own behavior over
+//!   the union of their graphs, optionally ended early by a fact.
 
 mod cyclic_pursuit;
 mod formation;
 mod hold;
 mod rendezvous;
+mod stage;
 #[cfg(test)]
 mod testkit;
 
@@ -21,3 +24,4 @@ pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use hold::Hold;
 pub use rendezvous::Rendezvous;
+pub use stage::{Stage, StageError, TeamPart};

@@ -1,0 +1,179 @@
+//! The plan file as written: serde types mirroring the TOML, with spans on
+//! everything a later check may need to point at. Nothing here is checked
+//! beyond its type; `build` turns a [`PlanDoc`] into a runnable mission.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanDoc {
+    pub mission: MissionDoc,
+    #[serde(default)]
+    pub framework: FrameworkDoc,
+    /// Team name → members. Optional: without it, one team `all` holds
+    /// every agent.
+    #[serde(default)]
+    pub teams: BTreeMap<Spanned<String>, Spanned<Vec<Spanned<u32>>>>,
+    pub start: Option<Spanned<StartDoc>>,
+    /// `[[stage]]` tables, run in order.
+    #[serde(default, rename = "stage")]
+    pub stages: Vec<Spanned<StageDoc>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionDoc {
+    pub name: Spanned<String>,
+    #[serde(default)]
+    pub description: String,
+    /// Every robot of the mission.
+    pub agents: Spanned<Vec<Spanned<u32>>>,
+    /// The arena (width, height) in m, centred on the origin.
+    pub arena: Option<Spanned<[f64; 2]>>,
+    /// Default tick (s) and time limit (s) of a run.
+    #[serde(default = "default_dt")]
+    pub dt: Spanned<f64>,
+    #[serde(default = "default_max_time")]
+    pub max_time: Spanned<f64>,
+}
+
+fn default_dt() -> Spanned<f64> {
+    Spanned::new(0..0, 0.01)
+}
+
+fn default_max_time() -> Spanned<f64> {
+    Spanned::new(0..0, 300.0)
+}
+
+/// The framework's parameters (DESIGN §2): barrier, consensus.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrameworkDoc {
+    /// Δ, the radio range every required edge keeps (m).
+    pub delta: Spanned<f64>,
+    /// Dₐ, the minimum centre distance between robots (m).
+    pub safety_distance: Spanned<f64>,
+    /// u_max (m/s); the input bound is an inscribed polygon.
+    pub u_max: Spanned<f64>,
+    /// ᾱ(h) = γ·sign(h)|h|^ρ of the connectivity rows.
+    pub gamma: Spanned<f64>,
+    pub rho: Spanned<f64>,
+    /// Linear α(h) = γ_c·h of the collision and wall rows.
+    pub collision_gamma: Spanned<f64>,
+    /// `min-plus` (exact, needs `n` ≥ the graph's diameter; default n =
+    /// team size) or `averaging`.
+    pub consensus: Spanned<String>,
+}
+
+impl Default for FrameworkDoc {
+    fn default() -> Self {
+        let s = |v: f64| Spanned::new(0..0, v);
+        FrameworkDoc {
+            delta: s(0.6),
+            safety_distance: s(0.17),
+            u_max: s(0.2),
+            gamma: s(0.5),
+            rho: s(0.5),
+            collision_gamma: s(10.0),
+            consensus: Spanned::new(0..0, "min-plus".to_string()),
+        }
+    }
+}
+
+/// Where the robots start.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartDoc {
+    /// Explicit positions: agent id (as a string key) → [x, y].
+    #[serde(default)]
+    pub positions: BTreeMap<Spanned<String>, Spanned<[f64; 2]>>,
+    /// Or an arc: agents in id order at angles 0, step, 2·step, …
+    pub arc: Option<Spanned<ArcDoc>>,
+    /// Largest seed-driven displacement of each start position (m).
+    #[serde(default)]
+    pub jitter: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArcDoc {
+    pub center: [f64; 2],
+    pub radius: f64,
+    pub step_deg: f64,
+}
+
+/// One `[[stage]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StageDoc {
+    pub name: Spanned<String>,
+    /// The stage ends early for an agent once it knows this fact.
+    pub until: Option<Spanned<String>>,
+    /// Team name → its behavior in this stage.
+    pub teams: BTreeMap<Spanned<String>, Spanned<BehaviorDoc>>,
+}
+
+/// A behavior with its parameters; `behavior = "<name>"` picks the kind.
+///
+/// Fields here carry no spans: serde buffers an internally tagged enum,
+/// which loses them, so errors inside a behavior point at its table.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "behavior", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum BehaviorDoc {
+    /// Stay put for `dwell` seconds.
+    Hold {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        #[serde(default)]
+        dwell: f64,
+    },
+    /// ûᵢ = k Σⱼ (xⱼ − xᵢ) over `graph` (default: complete), done within ε.
+    Rendezvous {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        #[serde(default = "one")]
+        gain: f64,
+        #[serde(default = "rendezvous_epsilon")]
+        epsilon: f64,
+    },
+    /// Circle `center` at `radius` on a cycle graph in team order (or `order`).
+    CyclicPursuit {
+        center: [f64; 2],
+        radius: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        angular_speed: Option<f64>,
+        min_time: Option<f64>,
+    },
+    /// The paper's distance-based formation on `edges`, with `shape`
+    /// (agent id → [x, y]) giving the distances and `leader` pulled to `goal`.
+    FormationWithLeader {
+        leader: u32,
+        goal: [f64; 2],
+        edges: Vec<[u32; 2]>,
+        shape: BTreeMap<String, [f64; 2]>,
+    },
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn rendezvous_epsilon() -> f64 {
+    0.05
+}
+
+/// A required graph over a team: a named family in the team's id order, or
+/// explicit edges.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum GraphDoc {
+    /// `"complete"`, `"cycle"`, `"line"`, `"star"` (centre: first member)
+    /// or `"none"`.
+    Family(String),
+    /// `[[1, 2], [2, 3]]`
+    Edges(Vec<[u32; 2]>),
+}

@@ -1,0 +1,167 @@
+//! Mission plan files (TOML): the mission's robots, its teams, the
+//! framework's parameters, where the robots start, and the stages.
+//!
+//! ```toml
+//! [mission]
+//! name = "two-teams"
+//! agents = [1, 2, 3, 4]
+//! arena = [4.0, 3.0]          # width, height (m), centred on the origin
+//!
+//! [framework]                 # DESIGN §2; every field optional
+//! delta = 0.6                 # Δ (m)
+//! safety_distance = 0.17      # Dₐ (m)
+//! u_max = 0.2                 # m/s
+//! gamma = 0.5                 # ᾱ(h) = γ·sign(h)|h|^ρ
+//! rho = 0.5
+//! consensus = "min-plus"      # or "averaging"
+//!
+//! [teams]                     # optional: without it, team `all`
+//! red = [1, 2]
+//! blue = [3, 4]
+//!
+//! [start]
+//! positions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3], 4 = [0.3, 0.3] }
+//! jitter = 0.02               # seed-driven displacement (m)
+//!
+//! [[stage]]
+//! name = "meet"
+//! teams.red = { behavior = "rendezvous", graph = "complete" }
+//! teams.blue = { behavior = "hold", dwell = 2.0 }
+//! ```
+//!
+//! A stage gives each named team a behavior; its required graph is the
+//! union of the teams' (see [`crate::behaviors::Stage`]). `until = "fact"`
+//! ends a stage early once an agent knows the fact.
+//!
+//! Every error is `file:line:column: message` ([`SourceError`]): TOML
+//! syntax, unknown fields, a missing field, an unknown behavior (the
+//! message lists the known ones), an unknown team, an edge or a shape
+//! entry naming an agent outside the team, an empty team, a bad number.
+//! Nothing is built unless the whole file is right.
+//!
+//! # Layout
+//! - [`doc`]: the serde types, as written.
+//! - `build`: the checks, and the [`MissionPlan`] they produce.
+
+pub mod doc;
+
+mod build;
+#[cfg(test)]
+mod tests;
+
+use crate::geometry::Vec2;
+use crate::ids::AgentId;
+use crate::plan::Plan;
+use crate::pose::Pose;
+use crate::source::SourceError;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The consensus rule a plan asks for (the agent crate implements both).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ConsensusSpec {
+    /// Exact min-plus consensus with horizon `n` (the team size).
+    MinPlus { n: u32 },
+    /// The paper's averaging rule.
+    Averaging,
+}
+
+/// The framework's parameters as numbers; the agent crate turns them into
+/// its barrier and sequencer settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameworkSpec {
+    pub delta: f64,
+    pub safety_distance: f64,
+    pub u_max: f64,
+    pub gamma: f64,
+    pub rho: f64,
+    pub collision_gamma: f64,
+    pub consensus: ConsensusSpec,
+}
+
+/// Where the robots start, before the seed's jitter.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StartSpec {
+    Positions { at: BTreeMap<AgentId, Vec2>, jitter: f64 },
+    /// Agents in id order at angles 0, step, 2·step, … on a circle.
+    Arc { center: Vec2, radius: f64, step_deg: f64, jitter: f64 },
+}
+
+impl StartSpec {
+    /// Every agent's start pose for `seed`: the written position moved by
+    /// at most `jitter` in a seed-driven direction, and a seed-driven
+    /// heading. The same seed gives the same start.
+    pub fn poses(&self, agents: &[AgentId], seed: u64) -> Vec<(AgentId, Pose)> {
+        let mut state = seed ^ 0x5EED_0FBA_7000;
+        let (jitter, base): (f64, Vec<Vec2>) = match self {
+            StartSpec::Positions { at, jitter } => (*jitter, agents.iter().map(|a| at[a]).collect()),
+            StartSpec::Arc { center, radius, step_deg, jitter } => (
+                *jitter,
+                (0..agents.len())
+                    .map(|k| {
+                        let t = (k as f64 * step_deg).to_radians();
+                        center + *radius * Vec2::new(t.cos(), t.sin())
+                    })
+                    .collect(),
+            ),
+        };
+        agents
+            .iter()
+            .zip(base)
+            .map(|(&id, p)| {
+                let r = jitter * splitmix(&mut state);
+                let t = std::f64::consts::TAU * splitmix(&mut state);
+                let p = p + r * Vec2::new(t.cos(), t.sin());
+                let heading = std::f64::consts::TAU * splitmix(&mut state);
+                (id, Pose::new(p.x, p.y, heading))
+            })
+            .collect()
+    }
+}
+
+/// SplitMix64 in [0, 1): enough to move a start by a seed.
+fn splitmix(state: &mut u64) -> f64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// A checked plan file.
+#[derive(Clone, Debug)]
+pub struct MissionPlan {
+    pub name: String,
+    pub description: String,
+    pub agents: Vec<AgentId>,
+    pub teams: BTreeMap<String, Vec<AgentId>>,
+    /// One behavior per stage ([`crate::behaviors::Stage`]).
+    pub plan: Plan,
+    pub framework: FrameworkSpec,
+    pub start: StartSpec,
+    /// (width, height) in m, centred on the origin, if given.
+    pub arena: Option<(f64, f64)>,
+    pub dt: f64,
+    pub max_time: f64,
+}
+
+impl MissionPlan {
+    /// Parses and checks a plan; `file` names it in errors.
+    pub fn from_toml_str(file: &str, text: &str) -> Result<MissionPlan, SourceError> {
+        let doc: doc::PlanDoc =
+            toml::from_str(text).map_err(|e| SourceError::from_toml(file, text, &e))?;
+        build::build(&build::Source { file, text }, doc)
+    }
+
+    /// Reads, parses and checks the plan file at `path`.
+    pub fn load(path: &Path) -> Result<MissionPlan, SourceError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SourceError {
+            file: name.clone(),
+            location: crate::source::Location { line: 0, column: 0 },
+            message: format!("cannot read the plan file: {e}"),
+        })?;
+        MissionPlan::from_toml_str(&name, &text)
+    }
+}

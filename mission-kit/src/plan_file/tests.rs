@@ -1,0 +1,152 @@
+//! Plan files: the shipped robotarium-5 plan, and one test per kind of
+//! mistake, each asserting the message and the line it points at.
+
+use super::*;
+use crate::graph::Graph;
+
+const ROBOTARIUM_5: &str = include_str!("../../../missions/robotarium-5.toml");
+
+const SMALL: &str = r#"[mission]
+name = "small"
+agents = [1, 2, 3]
+
+[teams]
+red = [1, 2]
+blue = [3]
+
+[start]
+positions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3] }
+
+[[stage]]
+name = "meet"
+teams.red = { behavior = "rendezvous" }
+teams.blue = { behavior = "hold", dwell = 1.0 }
+"#;
+
+/// The error of `text`, and its line.
+fn error(text: &str) -> (String, usize) {
+    let e = MissionPlan::from_toml_str("bad.toml", text).unwrap_err();
+    let s = e.to_string();
+    assert!(s.starts_with(&format!("bad.toml:{}:", e.location.line)), "{s}");
+    (s, e.location.line)
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines().position(|l| l.contains(needle)).expect("needle in text") + 1
+}
+
+#[test]
+fn the_shipped_robotarium_5_plan_loads() {
+    let m = MissionPlan::from_toml_str("robotarium-5.toml", ROBOTARIUM_5).unwrap();
+    assert_eq!(m.name, "robotarium-5");
+    assert_eq!(m.agents, (1..=5).map(AgentId).collect::<Vec<_>>());
+    assert_eq!(m.plan.len(), 2);
+    assert_eq!(m.plan.behavior(0).unwrap().name(), "cyclic-pursuit");
+    assert_eq!(m.framework.delta, 0.6);
+    assert_eq!(m.framework.consensus, ConsensusSpec::MinPlus { n: 5 });
+    assert_eq!(m.arena, Some((3.2, 2.0)));
+    let pursuit = m.plan.required_graph(0);
+    assert_eq!(pursuit, Graph::cycle(&m.agents));
+    let new: Vec<(u32, u32)> = (m.plan.required_graph(1).edges_missing_from(&pursuit))
+        .iter()
+        .map(|e| (e.ends().0.0, e.ends().1.0))
+        .collect();
+    assert_eq!(new, vec![(2, 5), (3, 5)]);
+    let a = m.start.poses(&m.agents, 7);
+    assert_eq!(a, m.start.poses(&m.agents, 7), "a seed gives one start");
+    assert_ne!(a, m.start.poses(&m.agents, 8));
+}
+
+#[test]
+fn a_small_two_team_plan_loads() {
+    let m = MissionPlan::from_toml_str("small.toml", SMALL).unwrap();
+    assert_eq!(m.teams["red"], vec![AgentId(1), AgentId(2)]);
+    assert_eq!(m.plan.required_graph(0), Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)])));
+    assert_eq!(m.start.poses(&m.agents, 0).len(), 3);
+}
+
+#[test]
+fn syntax_errors_name_the_line() {
+    let text = SMALL.replace("blue = [3]", "blue = [3");
+    let (msg, line) = error(&text);
+    assert!(line >= line_of(&text, "blue = [3"), "{msg}");
+}
+
+#[test]
+fn unknown_behaviors_list_the_known_ones() {
+    let text = SMALL.replace("\"hold\", dwell = 1.0", "\"dance\"");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "dance"), "{msg}");
+    assert!(msg.contains("unknown variant `dance`") && msg.contains("rendezvous"), "{msg}");
+    eprintln!("{msg}");
+}
+
+#[test]
+fn unknown_teams_list_the_defined_ones() {
+    let text = SMALL.replace("teams.blue", "teams.green");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "teams.green"), "{msg}");
+    assert!(msg.contains("team `green`, which is not defined; teams: blue, red"), "{msg}");
+}
+
+#[test]
+fn edges_to_missing_agents_are_refused() {
+    let text = SMALL.replace(
+        "{ behavior = \"rendezvous\" }",
+        "{ behavior = \"rendezvous\", graph = [[1, 2], [2, 7]] }",
+    );
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "[2, 7]"), "{msg}");
+    assert!(msg.contains("agent 7 is not in the team (members: 1, 2)"), "{msg}");
+    // A team listing an agent the mission does not have.
+    let text = SMALL.replace("blue = [3]", "blue = [3, 9]");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "blue = [3, 9]"), "{msg}");
+    assert!(msg.contains("agent 9, which is not in the mission (agents: 1, 2, 3)"), "{msg}");
+}
+
+#[test]
+fn empty_teams_are_refused() {
+    let text = SMALL.replace("blue = [3]", "blue = []");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "blue = []"), "{msg}");
+    assert!(msg.contains("team `blue` is empty"), "{msg}");
+}
+
+#[test]
+fn missing_required_fields_are_named() {
+    let text = SMALL.replace("name = \"meet\"\n", "");
+    let (msg, _) = error(&text);
+    assert!(msg.contains("missing field `name`"), "{msg}");
+    let text = ROBOTARIUM_5.replace("leader = 1\n", "");
+    let (msg, line) = error(&text);
+    assert!(msg.contains("missing field `leader`"), "{msg}");
+    // The formation's table (serde buffers the behavior, so not the exact key).
+    assert!(line > line_of(&text, "name = \"formation-with-leader\""), "{msg}");
+    eprintln!("{msg}");
+}
+
+#[test]
+fn unknown_fields_and_bad_numbers_are_refused() {
+    let text = SMALL.replace("dwell = 1.0", "dwel = 1.0");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "dwel"), "{msg}");
+    assert!(msg.contains("unknown field `dwel`"), "{msg}");
+    let text = ROBOTARIUM_5.replace("delta = 0.6 ", "delta = -0.6");
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "delta = -0.6"), "{msg}");
+    assert!(msg.contains("framework.delta must be a positive distance"), "{msg}");
+}
+
+#[test]
+fn a_plan_without_stages_or_start_is_refused() {
+    let no_stages = &SMALL[..SMALL.find("[[stage]]").unwrap()];
+    let (msg, _) = error(no_stages);
+    assert!(msg.contains("no stages"), "{msg}");
+    let no_start = SMALL.replace("[start]\npositions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3] }\n", "");
+    let (msg, _) = error(&no_start);
+    assert!(msg.contains("no [start]"), "{msg}");
+    let missing = SMALL.replace(", 3 = [0.0, 0.3]", "");
+    let (msg, _) = error(&missing);
+    assert!(msg.contains("no position for agent 3"), "{msg}");
+}
