@@ -25,6 +25,7 @@
 //!   before anything runs.
 //! - [`source`]: [`SourceError`], `file:line:column: message` for plan
 //!   and map files.
+//! - [`voronoi`]: Voronoi cells clipped to (non-convex, holed) domains, coverage cost, Lloyd.
 //! - [`wire`]: the wire protocol: key expressions, messages and their CBOR
 //!   encoding, with decoding that never panics.
 
@@ -37,6 +38,7 @@ pub mod ids;
 pub mod plan;
 pub mod pose;
 pub mod source;
+pub mod voronoi;
 pub mod wire;
 
 pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};

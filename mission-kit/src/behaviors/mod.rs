@@ -9,7 +9,9 @@
 //! - [`FormationWithLeader`]: the paper's distance-based formation law
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
+//! - [`Coverage`]: Voronoi area coverage, ûᵢ = sat(k (Cᵢ − xᵢ)) (Lloyd/Cortés).
 
+mod coverage;
 mod cyclic_pursuit;
 mod formation;
 mod hold;
@@ -17,6 +19,7 @@ mod rendezvous;
 #[cfg(test)]
 mod testkit;
 
+pub use coverage::Coverage;
 pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use hold::Hold;
