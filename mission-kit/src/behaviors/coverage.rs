@@ -20,11 +20,14 @@
 //! neighbour j is out of range, i's cell is larger than its true cell
 //! (it is the cell of a partition without j) and overlaps j's, so Cᵢ is
 //! biased towards j's region and the team may settle where the locally
-//! computed cells are centroidal but the true partition is not. The
-//! computed cell equals the true one whenever the range exceeds
-//! 2 maxₚ∈Vᵢ ‖p − xᵢ‖ (every site that could cut Vᵢ is heard; Cortés,
-//! Martínez & Bullo, "Spatially-distributed coverage optimization and
-//! control with limited-range interactions", ESAIM COCV 2005).
+//! computed cells are centroidal but the true partition is not. Agent i can
+//! check locally whether its cell is exact: if it hears every robot within
+//! range ρ and its computed cell has radius R ≤ ρ/2 ([`Cell::radius`]), no
+//! unheard robot can cut it (Cortés, Martínez & Bullo, "Spatially-distributed
+//! coverage optimization and control with limited-range interactions", ESAIM
+//! COCV 2005; tested in `voronoi::tests`). With a 0.5 m radio range this
+//! holds only for cells of radius ≤ 0.25 m, so in a building the team acts
+//! on overlapping, over-large cells until it is dense enough.
 //!
 //! # Required graph and completion
 //! The graph is the caller's (e.g. a line over the team, or the plan's); it

@@ -119,6 +119,22 @@ impl Cell {
         m
     }
 
+    /// R = the largest distance from the site to a point of the cell (0 for
+    /// an empty cell). The local-exactness test of Cortés, Martínez & Bullo
+    /// (2005): if the cell computed from every site within distance ρ of
+    /// xᵢ has R ≤ ρ/2, it is the true cell, since any site beyond ρ has its
+    /// bisector farther than ρ/2 ≥ R from xᵢ and cannot cut it. So an agent
+    /// that hears everyone within radio range ρ can tell on its own whether
+    /// its cell is exact.
+    pub fn radius(&self) -> f64 {
+        let x = self.site.position;
+        self.pieces
+            .iter()
+            .flat_map(|p| p.vertices.iter())
+            .map(|v| (v - x).norm())
+            .fold(0.0, f64::max)
+    }
+
     /// Centroid of the area, `None` for an empty cell.
     pub fn centroid(&self) -> Option<Vec2> {
         self.moments(&Uniform, &Quadrature::default()).centroid()

@@ -25,13 +25,21 @@
 //! lines ([`Cell::boundary`]) with no bridges.
 //!
 //! # Why not the `geo` crate
-//! geo (0.33) has a Voronoi module and polygon boolean operations, but it
-//! would add geo, its robust-predicates and i_overlay stacks to every agent
-//! binary (DESIGN §1: an agent for a real robot stays small), and the
-//! project brief reports its Voronoi clipping wrong on non-convex domains;
-//! we did not link it, so we cannot confirm or refute that here. What the
-//! cells need is small: a constrained triangulation (from `spade`, already
-//! in the workspace through rapier's parry) and convex half-plane clips.
+//! geo (0.33) has `Voronoi::voronoi_cells_with_params` with a
+//! `VoronoiClip::Polygon` boundary, but reading its source
+//! (`geo/src/algorithm/voronoi.rs`) shows two faults on our domains: it
+//! skips the clip for every cell whose bounding box lies inside the clip
+//! polygon's bounding box — right for a rectangle, wrong for an L, a U or a
+//! building with walls, where such a cell comes back unclipped over the
+//! notch or the walls — and it flattens multi-part intersections into the
+//! output list, so a cell split in two (or clipped away) shifts every later
+//! index and "cell i belongs to robot i" no longer holds. It would also add
+//! geo and its i_overlay/rstar stacks to every agent binary (DESIGN §1: an
+//! agent for a real robot stays small). We do not link geo, so these points
+//! are not demonstrated by a test here. What the cells need is small: a
+//! constrained triangulation (from `spade`, the same triangulator geo uses,
+//! already in the workspace through rapier's parry) and convex half-plane
+//! clips.
 //!
 //! # Edge cases (all tested, none gives NaN)
 //! - Two robots at exactly the same point: split by symbolic perturbation

@@ -418,3 +418,48 @@ proptest! {
         prop_assert!(err <= 1e-9);
     }
 }
+
+#[test]
+fn a_cell_from_the_sites_in_range_is_exact_when_its_radius_is_at_most_half_the_range() {
+    // The limited-range test the Coverage behavior documents: the cell from
+    // the sites within ρ is a superset of the true cell, and equal to it
+    // whenever its radius R satisfies 2R ≤ ρ.
+    let mut exact_cases = 0;
+    let mut inexact_cases = 0;
+    for (name, d) in all_domains() {
+        let (min, max) = d.bounds();
+        let size = (max - min).norm();
+        for seed in 0..10 {
+            let mut rng = Rng::new(500 + seed);
+            let x: Vec<Vec2> = (0..10).map(|_| rng.in_domain(&d)).collect();
+            let sites: Vec<Site> = x
+                .iter()
+                .enumerate()
+                .map(|(i, &p)| Site::new(i as u64, p))
+                .collect();
+            for rho in [0.2 * size, 0.35 * size, 0.6 * size] {
+                for me in &sites {
+                    let full = cell_of(&d, *me, &sites);
+                    let near: Vec<Site> = sites
+                        .iter()
+                        .copied()
+                        .filter(|s| (s.position - me.position).norm() <= rho)
+                        .collect();
+                    let local = cell_of(&d, *me, &near);
+                    assert!(local.area() >= full.area() - 1e-12, "{name}/{seed}");
+                    if 2.0 * local.radius() <= rho {
+                        exact_cases += 1;
+                        assert!((local.area() - full.area()).abs() < 1e-12, "{name}/{seed}");
+                    } else if local.area() > full.area() + 1e-9 {
+                        inexact_cases += 1;
+                    }
+                }
+            }
+        }
+    }
+    // Both branches were exercised.
+    assert!(
+        exact_cases > 50 && inexact_cases > 50,
+        "{exact_cases} {inexact_cases}"
+    );
+}

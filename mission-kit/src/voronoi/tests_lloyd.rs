@@ -156,7 +156,12 @@ fn lloyd_gathers_robots_where_a_gaussian_density_peaks() {
     // More robots near the peak than a uniform density would put there.
     let near = |xs: &[Vec2]| xs.iter().filter(|p| (*p - peak).norm() < 3.0).count();
     let u = run_lloyd(&d, x0, &Uniform, &q, 250).last;
-    assert!(near(&r.last) > near(&u), "{} vs {}", near(&r.last), near(&u));
+    assert!(
+        near(&r.last) > near(&u),
+        "{} vs {}",
+        near(&r.last),
+        near(&u)
+    );
 }
 
 #[test]
