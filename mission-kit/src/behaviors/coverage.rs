@@ -74,7 +74,7 @@ fn finite(p: Vec2) -> bool {
 
 impl Coverage {
     /// Coverage of `domain` with uniform density over `graph`.
-    /// Defaults: k = 1 /s, v = 0.2 m/s, ε = 0.02 m, quadrature h = 0.25 m.
+    /// Defaults: k = 1 /s, v = 0.2 m/s, ε = 0.02 m, quadrature h = 0.5 m.
     pub fn new(graph: Graph, domain: impl Into<Arc<Domain>>) -> Self {
         Coverage {
             graph,

@@ -129,10 +129,14 @@ pub struct Quadrature {
 }
 
 impl Default for Quadrature {
-    /// h = 0.25 m: a Gaussian of σ = 0.5 m is integrated to about 1e-9
-    /// relative error, one of σ ≥ 1 m to about 1e-11 (module docs).
+    /// h = 0.5 m: a Gaussian of σ = 0.5 m is integrated to about 6e-8
+    /// relative error, one of σ ≥ 1 m to about 1e-9 (module docs). Cost,
+    /// measured: one cell of 8 in the 12 m × 8 m test building with a
+    /// Gaussian density takes ≈ 0.64 ms at h = 0.25 m and ≈ 0.23 ms at
+    /// h = 0.5 m (uniform density: 10–25 µs, no subdivision); the long thin
+    /// triangles beside 10 cm walls take most of it.
     fn default() -> Self {
-        Quadrature { max_edge: 0.25 }
+        Quadrature { max_edge: 0.5 }
     }
 }
 
