@@ -27,6 +27,7 @@
 //!   framework parameters, start; every error located.
 //! - [`source`]: [`SourceError`], `file:line:column: message` for plan
 //!   and map files.
+//! - [`voronoi`]: Voronoi cells clipped to (non-convex, holed) domains, coverage cost, Lloyd.
 //! - [`wire`]: the wire protocol: key expressions, messages and their CBOR
 //!   encoding, with decoding that never panics.
 
@@ -40,6 +41,7 @@ pub mod plan;
 pub mod plan_file;
 pub mod pose;
 pub mod source;
+pub mod voronoi;
 pub mod wire;
 
 pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};

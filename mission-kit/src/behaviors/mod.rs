@@ -11,7 +11,9 @@
 //!   pulled to a goal.
 //! - [`Stage`]: a plan step in which each team runs its own behavior over
 //!   the union of their graphs, optionally ended early by a fact.
+//! - [`Coverage`]: Voronoi area coverage, ûᵢ = sat(k (Cᵢ − xᵢ)) (Lloyd/Cortés).
 
+mod coverage;
 mod cyclic_pursuit;
 mod formation;
 mod hold;
@@ -20,6 +22,7 @@ mod stage;
 #[cfg(test)]
 mod testkit;
 
+pub use coverage::Coverage;
 pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use hold::Hold;
