@@ -240,13 +240,48 @@ impl Behavior for Containment {
         vec![
             p("goal_x", self.goal.x, "m", "x of the safe zone"),
             p("goal_y", self.goal.y, "m", "y of the safe zone"),
-            p("radius", self.radius, "m", "r, radius of the ring about the centre"),
-            p("lead", self.lead, "m", "l, how far the centre leads the subject"),
-            p("escort_speed", self.escort_speed, "m/s", "v_e, saturation of the nominal control"),
-            p("radial_gain", self.radial_gain, "1/s", "k_r, gain holding the radius"),
-            p("spacing_gain", self.spacing_gain, "1/s", "k_theta, gain evening the gaps"),
-            p("epsilon", self.epsilon, "m", "centre-to-goal distance when done"),
-            p("radius_tolerance", self.radius_tolerance, "m", "allowed radius error when done"),
+            p(
+                "radius",
+                self.radius,
+                "m",
+                "r, radius of the ring about the centre",
+            ),
+            p(
+                "lead",
+                self.lead,
+                "m",
+                "l, how far the centre leads the subject",
+            ),
+            p(
+                "escort_speed",
+                self.escort_speed,
+                "m/s",
+                "v_e, saturation of the nominal control",
+            ),
+            p(
+                "radial_gain",
+                self.radial_gain,
+                "1/s",
+                "k_r, gain holding the radius",
+            ),
+            p(
+                "spacing_gain",
+                self.spacing_gain,
+                "1/s",
+                "k_theta, gain evening the gaps",
+            ),
+            p(
+                "epsilon",
+                self.epsilon,
+                "m",
+                "centre-to-goal distance when done",
+            ),
+            p(
+                "radius_tolerance",
+                self.radius_tolerance,
+                "m",
+                "allowed radius error when done",
+            ),
         ]
     }
 }
@@ -277,14 +312,20 @@ mod tests {
         assert!(Containment::new(&ids(4), FACT, g, 0.3, 0.0).is_err());
         let ok = Containment::new(&ids(4), FACT, g, 0.3, 0.1).unwrap();
         // r·cos(π/4) ≈ 0.212.
-        assert!(matches!(ok.clone().with_lead(0.22), Err(ContainmentError::LeadTooLong { .. })));
+        assert!(matches!(
+            ok.clone().with_lead(0.22),
+            Err(ContainmentError::LeadTooLong { .. })
+        ));
         assert!(ok.with_lead(0.2).is_ok());
     }
 
     #[test]
     fn unknown_subject_means_hold_and_not_done() {
         let b = Containment::new(&ids(4), FACT, Vec2::new(1.0, 1.0), 0.3, 0.1).unwrap();
-        let heard = [NeighborState { id: AgentId(2), position: Vec2::new(0.3, 0.0) }];
+        let heard = [NeighborState {
+            id: AgentId(2),
+            position: Vec2::new(0.3, 0.0),
+        }];
         let ctx = lone_context(AgentId(1), Vec2::zeros(), 3.0, &heard, Facts::none());
         assert_eq!(b.nominal_control(&ctx), Vec2::zeros());
         assert!(!b.is_complete(&ctx));
@@ -310,7 +351,12 @@ mod tests {
         // sim), and they split along the ring.
         let mut sim = Sim::new(
             &ids(4),
-            vec![Vec2::new(1.3, 1.0), Vec2::new(1.3, 1.0), Vec2::new(0.7, 1.0), Vec2::new(1.0, 0.7)],
+            vec![
+                Vec2::new(1.3, 1.0),
+                Vec2::new(1.3, 1.0),
+                Vec2::new(0.7, 1.0),
+                Vec2::new(1.0, 0.7),
+            ],
             0.01,
             0.2,
         );
@@ -360,7 +406,10 @@ mod tests {
                 );
             }
             assert!(done, "seed {seed}: not done, subject at {s:?}");
-            assert!((s - goal).norm() <= 0.15 + 0.05, "seed {seed}: subject at {s:?}");
+            assert!(
+                (s - goal).norm() <= 0.15 + 0.05,
+                "seed {seed}: subject at {s:?}"
+            );
         }
     }
 }

@@ -11,7 +11,11 @@ pub fn saturate(u: Vec2, max_speed: f64) -> Vec2 {
         return Vec2::zeros();
     }
     let n = u.norm();
-    if n > max_speed { u * (max_speed / n) } else { u }
+    if n > max_speed {
+        u * (max_speed / n)
+    } else {
+        u
+    }
 }
 
 /// The saturated proportional go-to-point law ûᵢ = sat_v(k (g − xᵢ)):

@@ -149,7 +149,10 @@ mod tests {
         );
         assert!(matches!(
             GoToGoal::new(g.clone(), BTreeMap::new(), 0.0, 0.01),
-            Err(GoToGoalError::Parameter(NotPositive { name: "max_speed", .. }))
+            Err(GoToGoalError::Parameter(NotPositive {
+                name: "max_speed",
+                ..
+            }))
         ));
         assert!(GoToGoal::new(g.clone(), BTreeMap::new(), 0.2, -1.0).is_err());
         let ok = GoToGoal::new(g, BTreeMap::new(), 0.2, 0.01).unwrap();

@@ -29,7 +29,10 @@ pub fn convex_hull(points: &[Vec2]) -> Vec<Vec2> {
         };
         for &p in iter {
             while hull.len() >= start + 2
-                && cross(hull[hull.len() - 1] - hull[hull.len() - 2], p - hull[hull.len() - 2]) <= 0.0
+                && cross(
+                    hull[hull.len() - 1] - hull[hull.len() - 2],
+                    p - hull[hull.len() - 2],
+                ) <= 0.0
             {
                 hull.pop();
             }
@@ -105,7 +108,11 @@ mod tests {
             for _ in 0..50 {
                 let p = Vec2::new(rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2));
                 if (hull.closest_boundary_point(p) - p).norm() > 1e-9 {
-                    assert_eq!(inside_convex_hull(&pts, p), hull.contains(p), "seed {seed} {p:?}");
+                    assert_eq!(
+                        inside_convex_hull(&pts, p),
+                        hull.contains(p),
+                        "seed {seed} {p:?}"
+                    );
                 }
             }
             // Every input point is inside its own hull.

@@ -119,9 +119,7 @@ impl LeaderFollower {
             .filter(|&n| n != leader)
             .filter_map(|n| {
                 let h = hops[&n];
-                tree.neighbors(n)
-                    .find(|m| hops[m] + 1 == h)
-                    .map(|p| (n, p))
+                tree.neighbors(n).find(|m| hops[m] + 1 == h).map(|p| (n, p))
             })
             .collect();
         Ok(LeaderFollower {
@@ -149,7 +147,14 @@ impl LeaderFollower {
         max_speed: f64,
     ) -> Result<Self, LeaderFollowerError> {
         let leader = *order.first().ok_or(LeaderFollowerError::NotATree)?;
-        Self::new(Graph::line(order), leader, goal, spacing, leader_speed, max_speed)
+        Self::new(
+            Graph::line(order),
+            leader,
+            goal,
+            spacing,
+            leader_speed,
+            max_speed,
+        )
     }
 
     pub fn leader(&self) -> AgentId {
@@ -236,8 +241,8 @@ impl Behavior for LeaderFollower {
         let Some(p) = ctx.neighbor(parent) else {
             return false;
         };
-        let spaced = ((p.position - ctx.position).norm() - self.spacing).abs()
-            <= self.spacing_tolerance;
+        let spaced =
+            ((p.position - ctx.position).norm() - self.spacing).abs() <= self.spacing_tolerance;
         let clear = ctx
             .neighbors
             .iter()
@@ -254,17 +259,57 @@ impl Behavior for LeaderFollower {
             meaning,
         };
         vec![
-            p("leader", self.leader.0 as f64, "id", "the agent that walks to the goal"),
+            p(
+                "leader",
+                self.leader.0 as f64,
+                "id",
+                "the agent that walks to the goal",
+            ),
             p("goal_x", self.goal.x, "m", "x of the leader's goal"),
             p("goal_y", self.goal.y, "m", "y of the leader's goal"),
-            p("spacing", self.spacing, "m", "d, follower-to-parent distance"),
-            p("leader_speed", self.leader_speed, "m/s", "v_l, the leader's top speed"),
-            p("max_speed", self.max_speed, "m/s", "v, the followers' top speed"),
+            p(
+                "spacing",
+                self.spacing,
+                "m",
+                "d, follower-to-parent distance",
+            ),
+            p(
+                "leader_speed",
+                self.leader_speed,
+                "m/s",
+                "v_l, the leader's top speed",
+            ),
+            p(
+                "max_speed",
+                self.max_speed,
+                "m/s",
+                "v, the followers' top speed",
+            ),
             p("gain", self.gain, "1/s", "k, follower distance gain"),
-            p("separation_gain", self.separation_gain, "1/s", "k_s, follower separation gain"),
-            p("goal_gain", self.goal_gain, "1/s", "k_g, leader's goal gain"),
-            p("goal_tolerance", self.goal_tolerance, "m", "leader's arrival distance"),
-            p("spacing_tolerance", self.spacing_tolerance, "m", "allowed |distance - d| when done"),
+            p(
+                "separation_gain",
+                self.separation_gain,
+                "1/s",
+                "k_s, follower separation gain",
+            ),
+            p(
+                "goal_gain",
+                self.goal_gain,
+                "1/s",
+                "k_g, leader's goal gain",
+            ),
+            p(
+                "goal_tolerance",
+                self.goal_tolerance,
+                "m",
+                "leader's arrival distance",
+            ),
+            p(
+                "spacing_tolerance",
+                self.spacing_tolerance,
+                "m",
+                "allowed |distance - d| when done",
+            ),
         ]
     }
 }
@@ -311,8 +356,14 @@ mod tests {
         let lf = LeaderFollower::chain(&ids(3), Vec2::new(1.0, 0.0), 0.3, 0.1, 0.2).unwrap();
         let here = Vec2::new(0.5, 0.5);
         let on_top = [
-            NeighborState { id: AgentId(1), position: here },
-            NeighborState { id: AgentId(3), position: here },
+            NeighborState {
+                id: AgentId(1),
+                position: here,
+            },
+            NeighborState {
+                id: AgentId(3),
+                position: here,
+            },
         ];
         let ctx = lone_context(AgentId(2), here, 0.0, &on_top, Facts::none());
         let u = lf.nominal_control(&ctx);

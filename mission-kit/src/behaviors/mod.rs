@@ -9,7 +9,30 @@
 //! - [`FormationWithLeader`]: the paper's distance-based formation law
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
+//! - [`GoToGoal`]: each agent to its own goal, ûᵢ = sat_v(k (gᵢ − xᵢ)).
+//! - [`LeaderFollower`]: a leader walks to a goal, followers keep a
+//!   distance d from their parent on a spanning tree.
+//! - [`PerimeterPatrol`]: one lap of a building's outline offset outward
+//!   ([`ClosedPath::offset_outline`]), members spaced by arc length along a
+//!   time-parameterised reference, a path-following law that keeps off
+//!   the walls.
+//! - [`cyclic_pursuit_around`]: [`CyclicPursuit`] on a [`ClearingCircle`]
+//!   about a building's centroid that clears its outline.
+//! - [`TaskAllocation`]: agents to slots by the Hungarian method
+//!   ([`assign`], also callable alone), then go-to-goal.
+//! - [`Containment`]: a ring of robots escorts a subject (a fact) to a
+//!   safe zone inside the team's hull ([`inside_convex_hull`]).
+//! - [`Scatter`]: potential-field dispersion to at least a distance apart
+//!   inside a region.
+//! - [`PersistentCoverage`]: beacons go to spots and hold; the others run
+//!   a given behavior.
+//!
+//! Shared pieces: [`saturate`] and [`go_to_point`] (the saturated laws
+//! every behavior ends with; each behavior takes its top speed as a
+//! parameter, the shipped robots' u_max is 0.2 m/s) and [`NotPositive`],
+//! the error of a parameter that must be a positive number.
 
+mod building_pursuit;
 mod containment;
 mod control;
 mod cyclic_pursuit;
@@ -20,16 +43,21 @@ mod hull;
 mod leader_follower;
 mod offset_path;
 mod perimeter_patrol;
+mod persistent_coverage;
 mod rendezvous;
+#[cfg(test)]
+mod saturated_runs;
+mod scatter;
 mod task_allocation;
 #[cfg(test)]
 mod testkit;
 #[cfg(test)]
 mod testsim;
 
-pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
+pub use building_pursuit::{AroundBuildingError, ClearingCircle, cyclic_pursuit_around};
 pub use containment::{Containment, ContainmentError};
 pub use control::{NotPositive, go_to_point, saturate};
+pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use go_to_goal::{GoToGoal, GoToGoalError};
 pub use hold::Hold;
@@ -37,7 +65,9 @@ pub use hull::{convex_hull, inside_convex_hull};
 pub use leader_follower::{LeaderFollower, LeaderFollowerError};
 pub use offset_path::{ClosedPath, PathError, Projection};
 pub use perimeter_patrol::{PatrolError, PerimeterPatrol};
+pub use persistent_coverage::PersistentCoverage;
 pub use rendezvous::Rendezvous;
+pub use scatter::{Scatter, ScatterError};
 pub use task_allocation::{
     ASSIGNMENT_RESOLUTION, AllocationError, Assignment, TaskAllocation, assign,
 };

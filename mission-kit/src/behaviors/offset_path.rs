@@ -17,7 +17,9 @@
 //! path lies between δ − tolerance and δ from the walls.
 
 use crate::geometry::{Polygon, Vec2, cross};
-use cavalier_contours::polyline::{PlineCreation, PlineSource, PlineSourceMut, Polyline, seg_arc_radius_and_center};
+use cavalier_contours::polyline::{
+    PlineCreation, PlineSource, PlineSourceMut, Polyline, seg_arc_radius_and_center,
+};
 use thiserror::Error;
 
 /// Why a path could not be made.
@@ -95,7 +97,11 @@ impl ClosedPath {
     /// The outward offset of `outline` by `offset` (module docs), counter-
     /// clockwise, arcs sampled with sagitta ≤ `tolerance`, starting at the
     /// sample nearest the outline's first vertex.
-    pub fn offset_outline(outline: &Polygon, offset: f64, tolerance: f64) -> Result<Self, PathError> {
+    pub fn offset_outline(
+        outline: &Polygon,
+        offset: f64,
+        tolerance: f64,
+    ) -> Result<Self, PathError> {
         if !(offset.is_finite() && offset > 0.0) {
             return Err(PathError::BadOffset(offset));
         }
@@ -127,9 +133,11 @@ impl ClosedPath {
         // Start where the outline starts, so the parameterisation does not
         // depend on the offset algorithm's choice of first vertex.
         let anchor = vertices[0];
-        if let Some(k) = (0..points.len())
-            .min_by(|&a, &b| (points[a] - anchor).norm().total_cmp(&(points[b] - anchor).norm()))
-        {
+        if let Some(k) = (0..points.len()).min_by(|&a, &b| {
+            (points[a] - anchor)
+                .norm()
+                .total_cmp(&(points[b] - anchor).norm())
+        }) {
             points.rotate_left(k);
         }
         ClosedPath::new(points)
@@ -162,9 +170,15 @@ impl ClosedPath {
         let s = self.wrap(s);
         let n = self.points.len();
         // The last k with cumulative[k] ≤ s.
-        let k = self.cumulative[..n].partition_point(|&c| c <= s).saturating_sub(1);
+        let k = self.cumulative[..n]
+            .partition_point(|&c| c <= s)
+            .saturating_sub(1);
         let len = self.cumulative[k + 1] - self.cumulative[k];
-        let t = if len > 0.0 { (s - self.cumulative[k]) / len } else { 0.0 };
+        let t = if len > 0.0 {
+            (s - self.cumulative[k]) / len
+        } else {
+            0.0
+        };
         (k, t)
     }
 
@@ -219,7 +233,10 @@ impl ClosedPath {
 
 fn signed_area(points: &[Vec2]) -> f64 {
     let n = points.len();
-    (0..n).map(|k| cross(points[k], points[(k + 1) % n])).sum::<f64>() / 2.0
+    (0..n)
+        .map(|k| cross(points[k], points[(k + 1) % n]))
+        .sum::<f64>()
+        / 2.0
 }
 
 /// The vertices of a closed polyline with arcs, each arc replaced by chords
@@ -269,7 +286,9 @@ mod tests {
     }
 
     fn distance_to_outline(poly: &Polygon, p: Vec2) -> f64 {
-        poly.edges().map(|e| e.distance(p)).fold(f64::INFINITY, f64::min)
+        poly.edges()
+            .map(|e| e.distance(p))
+            .fold(f64::INFINITY, f64::min)
     }
 
     #[test]
@@ -278,7 +297,11 @@ mod tests {
         let path = ClosedPath::offset_outline(&sq, 0.25, 1e-4).unwrap();
         let exact = 4.0 + std::f64::consts::TAU * 0.25;
         // Chords are a little shorter than the arcs they replace.
-        assert!(path.length() < exact && path.length() > exact - 1e-3, "{}", path.length());
+        assert!(
+            path.length() < exact && path.length() > exact - 1e-3,
+            "{}",
+            path.length()
+        );
         for p in path.points() {
             let d = distance_to_outline(&sq, *p);
             assert!((d - 0.25).abs() < 1e-9, "{p:?} at {d}");
@@ -298,7 +321,11 @@ mod tests {
             // two parallel pieces meet, each δ short of the corner's end.
             let straight = 8.0 - 2.0 * 0.2;
             let arcs = 2.5 * std::f64::consts::PI * 0.2;
-            assert!((path.length() - (straight + arcs)).abs() < 5e-3, "{}", path.length());
+            assert!(
+                (path.length() - (straight + arcs)).abs() < 5e-3,
+                "{}",
+                path.length()
+            );
             assert!(signed_area(path.points()) > 0.0);
             // The mitre point of the concave corner is on the path.
             let mitre = Vec2::new(1.2, 1.2);

@@ -219,8 +219,7 @@ impl Behavior for PerimeterPatrol {
             0.0
         };
         let fade = (1.0 - here.distance / self.capture_width).max(0.0);
-        let along =
-            (feed_forward + self.along_gain * e_s).clamp(-self.max_speed, self.max_speed);
+        let along = (feed_forward + self.along_gain * e_s).clamp(-self.max_speed, self.max_speed);
         let u = fade * along * here.tangent + self.normal_gain * (here.point - ctx.position);
         saturate(u, self.max_speed)
     }
@@ -242,16 +241,66 @@ impl Behavior for PerimeterPatrol {
             meaning,
         };
         vec![
-            p("offset", self.offset, "m", "delta, distance of the path from the walls"),
-            p("path_length", self.path.length(), "m", "L, one lap of the offset path"),
-            p("start_s", self.start_s, "m", "s0, arc length where the first member starts"),
-            p("spacing", self.spacing, "m", "sigma, arc length between consecutive members"),
-            p("speed", self.speed, "m/s", "v, speed of the reference along the path"),
-            p("max_speed", self.max_speed, "m/s", "V, saturation of the nominal control"),
-            p("normal_gain", self.normal_gain, "1/s", "k_n, gain onto the path"),
-            p("along_gain", self.along_gain, "1/s", "k_s, gain on the along-path error"),
-            p("epsilon", self.epsilon, "m", "distance to the final reference when done"),
-            p("capture_width", self.capture_width, "m", "w, tangential motion fades out beyond it"),
+            p(
+                "offset",
+                self.offset,
+                "m",
+                "delta, distance of the path from the walls",
+            ),
+            p(
+                "path_length",
+                self.path.length(),
+                "m",
+                "L, one lap of the offset path",
+            ),
+            p(
+                "start_s",
+                self.start_s,
+                "m",
+                "s0, arc length where the first member starts",
+            ),
+            p(
+                "spacing",
+                self.spacing,
+                "m",
+                "sigma, arc length between consecutive members",
+            ),
+            p(
+                "speed",
+                self.speed,
+                "m/s",
+                "v, speed of the reference along the path",
+            ),
+            p(
+                "max_speed",
+                self.max_speed,
+                "m/s",
+                "V, saturation of the nominal control",
+            ),
+            p(
+                "normal_gain",
+                self.normal_gain,
+                "1/s",
+                "k_n, gain onto the path",
+            ),
+            p(
+                "along_gain",
+                self.along_gain,
+                "1/s",
+                "k_s, gain on the along-path error",
+            ),
+            p(
+                "epsilon",
+                self.epsilon,
+                "m",
+                "distance to the final reference when done",
+            ),
+            p(
+                "capture_width",
+                self.capture_width,
+                "m",
+                "w, tangential motion fades out beyond it",
+            ),
         ]
     }
 }
@@ -277,7 +326,9 @@ mod tests {
     }
 
     fn wall_distance(poly: &Polygon, p: Vec2) -> f64 {
-        poly.edges().map(|e| e.distance(p)).fold(f64::INFINITY, f64::min)
+        poly.edges()
+            .map(|e| e.distance(p))
+            .fold(f64::INFINITY, f64::min)
     }
 
     #[test]
@@ -325,7 +376,10 @@ mod tests {
         assert_eq!(p.nominal_control(&ctx), Vec2::zeros());
         assert!(p.is_complete(&ctx));
         // Exactly on its reference point, and deep inside the building.
-        for x in [p.reference_point(AgentId(2), 0.0).unwrap(), Vec2::new(0.3, 0.3)] {
+        for x in [
+            p.reference_point(AgentId(2), 0.0).unwrap(),
+            Vec2::new(0.3, 0.3),
+        ] {
             let ctx = lone_context(AgentId(2), x, 0.0, &[], Facts::none());
             let u = p.nominal_control(&ctx);
             assert!(u.norm().is_finite() && u.norm() <= 0.2 + 1e-12);
@@ -367,8 +421,14 @@ mod tests {
         }
         assert!(done, "{label}: not done at t = {} {:?}", sim.t, sim.x);
         assert!(sim.t >= patrol.lap_time());
-        assert!(closest > ROBOT_RADIUS, "{label}: came within {closest} of a wall");
-        assert!(widest_link < 0.45, "{label}: adjacent members {widest_link} apart");
+        assert!(
+            closest > ROBOT_RADIUS,
+            "{label}: came within {closest} of a wall"
+        );
+        assert!(
+            widest_link < 0.45,
+            "{label}: adjacent members {widest_link} apart"
+        );
         for (k, p) in progress.iter().enumerate() {
             assert!(
                 (p - path.length()).abs() < 0.3,
@@ -426,9 +486,16 @@ mod tests {
     fn robots_starting_anywhere_around_the_building_never_cut_through_it() {
         let building = l_building();
         let team = ids(4);
-        let patrol =
-            PerimeterPatrol::new(&team, &building, 0.25, Vec2::new(-0.3, -0.3), 0.35, 0.1, 0.2)
-                .unwrap();
+        let patrol = PerimeterPatrol::new(
+            &team,
+            &building,
+            0.25,
+            Vec2::new(-0.3, -0.3),
+            0.35,
+            0.1,
+            0.2,
+        )
+        .unwrap();
         for seed in 0..12 {
             let mut rng = TestRng::new(970 + seed);
             let mut x: Vec<Vec2> = Vec::new();
@@ -440,7 +507,10 @@ mod tests {
             }
             // The documented floor: min(start distance, δ − w − arc
             // tolerance), less a little for Euler steps.
-            let start_gap = x.iter().map(|p| wall_distance(&building, *p)).fold(f64::INFINITY, f64::min);
+            let start_gap = x
+                .iter()
+                .map(|p| wall_distance(&building, *p))
+                .fold(f64::INFINITY, f64::min);
             let floor = start_gap.min(0.25 - 0.125 - ARC_TOLERANCE) - 2e-3;
             let mut sim = Sim::new(&team, x, 0.01, 0.2);
             let mut closest = f64::INFINITY;
@@ -450,9 +520,19 @@ mod tests {
                     closest = closest.min(wall_distance(&building, *p));
                 }
             });
-            assert!(closest > ROBOT_RADIUS, "seed {seed}: within {closest} of a wall");
-            assert!(closest >= floor, "seed {seed}: {closest} below the floor {floor}");
-            assert!(sim.all_complete(&patrol), "seed {seed}: not done {:?}", sim.x);
+            assert!(
+                closest > ROBOT_RADIUS,
+                "seed {seed}: within {closest} of a wall"
+            );
+            assert!(
+                closest >= floor,
+                "seed {seed}: {closest} below the floor {floor}"
+            );
+            assert!(
+                sim.all_complete(&patrol),
+                "seed {seed}: not done {:?}",
+                sim.x
+            );
         }
     }
 }

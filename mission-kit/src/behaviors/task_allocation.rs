@@ -135,7 +135,11 @@ pub fn assign(
     let mut data = Vec::with_capacity(rows * cols);
     for r in 0..rows {
         for c in 0..cols {
-            data.push(if agents_are_rows { cost(r, c)? } else { cost(c, r)? });
+            data.push(if agents_are_rows {
+                cost(r, c)?
+            } else {
+                cost(c, r)?
+            });
         }
     }
     let matrix = Matrix::from_vec(rows, cols, data).expect("rows × cols entries");
@@ -143,7 +147,13 @@ pub fn assign(
     let slot_of: BTreeMap<AgentId, usize> = row_to_col
         .iter()
         .enumerate()
-        .map(|(r, &c)| if agents_are_rows { (ids[r], c) } else { (ids[c], r) })
+        .map(|(r, &c)| {
+            if agents_are_rows {
+                (ids[r], c)
+            } else {
+                (ids[c], r)
+            }
+        })
         .collect();
     let total_distance = slot_of
         .iter()
@@ -295,7 +305,11 @@ mod tests {
     #[test]
     fn unequal_sides_leave_slots_or_agents_out() {
         let team = ids(3);
-        let x = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(5.0, 0.0)];
+        let x = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(5.0, 0.0),
+        ];
         let two = [Vec2::new(0.9, 0.1), Vec2::new(-0.1, 0.0)];
         let a = assign(&positions(&team, &x), &two, ASSIGNMENT_RESOLUTION).unwrap();
         assert_eq!(a.slot_of.len(), 2);
@@ -329,7 +343,10 @@ mod tests {
             shuffled.insert(team[k], corners[k]);
         }
         for _ in 0..5 {
-            assert_eq!(assign(&shuffled, &slots, ASSIGNMENT_RESOLUTION).unwrap(), first);
+            assert_eq!(
+                assign(&shuffled, &slots, ASSIGNMENT_RESOLUTION).unwrap(),
+                first
+            );
         }
         // An exact tie: two agents on one point, two slots equally far.
         let twins = BTreeMap::from([(AgentId(7), Vec2::zeros()), (AgentId(3), Vec2::zeros())]);
@@ -357,7 +374,10 @@ mod tests {
             Err(AllocationError::TooFar { .. })
         ));
         assert!(assign(&team, &[Vec2::zeros()], 0.0).is_err());
-        assert!(TaskAllocation::new(Graph::empty(ids(1)), &team, vec![Vec2::zeros()], -1.0, 0.01).is_err());
+        assert!(
+            TaskAllocation::new(Graph::empty(ids(1)), &team, vec![Vec2::zeros()], -1.0, 0.01)
+                .is_err()
+        );
         let empty = assign(&BTreeMap::new(), &[Vec2::zeros()], 1e-6).unwrap();
         assert!(empty.slot_of.is_empty());
     }

@@ -44,7 +44,10 @@ impl Sim {
     fn heard(&self, i: usize) -> Vec<NeighborState> {
         (0..self.ids.len())
             .filter(|&j| j != i)
-            .filter(|&j| self.range.is_none_or(|r| (self.x[j] - self.x[i]).norm() <= r))
+            .filter(|&j| {
+                self.range
+                    .is_none_or(|r| (self.x[j] - self.x[i]).norm() <= r)
+            })
             .map(|j| NeighborState {
                 id: self.ids[j],
                 position: self.x[j],
