@@ -362,6 +362,14 @@ mod tests {
         );
         sim.track_point(FACT, goal);
         assert!(sim.run_until_complete(&b, 3000), "{:?}", sim.x);
+        // A member that hears nobody: only the radial term, towards r.
+        let mut facts = Facts::new();
+        facts.merge(&sim.facts);
+        let ctx = lone_context(AgentId(1), goal + Vec2::new(0.1, 0.0), 0.0, &[], &facts);
+        let u = b.nominal_control(&ctx);
+        // k_r (r − ρ) = 1·(0.3 − 0.1) = 0.2 m/s outward, capped at v_e = 0.1.
+        assert!((u - Vec2::new(0.1, 0.0)).norm() < 1e-12, "{u:?}");
+        assert!(!b.is_complete(&ctx));
     }
 
     /// The subject the world simulates: towards the robots' centroid at a

@@ -33,8 +33,7 @@
 //! The tree. The leader is done within `goal_tolerance` of g; a follower is
 //! done when it hears its parent, |‖eᵢ‖ − d| ≤ `spacing_tolerance`, and no
 //! heard robot but its parent and children is closer than
-//! d − `spacing_tolerance`. Agents not on
-//! the tree hold and are done.
+//! d − `spacing_tolerance`. Agents not on the tree hold and are done.
 
 use super::control::{NotPositive, finite, go_to_point, positive, saturate, tie_break_direction};
 use crate::behavior::{Behavior, BehaviorContext, Parameter};

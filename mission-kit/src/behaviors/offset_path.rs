@@ -44,8 +44,8 @@ pub enum PathError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct ClosedPath {
     points: Vec<Vec2>,
-    /// cumulative[k] = arc length from points[0] to points[k];
-    /// cumulative[n] = L.
+    /// `cumulative[k]` = arc length from `points[0]` to `points[k]`;
+    /// `cumulative[n]` = L.
     cumulative: Vec<f64>,
 }
 
