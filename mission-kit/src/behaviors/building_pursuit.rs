@@ -17,7 +17,10 @@
 //! refuses a circle on which that exceeds the radio range it is given, so
 //! the cycle graph can be kept. The pursuit law knows nothing of walls:
 //! on the way to the circle the framework's wall barriers keep robots off
-//! the building.
+//! the building. Under a speed bound the pursuit can lock into a rotating
+//! pentagram when the ids do not start in circular order (measured in
+//! `saturated_runs.rs`), so give `order` counter-clockwise about the
+//! centre, e.g. sorted by the robots' angles when the stage starts.
 
 use super::control::{NotPositive, positive};
 use super::cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
@@ -129,10 +132,16 @@ mod tests {
         let circle = ClearingCircle::around(&building, 0.15).unwrap();
         for seed in 0..20 {
             let mut rng = TestRng::new(200 + seed);
-            // Around the building, outside the circle, in any order.
-            let x: Vec<Vec2> = (0..5)
-                .map(|_| {
-                    let a = rng.uniform(0.0, std::f64::consts::TAU);
+            // Around the building, outside the circle, ids counter-
+            // clockwise: in an arbitrary order the speed bound can lock the
+            // pursuit into a rotating pentagram (see saturated_runs.rs).
+            let mut angles: Vec<f64> = (0..5)
+                .map(|_| rng.uniform(0.0, std::f64::consts::TAU))
+                .collect();
+            angles.sort_by(f64::total_cmp);
+            let x: Vec<Vec2> = angles
+                .iter()
+                .map(|a| {
                     let r = rng.uniform(circle.radius, circle.radius + 0.4);
                     circle.center + r * Vec2::new(a.cos(), a.sin())
                 })

@@ -8,7 +8,7 @@
 //!
 //! ```text
 //! eᵢ = x_p − xᵢ,   rᵢⱼ = ‖xᵢ − xⱼ‖
-//! ûᵢ = sat_v( k (‖eᵢ‖ − d) eᵢ/‖eᵢ‖  +  k_s Σ_{j ∈ Sᵢ, rᵢⱼ < d} (d − rᵢⱼ)(xᵢ − xⱼ)/rᵢⱼ )
+//! ûᵢ = sat_v( k (‖eᵢ‖ − d) eᵢ/‖eᵢ‖  +  k_s Σ_{j ∈ Sᵢ, rᵢⱼ < d_s} (d_s − rᵢⱼ)(xᵢ − xⱼ)/rᵢⱼ )
 //! ```
 //!
 //! with Sᵢ the robots i hears other than its parent and its children.
@@ -19,10 +19,14 @@
 //! chains as in Desai, Ostrowski & Kumar, "Modeling and control of
 //! formations of nonholonomic mobile robots", IEEE TRA 17(6), 2001, l-ψ
 //! control with ψ free). It pulls i onto the circle of radius d about its
-//! parent. The second term keeps i at least d from the other robots it
-//! hears other than its parent and its children (siblings, the
+//! parent. The second term keeps i at least d_s (default d/2) from the
+//! robots it hears other than its parent and its children (siblings, the
 //! grand-parent, cousins), so a chain unfolds behind the leader instead of
-//! folding onto itself; it vanishes once those are d apart.
+//! folding onto itself; it vanishes once those are d_s apart. A longer
+//! separation range makes local minima (measured: with d_s = d a tree of
+//! five stalls with two grandchildren held off their parents by the root
+//! and each other in 1 of 20 starts); collisions proper are the barrier
+//! QP's job.
 //!
 //! While the leader walks at v_ℓ a follower settles at distance
 //! d + v_ℓ/k from its parent (the error that drives it at v_ℓ), so choose
@@ -33,7 +37,7 @@
 //! The tree. The leader is done within `goal_tolerance` of g; a follower is
 //! done when it hears its parent, |‖eᵢ‖ − d| ≤ `spacing_tolerance`, and no
 //! heard robot but its parent and children is closer than
-//! d − `spacing_tolerance`. Agents not on the tree hold and are done.
+//! d_s − `spacing_tolerance`. Agents not on the tree hold and are done.
 
 use super::control::{NotPositive, finite, go_to_point, positive, saturate, tie_break_direction};
 use crate::behavior::{Behavior, BehaviorContext, Parameter};
@@ -72,6 +76,8 @@ pub struct LeaderFollower {
     pub gain: f64,
     /// k_s: followers' separation gain (1/s).
     pub separation_gain: f64,
+    /// d_s: followers' separation range (m).
+    pub separation_range: f64,
     /// k_g: the leader's goal gain (1/s).
     pub goal_gain: f64,
     /// Allowed ‖x_ℓ − g‖ for the leader's completion (m).
@@ -83,7 +89,7 @@ pub struct LeaderFollower {
 impl LeaderFollower {
     /// `leader` walks to `goal` at `leader_speed`; the other nodes of
     /// `tree` follow their parents at `spacing` d, at up to `max_speed`.
-    /// Defaults: k = 1, k_s = 1, k_g = 1, tolerances 0.02 m.
+    /// Defaults: k = 1, k_s = 1, d_s = d/2, k_g = 1, tolerances 0.02 m.
     pub fn new(
         tree: Graph,
         leader: AgentId,
@@ -131,6 +137,7 @@ impl LeaderFollower {
             leader_speed,
             gain: 1.0,
             separation_gain: 1.0,
+            separation_range: spacing / 2.0,
             goal_gain: 1.0,
             goal_tolerance: 0.02,
             spacing_tolerance: 0.02,
@@ -175,7 +182,7 @@ impl LeaderFollower {
     }
 
     /// The separation push on agent `ctx.me` from heard robots closer than
-    /// d, other than its parent and its children (which keep their own
+    /// d_s, other than its parent and its children (which keep their own
     /// distance to it).
     fn separation(&self, ctx: &BehaviorContext<'_>, parent: AgentId) -> Vec2 {
         let mut push = Vec2::zeros();
@@ -185,13 +192,13 @@ impl LeaderFollower {
             }
             let away = ctx.position - n.position;
             let r = away.norm();
-            if r < self.spacing {
+            if r < self.separation_range {
                 let dir = if r > 1e-9 {
                     away / r
                 } else {
                     tie_break_direction(ctx.me.0, n.id.0)
                 };
-                push += (self.spacing - r) * dir;
+                push += (self.separation_range - r) * dir;
             }
         }
         self.separation_gain * push
@@ -246,7 +253,9 @@ impl Behavior for LeaderFollower {
             .neighbors
             .iter()
             .filter(|n| n.id != ctx.me && n.id != parent && self.parent_of(n.id) != Some(ctx.me))
-            .all(|n| (n.position - ctx.position).norm() >= self.spacing - self.spacing_tolerance);
+            .all(|n| {
+                (n.position - ctx.position).norm() >= self.separation_range - self.spacing_tolerance
+            });
         spaced && clear
     }
 
@@ -417,6 +426,46 @@ mod tests {
                 let r = (sim.x[k] - sim.x[k - 1]).norm();
                 assert!((r - 0.3).abs() <= 0.02, "seed {seed} follower {k}: {r}");
             }
+        }
+    }
+
+    #[test]
+    fn a_tree_with_siblings_settles_behind_its_leader_hearing_only_within_range() {
+        // 1 leads; 2 and 3 follow 1; 4 follows 2; 5 follows 3.
+        let tree = Graph::from_pairs([(1, 2), (1, 3), (2, 4), (3, 5)]);
+        let goal = Vec2::new(-1.5, 1.0);
+        let lf = LeaderFollower::new(tree, AgentId(1), goal, 0.3, 0.1, 0.2).unwrap();
+        let team = ids(5);
+        for seed in 0..20 {
+            let mut rng = TestRng::new(600 + seed);
+            let root = Vec2::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+            let near = |rng: &mut TestRng, p: Vec2| {
+                let a = rng.uniform(0.0, std::f64::consts::TAU);
+                p + rng.uniform(0.15, 0.4) * Vec2::new(a.cos(), a.sin())
+            };
+            let x2 = near(&mut rng, root);
+            let x3 = near(&mut rng, root);
+            let x4 = near(&mut rng, x2);
+            let x5 = near(&mut rng, x3);
+            let mut sim = Sim::new(&team, vec![root, x2, x3, x4, x5], 0.01, 0.2);
+            sim.range = Some(0.5);
+            assert!(
+                sim.run_until_complete(&lf, 10_000),
+                "seed {seed}: {:?}",
+                sim.x
+            );
+            for (child, parent) in [(1, 0), (2, 0), (3, 1), (4, 2)] {
+                let r = (sim.x[child] - sim.x[parent]).norm();
+                assert!(
+                    (r - 0.3).abs() <= 0.02,
+                    "seed {seed}: {child}->{parent} {r}"
+                );
+            }
+            // Siblings 2 and 3 did not settle on top of each other.
+            assert!(
+                (sim.x[1] - sim.x[2]).norm() >= lf.separation_range - 0.02,
+                "seed {seed}"
+            );
         }
     }
 }
