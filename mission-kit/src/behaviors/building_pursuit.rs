@@ -20,13 +20,15 @@
 //! the building. Under a speed bound the pursuit can lock into a rotating
 //! pentagram when the ids do not start in circular order (measured in
 //! `saturated_runs.rs`), so give `order` counter-clockwise about the
-//! centre, e.g. sorted by the robots' angles when the stage starts.
+//! centre: [`ring_order`] sorts robots so from positions every agent
+//! agrees on.
 
 use super::control::{NotPositive, positive};
 use super::cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 use crate::geometry::{Polygon, Vec2};
 use crate::ids::AgentId;
-use std::f64::consts::PI;
+use std::collections::BTreeMap;
+use std::f64::consts::{PI, TAU};
 use thiserror::Error;
 
 /// Why a pursuit around a building was refused.
@@ -87,6 +89,25 @@ pub fn cyclic_pursuit_around(
         return Err(AroundBuildingError::LinkTooLong { chord, max_link });
     }
     Ok(pursuit)
+}
+
+/// The ids of `positions` counter-clockwise about `center`, starting from
+/// the smallest angle in [0, 2π) from the +x axis; equal angles (and a
+/// robot on the centre, taken at angle 0) in ascending id. The order to
+/// give [`CyclicPursuit`] or [`super::Containment`] so that nobody has to
+/// cross the ring.
+pub fn ring_order(positions: &BTreeMap<AgentId, Vec2>, center: Vec2) -> Vec<AgentId> {
+    let angle = |p: Vec2| {
+        let d = p - center;
+        if d.norm() > 1e-12 {
+            d.y.atan2(d.x).rem_euclid(TAU)
+        } else {
+            0.0
+        }
+    };
+    let mut ids: Vec<(f64, AgentId)> = positions.iter().map(|(&id, &p)| (angle(p), id)).collect();
+    ids.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    ids.into_iter().map(|(_, id)| id).collect()
 }
 
 #[cfg(test)]
@@ -184,5 +205,20 @@ mod tests {
                 crate::facts::Facts::none(),
             )));
         }
+    }
+
+    #[test]
+    fn ring_order_goes_counter_clockwise_with_ties_by_id() {
+        let c = Vec2::new(1.0, 1.0);
+        let positions = BTreeMap::from([
+            (AgentId(4), c + Vec2::new(0.0, -1.0)),
+            (AgentId(1), c + Vec2::new(-1.0, 0.0)),
+            (AgentId(9), c + Vec2::new(0.0, 1.0)),
+            (AgentId(2), c + Vec2::new(1.0, 0.0)),
+            (AgentId(7), c + Vec2::new(2.0, 0.0)),
+            (AgentId(5), c),
+        ]);
+        let ids: Vec<u32> = ring_order(&positions, c).iter().map(|a| a.0).collect();
+        assert_eq!(ids, vec![2, 5, 7, 9, 1, 4]);
     }
 }

@@ -383,8 +383,13 @@ mod tests {
     fn the_subject_stays_inside_the_hull_all_the_way_to_the_safe_zone() {
         let team = ids(4);
         let goal = Vec2::new(1.5, 0.8);
-        let b = Containment::new(&team, FACT, goal, 0.3, 0.1).unwrap();
+        let ccw = Containment::new(&team, FACT, goal, 0.3, 0.1).unwrap();
+        let reversed: Vec<AgentId> = team.iter().rev().copied().collect();
+        let cw = Containment::new(&reversed, FACT, goal, 0.3, 0.1).unwrap();
         for seed in 0..25 {
+            // Odd seeds give the ring clockwise: the law and the completion
+            // test work either way round.
+            let b = if seed % 2 == 0 { &ccw } else { &cw };
             let mut rng = TestRng::new(700 + seed);
             let mut s = Vec2::new(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
             // As cyclic pursuit around the subject leaves them: on a ring,
@@ -401,11 +406,11 @@ mod tests {
             let mut done = false;
             for step in 0..6000 {
                 sim.track_point(FACT, s);
-                if sim.all_complete(&b) {
+                if sim.all_complete(b) {
                     done = true;
                     break;
                 }
-                sim.step(&b);
+                sim.step(b);
                 s = subject_step(s, &sim.x, sim.dt, 0.05);
                 assert!(
                     inside_convex_hull(&sim.x, s),

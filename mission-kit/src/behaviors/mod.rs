@@ -17,7 +17,8 @@
 //!   time-parameterised reference, a path-following law that keeps off
 //!   the walls.
 //! - [`cyclic_pursuit_around`]: [`CyclicPursuit`] on a [`ClearingCircle`]
-//!   about a building's centroid that clears its outline.
+//!   about a building's centroid that clears its outline; [`ring_order`]
+//!   gives a ring (pursuit, containment) its counter-clockwise order.
 //! - [`TaskAllocation`]: agents to slots by the Hungarian method
 //!   ([`assign`], also callable alone), then go-to-goal.
 //! - [`Containment`]: a ring of robots escorts a subject (a fact) to a
@@ -54,7 +55,9 @@ mod testkit;
 #[cfg(test)]
 mod testsim;
 
-pub use building_pursuit::{AroundBuildingError, ClearingCircle, cyclic_pursuit_around};
+pub use building_pursuit::{
+    AroundBuildingError, ClearingCircle, cyclic_pursuit_around, ring_order,
+};
 pub use containment::{Containment, ContainmentError};
 pub use control::{NotPositive, go_to_point, saturate};
 pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
