@@ -27,10 +27,11 @@
 //!
 //! a path-following vector field (a normal term converging onto the path,
 //! a tangential term moving along it) with a time-parameterised reference
-//! for the along-path progress: the "path following with a virtual target"
-//! scheme of Micaelli & Samson (INRIA RR-2097, 1993) for a single
-//! integrator, whose along-path error obeys ė_s = −k_s e_s once on the
-//! path. The tangential term fades out over the capture width w, so a robot
+//! for the along-path progress, in the spirit of path following in the
+//! path's Frenet frame (Micaelli & Samson, INRIA RR-2097, 1993) with a
+//! virtual target moving along the path (Lapierre, Soetanto & Pascoal,
+//! CDC 2003), here for a single integrator: once on the path the
+//! along-path error obeys ė_s = −k_s e_s. The tangential term fades out over the capture width w, so a robot
 //! farther than w from the path only moves onto it, and one within w never
 //! leaves the tube of width w (where tangential motion would take it away,
 //! at a mitred concave corner, φ shrinks and the normal term wins). The
