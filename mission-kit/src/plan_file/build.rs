@@ -5,7 +5,12 @@
 use super::doc::{BehaviorDoc, FrameworkDoc, GraphDoc, PlanDoc, StageDoc};
 use super::{ConsensusSpec, FrameworkSpec, MissionPlan, StartSpec};
 use crate::behavior::Behavior;
-use crate::behaviors::{CyclicPursuit, FormationWithLeader, Hold, Rendezvous, Stage, TeamPart};
+use crate::behaviors::{
+    Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, Hold, LeaderFollower,
+    PerimeterPatrol, Rendezvous, Scatter, Stage, TeamPart, cyclic_pursuit_around,
+};
+use crate::geometry::Polygon;
+use crate::voronoi::Domain;
 use crate::geometry::Vec2;
 use crate::graph::Graph;
 use crate::ids::AgentId;
@@ -44,7 +49,7 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
     }
     let mut behaviors: Vec<Arc<dyn Behavior>> = Vec::new();
     for stage in &doc.stages {
-        behaviors.push(Arc::new(stage_of(src, stage, &teams)?));
+        behaviors.push(Arc::new(stage_of(src, stage, &teams, &framework)?));
     }
     let plan = Plan::new(agents.iter().copied(), behaviors)
         .map_err(|e| src.err(doc.mission.name.span(), e.to_string()))?;
@@ -172,7 +177,12 @@ fn framework(src: &Source<'_>, f: &FrameworkDoc, team: usize) -> Result<Framewor
     })
 }
 
-fn stage_of(src: &Source<'_>, stage: &Spanned<StageDoc>, teams: &Teams) -> Result<Stage, SourceError> {
+fn stage_of(
+    src: &Source<'_>,
+    stage: &Spanned<StageDoc>,
+    teams: &Teams,
+    framework: &FrameworkSpec,
+) -> Result<Stage, SourceError> {
     let doc = stage.get_ref();
     let name = doc.name.get_ref();
     if doc.teams.is_empty() {
@@ -192,7 +202,7 @@ fn stage_of(src: &Source<'_>, stage: &Spanned<StageDoc>, teams: &Teams) -> Resul
             ));
         };
         let here = |msg: String| src.err(behavior.span(), format!("stage `{name}`, team `{}`: {msg}", team.get_ref()));
-        let b = behavior_of(behavior.get_ref(), members).map_err(here)?;
+        let b = behavior_of(behavior.get_ref(), members, framework).map_err(here)?;
         parts.push(TeamPart {
             team: team.get_ref().clone(),
             members: members.iter().copied().collect(),
@@ -249,7 +259,42 @@ fn point([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
     }
 }
 
-fn behavior_of(doc: &BehaviorDoc, members: &[AgentId]) -> Result<Arc<dyn Behavior>, String> {
+fn polygon(points: &[[f64; 2]], what: &str) -> Result<Polygon, String> {
+    let vertices = points.iter().map(|&p| point(p, what)).collect::<Result<Vec<_>, _>>()?;
+    if vertices.len() < 3 {
+        return Err(format!("{what} needs at least 3 vertices, got {}", vertices.len()));
+    }
+    let polygon = Polygon::new(vertices);
+    if !polygon.is_simple() {
+        return Err(format!("{what} is not a simple polygon (its edges cross)"));
+    }
+    Ok(polygon)
+}
+
+/// Agent id keys (`"3"`) of a table, each in the team.
+fn id_keyed(table: &BTreeMap<String, [f64; 2]>, members: &[AgentId], what: &str) -> Result<BTreeMap<AgentId, Vec2>, String> {
+    let mut out = BTreeMap::new();
+    for (key, p) in table {
+        let id: u32 = key.parse().map_err(|_| format!("{what} key `{key}` is not an agent id"))?;
+        out.insert(member(id, members)?, point(*p, what)?);
+    }
+    Ok(out)
+}
+
+fn order_of(order: &Option<Vec<u32>>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
+    match order {
+        Some(o) => o.iter().map(|&i| member(i, members)).collect(),
+        None => Ok(members.to_vec()),
+    }
+}
+
+fn behavior_of(
+    doc: &BehaviorDoc,
+    members: &[AgentId],
+    framework: &FrameworkSpec,
+) -> Result<Arc<dyn Behavior>, String> {
+    let speed = |s: &Option<f64>| s.unwrap_or(framework.u_max);
+    let e = |e: &dyn std::fmt::Display| e.to_string();
     Ok(match doc {
         BehaviorDoc::Hold { graph, dwell } => {
             Arc::new(Hold::new(graph_of(graph.as_ref(), members, "none")?, *dwell))
@@ -290,6 +335,64 @@ fn behavior_of(doc: &BehaviorDoc, members: &[AgentId]) -> Result<Arc<dyn Behavio
                 FormationWithLeader::from_shape(g, &at, member(*leader, members)?, point(*goal, "goal")?)
                     .map_err(|e| e.to_string())?,
             )
+        }
+        BehaviorDoc::GoToGoal { graph, goals, max_speed, epsilon } => Arc::new(
+            GoToGoal::new(
+                graph_of(graph.as_ref(), members, "none")?,
+                id_keyed(goals, members, "goals")?,
+                speed(max_speed),
+                *epsilon,
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::LeaderFollower { order, goal, spacing, leader_speed, max_speed } => Arc::new(
+            LeaderFollower::chain(
+                &order_of(order, members)?,
+                point(*goal, "goal")?,
+                *spacing,
+                *leader_speed,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::PerimeterPatrol { outline, offset, start, spacing, speed: v, max_speed } => Arc::new(
+            PerimeterPatrol::new(
+                members,
+                &polygon(outline, "outline")?,
+                *offset,
+                point(*start, "start")?,
+                *spacing,
+                *v,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::PursuitAroundBuilding { outline, clearance, order } => Arc::new(
+            cyclic_pursuit_around(
+                &order_of(order, members)?,
+                &polygon(outline, "outline")?,
+                *clearance,
+                framework.delta,
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Scatter { graph, distance, region, max_speed } => Arc::new(
+            Scatter::new(
+                graph_of(graph.as_ref(), members, "none")?,
+                *distance,
+                polygon(region, "region")?,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Containment { subject, goal, radius, escort_speed, order } => Arc::new(
+            Containment::new(&order_of(order, members)?, subject.clone(), point(*goal, "goal")?, *radius, *escort_speed)
+                .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Coverage { graph, domain, holes } => {
+            let holes = holes.iter().map(|h| polygon(h, "a hole")).collect::<Result<Vec<_>, _>>()?;
+            let domain = Domain::new(polygon(domain, "domain")?, holes).map_err(|x| e(&x))?;
+            Arc::new(Coverage::new(graph_of(graph.as_ref(), members, "none")?, domain))
         }
     })
 }

@@ -156,6 +156,71 @@ pub enum BehaviorDoc {
         edges: Vec<[u32; 2]>,
         shape: BTreeMap<String, [f64; 2]>,
     },
+    /// Each agent to its own goal (`goals`: agent id → [x, y]).
+    GoToGoal {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        goals: BTreeMap<String, [f64; 2]>,
+        max_speed: Option<f64>,
+        #[serde(default = "goal_epsilon")]
+        epsilon: f64,
+    },
+    /// A chain in `order` (default: team order, first = leader) walks to
+    /// `goal`, followers `spacing` behind their parent.
+    LeaderFollower {
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        goal: [f64; 2],
+        spacing: f64,
+        leader_speed: f64,
+        max_speed: Option<f64>,
+    },
+    /// One lap of `outline` offset outward by `offset`, from `start`.
+    PerimeterPatrol {
+        outline: Vec<[f64; 2]>,
+        offset: f64,
+        start: [f64; 2],
+        spacing: f64,
+        speed: f64,
+        max_speed: Option<f64>,
+    },
+    /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
+    /// by `clearance`, in team order (give the ids counter-clockwise).
+    PursuitAroundBuilding {
+        outline: Vec<[f64; 2]>,
+        clearance: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+    },
+    /// Spread to at least `distance` apart inside `region`.
+    Scatter {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        distance: f64,
+        region: Vec<[f64; 2]>,
+        max_speed: Option<f64>,
+    },
+    /// A ring of radius `radius` escorts the subject at fact `subject` to `goal`.
+    Containment {
+        subject: String,
+        goal: [f64; 2],
+        radius: f64,
+        escort_speed: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+    },
+    /// Lloyd coverage of `domain` (outer polygon) minus `holes`.
+    Coverage {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        domain: Vec<[f64; 2]>,
+        #[serde(default)]
+        holes: Vec<Vec<[f64; 2]>>,
+    },
+}
+
+fn goal_epsilon() -> f64 {
+    0.02
 }
 
 fn one() -> f64 {

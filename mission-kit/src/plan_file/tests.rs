@@ -150,3 +150,58 @@ fn a_plan_without_stages_or_start_is_refused() {
     let (msg, _) = error(&missing);
     assert!(msg.contains("no position for agent 3"), "{msg}");
 }
+
+const LIBRARY: &str = r#"[mission]
+name = "library"
+agents = [1, 2, 3, 4]
+
+[start]
+positions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3], 4 = [0.3, 0.3] }
+
+[[stage]]
+name = "go"
+teams.all = { behavior = "go-to-goal", goals = { 1 = [1.0, 0.0], 2 = [1.3, 0.0] } }
+
+[[stage]]
+name = "follow"
+teams.all = { behavior = "leader-follower", goal = [2.0, 0.0], spacing = 0.3, leader_speed = 0.1 }
+
+[[stage]]
+name = "patrol"
+until = "target"
+teams.all = { behavior = "perimeter-patrol", outline = [[3.0, -0.5], [4.0, -0.5], [4.0, 0.5], [3.0, 0.5]], offset = 0.3, start = [2.7, 0.0], spacing = 0.35, speed = 0.1 }
+
+[[stage]]
+name = "surround"
+teams.all = { behavior = "pursuit-around-building", outline = [[3.0, -0.2], [3.3, -0.2], [3.3, 0.1], [3.0, 0.1]], clearance = 0.15 }
+
+[[stage]]
+name = "escort"
+teams.all = { behavior = "containment", subject = "subject.position", goal = [0.0, 0.0], radius = 0.25, escort_speed = 0.05 }
+
+[[stage]]
+name = "spread"
+teams.all = { behavior = "scatter", distance = 0.4, region = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]] }
+
+[[stage]]
+name = "cover"
+teams.all = { behavior = "coverage", domain = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]], holes = [[[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]]] }
+"#;
+
+#[test]
+fn every_library_behavior_can_be_written_in_a_plan() {
+    let m = MissionPlan::from_toml_str("library.toml", LIBRARY).unwrap();
+    let names: Vec<&str> = (0..m.plan.len()).map(|k| m.plan.behavior(k).unwrap().name()).collect();
+    assert_eq!(names, ["go", "follow", "patrol", "surround", "escort", "spread", "cover"]);
+}
+
+#[test]
+fn non_simple_polygons_are_refused() {
+    let text = LIBRARY.replace(
+        "region = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]",
+        "region = [[-1.0, -1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, 1.0]]",
+    );
+    let (msg, line) = error(&text);
+    assert_eq!(line, line_of(&text, "behavior = \"scatter\""), "{msg}");
+    assert!(msg.contains("region is not a simple polygon"), "{msg}");
+}
