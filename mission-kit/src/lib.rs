@@ -21,6 +21,9 @@
 //! - [`behaviors`]: the behaviors shipped so far.
 //! - [`facts`]: [`Facts`], what the team learns while a mission runs
 //!   (target building, subject), merged by gossip deterministically.
+//! - [`map`]: [`Map`], map files (arena, buildings with entrances and
+//!   rooms, base, safe zone, target candidates, subject spots) checked with
+//!   located errors, and the seeded [`TargetChoice`].
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs.
 //! - [`source`]: [`SourceError`], `file:line:column: message` for plan
@@ -34,6 +37,7 @@ pub mod facts;
 pub mod geometry;
 pub mod graph;
 pub mod ids;
+pub mod map;
 pub mod plan;
 pub mod pose;
 pub mod source;
@@ -44,6 +48,7 @@ pub use facts::{Fact, FactValue, Facts};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};
 pub use ids::AgentId;
+pub use map::{Map, TargetChoice};
 pub use plan::{Plan, PlanError};
 pub use pose::Pose;
 pub use source::{Location, SourceError};

@@ -14,6 +14,7 @@
 //! difference (the agent's QP assumed the curvature it sent).
 
 use crate::error::WorldError;
+use crate::statics::Opening;
 use mission_kit::{AgentId, Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -152,6 +153,10 @@ pub struct WorldConfig {
     /// Solid buildings (simple polygons); their edges are walls and no
     /// robot may start inside one.
     pub buildings: Vec<Polygon>,
+    /// Entrances: gaps in building edges (no wall there). A building with
+    /// an entrance is hollow in effect: robots may drive in.
+    #[serde(default)]
+    pub openings: Vec<Opening>,
     /// Radius of every robot's disc (m).
     pub robot_radius: f64,
     /// Dynamics of every robot not listed in `dynamics_overrides`.
@@ -185,6 +190,7 @@ impl WorldConfig {
             arena: Arena::centered(3.2, 2.0),
             walls: Vec::new(),
             buildings: Vec::new(),
+            openings: Vec::new(),
             robot_radius: 0.055,
             dynamics: Dynamics::Unicycle(UnicycleLimits::robotarium()),
             dynamics_overrides: BTreeMap::new(),
@@ -212,6 +218,11 @@ impl WorldConfig {
 
     pub fn with_buildings(mut self, buildings: Vec<Polygon>) -> Self {
         self.buildings = buildings;
+        self
+    }
+
+    pub fn with_openings(mut self, openings: Vec<Opening>) -> Self {
+        self.openings = openings;
         self
     }
 
@@ -292,6 +303,21 @@ impl WorldConfig {
                 return Err(WorldError::config(
                     format!("buildings[{i}]"),
                     "must be a simple polygon with finite vertices",
+                ));
+            }
+        }
+        for (i, o) in self.openings.iter().enumerate() {
+            let on_an_edge = self
+                .buildings
+                .get(o.building)
+                .is_some_and(|b| b.edges().any(|e| o.is_on(&e)));
+            if !(finite_vec(o.a) && finite_vec(o.b)) || o.a == o.b || !on_an_edge {
+                return Err(WorldError::config(
+                    format!("openings[{i}]"),
+                    format!(
+                        "needs two distinct points on one edge of buildings[{}], got {:?} .. {:?}",
+                        o.building, o.a, o.b
+                    ),
                 ));
             }
         }

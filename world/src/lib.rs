@@ -32,9 +32,9 @@
 //!   [`Dynamics`] per robot, radio range Δ, occlusion, dt.
 //! - [`command`]: [`Command`] and the limits applied to it (clipping,
 //!   non-finite commands, exact unicycle motion over a tick).
-//! - [`statics`]: [`StaticGeometry`], the walls, building edges and arena
-//!   boundary as labelled segments ([`Obstacle`]), with the pure-geometry
-//!   line-of-sight test.
+//! - [`statics`]: [`StaticGeometry`], the walls, building edges (minus
+//!   their entrance [`Opening`]s) and arena boundary as labelled segments
+//!   ([`Obstacle`]), with the pure-geometry line-of-sight test.
 //! - [`links`]: the link graph rule (range + line of sight) and its
 //!   pure-geometry reference.
 //! - `physics`: the rapier2d side: bodies, colliders, stepping, ray casts
@@ -43,6 +43,13 @@
 //! - [`world`]: [`World`] itself, [`TickReport`] and [`WorldCounters`].
 //! - [`sensor`]: the [`Sensor`] hook, [`Detection`], [`WorldView`] and
 //!   [`MarkerSensor`].
+//! - [`subject`]: [`Subject`], the simulated person of "Securing a
+//!   Building": waits until found, then follows its escort, never through
+//!   a wall.
+//! - [`mission_sensor`]: [`MissionSensor`], target marker, entrance and
+//!   subject sensing with the facts each teaches.
+//! - [`map_load`]: a [`mission_kit::Map`] and its seeded target choice made
+//!   into a [`WorldConfig`], a [`MissionSensor`], or a whole [`World`].
 //! - [`clock`]: [`LockstepClock`], [`RealtimeClock`] and [`LatestCommands`]:
 //!   when to step, decided from `Instant`s handed in.
 //! - `start`: the checks on starting poses behind [`World::new`]'s errors.
@@ -58,11 +65,14 @@ pub mod config;
 pub mod contacts;
 pub mod error;
 pub mod links;
+pub mod map_load;
+pub mod mission_sensor;
 pub mod node;
 mod physics;
 pub mod sensor;
 mod start;
 pub mod statics;
+pub mod subject;
 pub mod world;
 
 pub use clock::{Answer, LatestCommands, LockstepClock, RealtimeClock, StepReason};
@@ -71,7 +81,9 @@ pub use config::{Arena, Dynamics, UnicycleLimits, WheelLimits, WorldConfig};
 pub use contacts::{Contact, ContactCounters};
 pub use error::WorldError;
 pub use links::{geometric_link_graph, link_graph_with};
+pub use mission_sensor::MissionSensor;
 pub use node::{ClockMode, NodeOptions, StopHandle, WorldNode, WorldRunSummary};
 pub use sensor::{Detection, Marker, MarkerSensor, Sensor, WorldView};
-pub use statics::{Obstacle, StaticGeometry};
+pub use statics::{Obstacle, Opening, StaticGeometry};
+pub use subject::Subject;
 pub use world::{CommandStats, TickReport, World, WorldCounters};

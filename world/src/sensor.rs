@@ -7,10 +7,17 @@
 //! code can give meaning to kinds such as `"target"`, `"entrance"` or
 //! `"subject"` without the world knowing about missions.
 //!
-//! [`MarkerSensor`] is the one shipped: fixed markers, seen by a robot
+//! A detection may also carry the [`SensedFact`] it teaches its robot
+//! (e.g. `target` = the building's name); the world node sends those to
+//! the robot in its tick ([`mission_kit::wire::Sensed`]).
+//!
+//! [`MarkerSensor`] is the generic one: fixed markers, seen by a robot
 //! within a sensing radius and with a clear line of sight.
+//! [`crate::MissionSensor`] is the "Securing a Building" one (target
+//! marker, entrance, subject), built from a map by [`crate::map_load`].
 
 use crate::statics::StaticGeometry;
+use mission_kit::wire::SensedFact;
 use mission_kit::{AgentId, Pose, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -24,6 +31,26 @@ pub struct Detection {
     pub kind: String,
     /// Where it is (m, world frame).
     pub position: Vec2,
+    /// The fact this sighting teaches the robot, if the sensor gives one.
+    #[serde(default)]
+    pub fact: Option<SensedFact>,
+}
+
+impl Detection {
+    /// A sighting that teaches no fact.
+    pub fn new(agent: AgentId, kind: impl Into<String>, position: Vec2) -> Self {
+        Detection {
+            agent,
+            kind: kind.into(),
+            position,
+            fact: None,
+        }
+    }
+
+    pub fn with_fact(mut self, fact: SensedFact) -> Self {
+        self.fact = Some(fact);
+        self
+    }
 }
 
 /// What a sensor may read each tick.
@@ -134,11 +161,7 @@ impl Sensor for MarkerSensor {
                 let visible = d <= Self::STANDOFF
                     || view.line_of_sight(pose.position, m.position - to * (Self::STANDOFF / d));
                 if visible {
-                    out.push(Detection {
-                        agent,
-                        kind: m.kind.clone(),
-                        position: m.position,
-                    });
+                    out.push(Detection::new(agent, m.kind.clone(), m.position));
                 }
             }
         }

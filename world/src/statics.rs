@@ -1,5 +1,10 @@
 //! The static geometry: walls, building edges and the arena boundary.
 //!
+//! A building's outline may have [`Opening`]s (entrances): gaps in one of
+//! its edges where no wall stands, so robots can drive in and the radio
+//! and sensors see through. The building still counts as one region for
+//! [`StaticGeometry::building_containing`].
+//!
 //! Every static piece of the world is a [`Segment`] labelled with the
 //! [`Obstacle`] it belongs to, in one fixed order (walls, then each
 //! building's edges, then the arena's four sides). The physics layer builds
@@ -37,12 +42,62 @@ impl fmt::Display for Obstacle {
     }
 }
 
+/// A gap (an entrance) in the outline of `buildings[building]`, from `a`
+/// to `b`, both on one of its edges (within [`Opening::TOLERANCE`]).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Opening {
+    pub building: usize,
+    pub a: Vec2,
+    pub b: Vec2,
+}
+
+impl Opening {
+    /// How far (m) an end may be from the edge and still be on it.
+    pub const TOLERANCE: f64 = 1e-6;
+
+    /// Whether both ends lie on `edge`.
+    pub fn is_on(&self, edge: &Segment) -> bool {
+        edge.distance(self.a) <= Self::TOLERANCE && edge.distance(self.b) <= Self::TOLERANCE
+    }
+}
+
+/// What is left of `edge` once the `openings` on it are cut out.
+fn cut(edge: Segment, openings: &[Opening]) -> Vec<Segment> {
+    let d = edge.b - edge.a;
+    let len2 = d.norm_squared();
+    let t = |p: Vec2| ((p - edge.a).dot(&d) / len2).clamp(0.0, 1.0);
+    let mut gaps: Vec<(f64, f64)> = openings
+        .iter()
+        .filter(|o| o.is_on(&edge))
+        .map(|o| (t(o.a).min(t(o.b)), t(o.a).max(t(o.b))))
+        .collect();
+    if gaps.is_empty() {
+        return vec![edge];
+    }
+    gaps.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let mut out = Vec::new();
+    let mut from = 0.0;
+    for (a, b) in gaps {
+        if a > from {
+            out.push(Segment::new(edge.a + d * from, edge.a + d * a));
+        }
+        from = f64::max(from, b);
+    }
+    if from < 1.0 {
+        out.push(Segment::new(edge.a + d * from, edge.b));
+    }
+    out
+}
+
 /// Walls, buildings and arena of a world.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct StaticGeometry {
     pub arena: Arena,
     pub walls: Vec<Segment>,
     pub buildings: Vec<Polygon>,
+    /// Entrances cut into the buildings' outlines.
+    #[serde(default)]
+    pub openings: Vec<Opening>,
 }
 
 impl StaticGeometry {
@@ -51,26 +106,40 @@ impl StaticGeometry {
             arena,
             walls,
             buildings,
+            openings: Vec::new(),
         }
+    }
+
+    pub fn with_openings(mut self, openings: Vec<Opening>) -> Self {
+        self.openings = openings;
+        self
     }
 
     pub fn from_config(config: &WorldConfig) -> Self {
         StaticGeometry::new(config.arena, config.walls.clone(), config.buildings.clone())
+            .with_openings(config.openings.clone())
     }
 
-    /// Every static segment with its owner: walls, building edges, arena
-    /// sides, in that order.
+    /// Every static segment with its owner: walls, building edges (minus
+    /// their openings), arena sides, in that order.
     pub fn segments(&self) -> impl Iterator<Item = (Obstacle, Segment)> + '_ {
         let walls = self
             .walls
             .iter()
             .enumerate()
             .map(|(i, s)| (Obstacle::Wall(i), *s));
-        let buildings = self
-            .buildings
-            .iter()
-            .enumerate()
-            .flat_map(|(i, b)| b.edges().map(move |e| (Obstacle::Building(i), e)));
+        let buildings = self.buildings.iter().enumerate().flat_map(|(i, b)| {
+            let openings: Vec<Opening> = self
+                .openings
+                .iter()
+                .filter(|o| o.building == i)
+                .copied()
+                .collect();
+            b.edges()
+                .flat_map(|e| cut(e, &openings))
+                .map(move |e| (Obstacle::Building(i), e))
+                .collect::<Vec<_>>()
+        });
         let arena: Vec<Segment> = self.arena.polygon().edges().collect();
         walls
             .chain(buildings)
@@ -124,5 +193,34 @@ mod tests {
         assert!(!g.geometric_line_of_sight(Vec2::new(-0.5, 0.0), Vec2::new(0.5, 0.0)));
         assert!(g.geometric_line_of_sight(Vec2::new(-0.5, 1.5), Vec2::new(0.5, 1.5)));
         assert_eq!(g.building_containing(Vec2::new(1.2, 1.2)), Some(0));
+    }
+
+    #[test]
+    fn openings_cut_gaps_into_building_edges() {
+        let g = StaticGeometry::new(
+            Arena::centered(4.0, 4.0),
+            vec![],
+            vec![Polygon::rectangle(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0))],
+        )
+        .with_openings(vec![Opening {
+            building: 0,
+            a: Vec2::new(0.6, 0.0),
+            b: Vec2::new(0.3, 0.0),
+        }]);
+        let edges: Vec<Segment> = g
+            .segments()
+            .filter(|(o, _)| *o == Obstacle::Building(0))
+            .map(|(_, s)| s)
+            .collect();
+        assert_eq!(edges.len(), 5);
+        assert_eq!(
+            edges[0],
+            Segment::new(Vec2::new(0.0, 0.0), Vec2::new(0.3, 0.0))
+        );
+        assert!((edges[1].a - Vec2::new(0.6, 0.0)).norm() < 1e-12);
+        // Sight passes through the door, not through the wall beside it.
+        assert!(g.geometric_line_of_sight(Vec2::new(0.45, -0.5), Vec2::new(0.45, 0.5)));
+        assert!(!g.geometric_line_of_sight(Vec2::new(0.8, -0.5), Vec2::new(0.8, 0.5)));
+        assert_eq!(g.building_containing(Vec2::new(0.5, 0.5)), Some(0));
     }
 }

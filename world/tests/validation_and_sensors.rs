@@ -160,10 +160,6 @@ fn marker_sensor_needs_range_and_line_of_sight() {
     let view = WorldView::new(0, 0.0, &poses, &geometry, &los);
     assert_eq!(
         only_one.sense(&view),
-        vec![Detection {
-            agent: AgentId(3),
-            kind: "entrance".into(),
-            position: Vec2::new(1.0, 1.25),
-        }]
+        vec![Detection::new(AgentId(3), "entrance", Vec2::new(1.0, 1.25))]
     );
 }

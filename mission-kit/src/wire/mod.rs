@@ -34,6 +34,8 @@
 //! - [`state`]: [`AgentState`] with [`RelayedEstimate`]s (multi-hop gossip).
 //! - [`command`]: [`Command`] with [`Control`] (velocity or unicycle).
 //! - [`tick`]: [`WorldTick`] with [`AgentPose`] and [`CollisionCounters`].
+//! - [`sensed`]: [`Sensed`] and [`SensedFact`], facts the world's sensors
+//!   teach an agent, carried in its [`WorldTick`].
 //! - [`telemetry`]: [`Telemetry`], one step of the safety filter.
 //! - [`event`]: [`Event`] with [`EventKind`].
 
@@ -43,6 +45,7 @@ pub mod counters;
 pub mod event;
 pub mod keys;
 pub mod phase;
+pub mod sensed;
 pub mod state;
 pub mod telemetry;
 pub mod tick;
@@ -53,6 +56,7 @@ pub use counters::{DecodeCounters, DropReason};
 pub use event::{Event, EventKind};
 pub use keys::{KeyError, Keys, Role, Topic};
 pub use phase::{WireMode, WirePhase};
+pub use sensed::{Sensed, SensedFact};
 pub use state::{AgentState, RelayedEstimate};
 pub use telemetry::{FILTER_STATUSES, Telemetry};
 pub use tick::{AgentPose, CollisionCounters, WorldTick};

@@ -1,6 +1,7 @@
 //! [`WorldTick`]: the world service's physical truth, once per tick.
 
 use super::codec::{WireMessage, first_bad, first_bad_item, pose_finite};
+use super::sensed::Sensed;
 use crate::graph::{Edge, Graph};
 use crate::ids::AgentId;
 use crate::pose::Pose;
@@ -18,7 +19,9 @@ use serde::{Deserialize, Serialize};
 ///   "time": 1.2,                       # sim time, s
 ///   "poses": [{"id": 1, "pose": {"position": [x, y], "heading": theta}}, ...],
 ///   "links": [[1, 2], [2, 5], ...],    # agents in radio range (and sight)
-///   "collisions": {"agent_agent": 0, "agent_wall": 3}   # totals since start
+///   "collisions": {"agent_agent": 0, "agent_wall": 3},  # totals since start
+///   # optional, absent when empty: facts the world's sensors taught agents
+///   "sensed": [{"agent": 3, "fact": {"name": "target", "value": {"name": "north"}, "tracking": false}}]
 /// }
 /// ```
 ///
@@ -33,6 +36,11 @@ pub struct WorldTick {
     pub poses: Vec<AgentPose>,
     pub links: Vec<(AgentId, AgentId)>,
     pub collisions: CollisionCounters,
+    /// Facts the world's sensors taught agents this tick (see
+    /// [`super::sensed`]); absent on the wire when empty, so older payloads
+    /// decode unchanged.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sensed: Vec<Sensed>,
 }
 
 /// The pose of one robot.
@@ -75,6 +83,7 @@ impl Default for WorldTick {
             poses: Vec::new(),
             links: Vec::new(),
             collisions: CollisionCounters::default(),
+            sensed: Vec::new(),
         }
     }
 }
@@ -88,11 +97,17 @@ impl WireMessage for WorldTick {
     }
 
     fn non_finite_field(&self) -> Option<String> {
-        first_bad([("time", self.time.is_finite())]).or_else(|| {
-            first_bad_item("poses", &self.poses, |p| {
-                (!pose_finite(&p.pose)).then_some("pose")
+        first_bad([("time", self.time.is_finite())])
+            .or_else(|| {
+                first_bad_item("poses", &self.poses, |p| {
+                    (!pose_finite(&p.pose)).then_some("pose")
+                })
             })
-        })
+            .or_else(|| {
+                first_bad_item("sensed", &self.sensed, |s| {
+                    (!s.fact.is_finite()).then_some("fact.value")
+                })
+            })
     }
 }
 

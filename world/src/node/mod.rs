@@ -21,8 +21,11 @@
 //!    - real time ([`ClockMode::Realtime`]): it steps every dt of wall
 //!      time with each agent's latest command.
 //!
-//!    After each step it publishes the next tick, then each detection as
-//!    an `Event{Detection}`.
+//!    After each step it publishes the next tick (carrying, in `sensed`,
+//!    the facts each robot's sensors taught it this tick), then an
+//!    `Event{Detection}` for each sighting that began this tick (a robot
+//!    and kind not detected the tick before; see
+//!    [`publish::new_sightings`]).
 //! 4. An agent whose token vanishes is marked dead at once (the world stops
 //!    waiting for it) and an `Event{AgentLost{id}}` is published; a token
 //!    that comes back revives the agent.

@@ -12,7 +12,7 @@ use crate::sensor::Detection;
 use crate::world::TickReport;
 use mission_kit::AgentId;
 use mission_kit::wire::{
-    AgentPose, CollisionCounters, Event, EventKind, Keys, WireMessage, WorldTick,
+    AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick,
 };
 use zenoh::qos::CongestionControl;
 
@@ -20,7 +20,9 @@ use zenoh::qos::CongestionControl;
 /// (agent lost, notes): an id no scenario gives a robot.
 pub const WORLD_REPORTER: AgentId = AgentId(u32::MAX);
 
-/// The wire tick for a report, with the collision totals since the start.
+/// The wire tick for a report, with the collision totals since the start
+/// and the facts its detections teach ([`Sensed`], one per detection that
+/// carries a fact, in detection order).
 pub fn world_tick(report: &TickReport, contacts: &ContactCounters) -> WorldTick {
     WorldTick {
         version: WorldTick::VERSION,
@@ -36,6 +38,16 @@ pub fn world_tick(report: &TickReport, contacts: &ContactCounters) -> WorldTick 
             agent_agent: contacts.robot_robot_contacts,
             agent_wall: contacts.robot_wall_contacts,
         },
+        sensed: report
+            .detections
+            .iter()
+            .filter_map(|d| {
+                d.fact.clone().map(|fact| Sensed {
+                    agent: d.agent,
+                    fact,
+                })
+            })
+            .collect(),
     }
 }
 
@@ -50,6 +62,24 @@ pub fn detection_event(time: f64, d: &Detection) -> Event {
             position: d.position,
         },
     }
+}
+
+/// The detections of `report` that start a sighting: no detection of the
+/// same robot and kind was in `previous` (the report published before).
+/// Only these become events, so a robot that keeps a thing in sight for a
+/// thousand ticks logs one event, not a thousand (its tick still carries
+/// every tick's facts).
+pub fn new_sightings<'a>(
+    report: &'a TickReport,
+    previous: Option<&'a TickReport>,
+) -> impl Iterator<Item = &'a Detection> + 'a {
+    report.detections.iter().filter(move |d| {
+        !previous.is_some_and(|p| {
+            p.detections
+                .iter()
+                .any(|q| q.agent == d.agent && q.kind == d.kind)
+        })
+    })
 }
 
 /// An event the world reports about itself or an agent.
@@ -142,11 +172,7 @@ mod tests {
 
     #[test]
     fn detection_is_reported_by_its_robot() {
-        let d = Detection {
-            agent: AgentId(4),
-            kind: "target".into(),
-            position: Vec2::new(1.0, 2.0),
-        };
+        let d = Detection::new(AgentId(4), "target", Vec2::new(1.0, 2.0));
         let e = detection_event(0.5, &d);
         assert_eq!(e.agent, AgentId(4));
         assert_eq!(
@@ -159,6 +185,45 @@ mod tests {
         assert_eq!(
             world_event(0.0, EventKind::AgentLost { id: AgentId(4) }).agent,
             WORLD_REPORTER
+        );
+    }
+
+    #[test]
+    fn facts_ride_in_the_tick_and_only_new_sightings_become_events() {
+        use mission_kit::FactValue;
+        use mission_kit::wire::SensedFact;
+        let world = World::new(
+            WorldConfig::robotarium(),
+            &[(AgentId(1), Pose::new(0.0, 0.0, 0.0))],
+        )
+        .unwrap();
+        let mut first = world.snapshot();
+        let fact = SensedFact::new("target", FactValue::Name("north".into()), false);
+        first.detections = vec![
+            Detection::new(AgentId(1), "target", Vec2::new(1.0, 0.0)).with_fact(fact.clone()),
+            Detection::new(AgentId(1), "beacon", Vec2::new(2.0, 0.0)),
+        ];
+        let t = world_tick(&first, &ContactCounters::default());
+        assert_eq!(
+            t.sensed,
+            vec![Sensed {
+                agent: AgentId(1),
+                fact
+            }]
+        );
+        let mut second = first.clone();
+        second
+            .detections
+            .push(Detection::new(AgentId(2), "target", Vec2::new(1.0, 0.0)));
+        let kinds = |r: &TickReport, p: Option<&TickReport>| -> Vec<(u32, String)> {
+            new_sightings(r, p)
+                .map(|d| (d.agent.0, d.kind.clone()))
+                .collect()
+        };
+        assert_eq!(kinds(&first, None).len(), 2);
+        assert_eq!(
+            kinds(&second, Some(&first)),
+            vec![(2, "target".to_string())]
         );
     }
 }

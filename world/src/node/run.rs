@@ -6,7 +6,7 @@
 //! order it was handled in.
 
 use super::inbox::{Inbox, Liveness};
-use super::publish::{Outbox, detection_event, world_event, world_tick};
+use super::publish::{Outbox, detection_event, new_sightings, world_event, world_tick};
 use super::{ClockMode, LostAgent, NodeError, RunEnd, TickHook, WorldNode, WorldRunSummary};
 use crate::clock::{Answer, LatestCommands, LockstepClock, RealtimeClock};
 use crate::command::Command;
@@ -356,8 +356,11 @@ impl Runner {
     async fn publish(&mut self, report: &TickReport) {
         let tick = world_tick(report, &self.world.counters().contacts);
         self.outbox.tick(&tick).await;
-        for d in &report.detections {
-            self.outbox.event(&detection_event(report.time, d)).await;
+        let fresh: Vec<_> = new_sightings(report, self.last.as_ref())
+            .map(|d| detection_event(report.time, d))
+            .collect();
+        for event in &fresh {
+            self.outbox.event(event).await;
         }
         if let Some(hook) = &mut self.hook {
             hook(report);
