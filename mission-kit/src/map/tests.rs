@@ -352,3 +352,21 @@ fn eight_robots_start_in_the_base_apart() {
     // A base too small for them gives what fits.
     assert_eq!(map.base_positions(100, 0.25).len(), 9);
 }
+
+#[test]
+fn the_documented_example_is_the_tested_one() {
+    // The ```toml block of the module docs, comments and all, parses to
+    // the same map as EXAMPLE.
+    let docs: String = include_str!("mod.rs")
+        .lines()
+        .filter_map(|l| l.strip_prefix("//!"))
+        .map(|l| l.strip_prefix(' ').unwrap_or(l))
+        .skip_while(|l| *l != "```toml")
+        .skip(1)
+        .take_while(|l| *l != "```")
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(docs.contains("[[subject_spots]]"), "{docs}");
+    let documented = Map::from_toml_str("docs", &docs).unwrap();
+    assert_eq!(documented, Map::from_toml_str("m.toml", EXAMPLE).unwrap());
+}
