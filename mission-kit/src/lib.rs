@@ -21,6 +21,9 @@
 //! - [`behaviors`]: the behaviors shipped so far.
 //! - [`facts`]: [`Facts`], what the team learns while a mission runs
 //!   (target building, subject), merged by gossip deterministically.
+//! - [`map`]: [`Map`], map files (arena, buildings with entrances and
+//!   rooms, base, safe zone, target candidates, subject spots) checked with
+//!   located errors, and the seeded [`TargetChoice`].
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs.
 //! - [`plan_file`]: [`MissionPlan`], a plan file (TOML): teams, stages,
@@ -37,6 +40,7 @@ pub mod facts;
 pub mod geometry;
 pub mod graph;
 pub mod ids;
+pub mod map;
 pub mod plan;
 pub mod plan_file;
 pub mod pose;
@@ -49,6 +53,7 @@ pub use facts::{Fact, FactValue, Facts};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};
 pub use ids::AgentId;
+pub use map::{Map, TargetChoice};
 pub use plan::{Plan, PlanError};
 pub use plan_file::MissionPlan;
 pub use pose::Pose;
