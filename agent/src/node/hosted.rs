@@ -104,8 +104,17 @@ impl HostedAgent {
         for s in due {
             self.radio.receive(s.time, s.id, s);
         }
+        // Facts: what this agent's sensors saw this tick, then what the
+        // neighbours it hears know (mission_kit::facts merges
+        // deterministically, so the order does not matter).
+        let mut sensed = mission_kit::Facts::new();
+        for (name, fact) in tick.facts_for(me) {
+            sensed.learn(name, fact);
+        }
+        self.brain.learn(&sensed);
         let mut latest: BTreeMap<AgentId, AgentState> = BTreeMap::new();
         for (from, state) in self.radio.deliver(now, links) {
+            self.brain.learn(&state.facts);
             for r in &state.relayed {
                 self.table.merge(&Sighting::from(*r));
             }
@@ -152,6 +161,7 @@ impl HostedAgent {
             velocity: out.command,
             phase: WirePhase::from(out.phase),
             consensus: out.shared.value,
+            facts: self.brain.facts().clone(),
             relayed: self
                 .table
                 .to_share(own)

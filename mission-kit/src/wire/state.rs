@@ -6,7 +6,7 @@ use crate::geometry::Vec2;
 use crate::ids::AgentId;
 use crate::pose::Pose;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use crate::facts::{Fact, FactValue, Facts};
 
 /// The shared state of one agent, on `baton/S/agent/<id>/state`
 /// (schema `baton.AgentState/v1`).
@@ -24,7 +24,8 @@ use std::collections::BTreeMap;
 ///   "velocity": [ux, uy],         # the safe command u, m/s
 ///   "phase": {"k": 2, "mode": "execute"},  # or "assemble"
 ///   "consensus": 0.83,            # sigma while executing, eta while assembling
-///   "facts": {"target_building": "3"},     # gossiped facts (may be absent)
+///   "facts": {"target": {"value": {"name": "north"},  # gossiped facts
+///             "learned_at": 40.2, "by": 6, "tracking": false}},  # (may be absent)
 ///   "relayed": [                  # multi-hop gossip (may be absent)
 ///     {"id": 5, "position": [x, y], "velocity": [vx, vy],
 ///      "time_measured": 1.1, "hops": 2}
@@ -45,8 +46,10 @@ pub struct AgentState {
     pub velocity: Vec2,
     pub phase: WirePhase,
     pub consensus: f64,
+    /// What the agent knows (its detections and gossip), merged by every
+    /// receiver with `Facts::merge`.
     #[serde(default)]
-    pub facts: BTreeMap<String, String>,
+    pub facts: Facts,
     #[serde(default)]
     pub relayed: Vec<RelayedEstimate>,
 }
@@ -64,6 +67,15 @@ pub struct RelayedEstimate {
     pub time_measured: f64,
     /// Radio hops between the agent and the sender.
     pub hops: u32,
+}
+
+fn fact_finite(f: &Fact) -> bool {
+    f.learned_at.is_finite()
+        && match &f.value {
+            FactValue::Number(x) => x.is_finite(),
+            FactValue::Point(p) => p.iter().all(|x| x.is_finite()),
+            FactValue::Flag(_) | FactValue::Name(_) => true,
+        }
 }
 
 impl AgentState {
@@ -89,7 +101,7 @@ impl Default for AgentState {
             velocity: Vec2::zeros(),
             phase: WirePhase::default(),
             consensus: 0.0,
-            facts: BTreeMap::new(),
+            facts: Facts::new(),
             relayed: Vec::new(),
         }
     }
@@ -109,6 +121,7 @@ impl WireMessage for AgentState {
             ("pose", pose_finite(&self.pose)),
             ("velocity", vec2_finite(&self.velocity)),
             ("consensus", self.consensus.is_finite()),
+            ("facts", self.facts.iter().all(|(_, f)| fact_finite(f))),
         ])
         .or_else(|| {
             first_bad_item("relayed", &self.relayed, |r| {
@@ -141,7 +154,19 @@ mod tests {
             velocity: Vec2::new(0.1, 0.0),
             phase: WirePhase::new(1, WireMode::Execute),
             consensus: 0.75,
-            facts: [("target".to_owned(), "b3".to_owned())].into(),
+            facts: {
+                let mut f = Facts::new();
+                f.learn(
+                    "target",
+                    Fact {
+                        value: FactValue::Name("b3".into()),
+                        learned_at: 0.25,
+                        by: AgentId(3),
+                        tracking: false,
+                    },
+                );
+                f
+            },
             relayed: vec![RelayedEstimate {
                 id: AgentId(5),
                 position: Vec2::new(4.0, 4.0),

@@ -62,9 +62,16 @@ prop_compose! {
     fn agent_state()(
         id in id(), seq in any::<u64>(), time in finite(), pose in pose(),
         velocity in vec2(), phase in phase(), consensus in finite(),
-        facts in prop::collection::btree_map(".{0,8}", ".{0,12}", 0..4),
+        names in prop::collection::btree_map(".{0,8}", ".{0,12}", 0..4),
+        when in finite(),
         relayed in prop::collection::vec(relayed(), 0..6),
     ) -> AgentState {
+        let mut facts = crate::Facts::new();
+        for (name, value) in names {
+            facts.learn(name, crate::Fact {
+                value: crate::FactValue::Name(value), learned_at: when, by: id, tracking: false,
+            });
+        }
         AgentState { id, seq, time, pose, velocity, phase, consensus, facts, relayed,
                      ..AgentState::default() }
     }
