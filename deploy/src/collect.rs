@@ -254,7 +254,7 @@ impl Collector {
             )
         });
         let mut report = tracker.finish(
-            self.scenario.name,
+            &self.scenario.name,
             self.scenario.seed,
             dt,
             ticks,

@@ -152,6 +152,7 @@ pub fn from_plan(plan: MissionPlan, seed: u64) -> Result<Scenario, ScenarioError
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mission_kit::Vec2;
 
     #[test]
     fn unknown_names_list_the_known_scenarios() {
@@ -166,22 +167,22 @@ mod tests {
 
     #[test]
     fn robotarium_5_geometry_fits_its_range() {
-        const RADIUS: f64 = 0.4; // the pursuit circle, in the plan file
+        let radius: f64 = 0.4; // the pursuit circle, in the plan file
         let s = build("robotarium-5", 7).unwrap();
-        let (DELTA, SAFETY_DISTANCE) = (s.config.barrier.delta, s.config.barrier.safety_distance);
-        let side = 2.0 * RADIUS * (std::f64::consts::PI / 5.0).sin();
-        let diagonal = 2.0 * RADIUS * (2.0 * std::f64::consts::PI / 5.0).sin();
-        assert!(side < DELTA && diagonal > DELTA);
+        let (delta, safety_distance) = (s.config.barrier.delta, s.config.barrier.safety_distance);
+        let side = 2.0 * radius * (std::f64::consts::PI / 5.0).sin();
+        let diagonal = 2.0 * radius * (2.0 * std::f64::consts::PI / 5.0).sin();
+        assert!(side < delta && diagonal > delta);
         let g1 = s.plan.required_graph(1);
         let new = g1.edges_missing_from(&s.plan.required_graph(0));
         let pairs: Vec<(u32, u32)> = new.iter().map(|e| (e.ends().0.0, e.ends().1.0)).collect();
         assert_eq!(pairs, vec![(2, 5), (3, 5)]);
         // The start is connected in range but (1,5) is beyond Δ.
         let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
-        assert!((x[0] - x[4]).norm() > DELTA);
+        assert!((x[0] - x[4]).norm() > delta);
         for w in x.windows(2) {
             let d = (w[0] - w[1]).norm();
-            assert!(d < DELTA && d > SAFETY_DISTANCE, "{d}");
+            assert!(d < delta && d > safety_distance, "{d}");
         }
     }
 }

@@ -239,7 +239,7 @@ pub fn run(
         )
     };
     let report = tracker.finish(
-        scenario.name,
+        &scenario.name,
         scenario.seed,
         dt,
         tick,

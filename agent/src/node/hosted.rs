@@ -12,6 +12,14 @@
 //! lockstep simulation. The radio receives a state at the sender's sim time
 //! and delivers at the tick's time against the tick's link graph, so range,
 //! delay and loss act in sim time.
+//!
+//! A neighbour that is still linked but whose state was lost or is late
+//! this tick is taken from its last delivered state, extrapolated along its
+//! velocity, for up to [`NEIGHBOR_HOLD`] seconds: one lost packet must not
+//! read as "neighbour gone" (that would reset the consensus of Algorithm 1
+//! and, with the paper's 10 % losses, stall every switch). With a perfect
+//! radio every linked neighbour's state of t − 1 arrives, so the hold never
+//! acts and lockstep runs stay exactly as before.
 
 use super::convert::{consensus_of, telemetry_of};
 use crate::brain::{AgentBrain, NeighborReport, Percept, PositionEstimate};
@@ -21,6 +29,10 @@ use mission_kit::wire::{
 };
 use mission_kit::{AgentId, Graph};
 use std::collections::BTreeMap;
+
+/// How long (s of sim time) a linked neighbour's last state stands in for
+/// a lost or late one.
+pub const NEIGHBOR_HOLD: f64 = 0.3;
 
 /// What one agent publishes after one tick, in publishing order.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +52,8 @@ pub struct HostedAgent {
     radio: Radio<AgentState>,
     table: EstimateTable,
     held: Vec<AgentState>,
+    /// The last state delivered from each neighbour.
+    recent: BTreeMap<AgentId, AgentState>,
     finished: bool,
     last_tick: Option<u64>,
 }
@@ -59,6 +73,7 @@ impl HostedAgent {
             table: EstimateTable::new(id, max_age, max_extrapolation),
             brain,
             held: Vec::new(),
+            recent: BTreeMap::new(),
             finished: false,
             last_tick: None,
         })
@@ -123,7 +138,10 @@ impl HostedAgent {
             }
         }
         self.table.expire(now);
-        let neighbors: Vec<NeighborReport> = latest
+        for (id, s) in &latest {
+            self.recent.insert(*id, s.clone());
+        }
+        let mut neighbors: Vec<NeighborReport> = latest
             .values()
             .map(|s| NeighborReport {
                 id: s.id,
@@ -131,11 +149,22 @@ impl HostedAgent {
                 consensus: consensus_of(s),
             })
             .collect();
+        for (id, s) in &self.recent {
+            let age = now - s.time;
+            if !latest.contains_key(id) && age <= NEIGHBOR_HOLD && links.neighbors(me).any(|j| j == *id) {
+                neighbors.push(NeighborReport {
+                    id: *id,
+                    position: s.pose.position + age.max(0.0) * s.velocity,
+                    consensus: consensus_of(s),
+                });
+            }
+        }
+        self.recent.retain(|_, s| now - s.time <= NEIGHBOR_HOLD);
         let estimates: Vec<PositionEstimate> = self
             .table
             .estimates(now)
             .into_iter()
-            .filter(|e| e.id != me && !latest.contains_key(&e.id))
+            .filter(|e| e.id != me && neighbors.iter().all(|n| n.id != e.id))
             .collect();
         let out = self.brain.step(&Percept {
             time: now,

@@ -54,7 +54,7 @@
 pub mod agent;
 pub mod world;
 
-use agent::radio::RadioConfig;
+use ::agent::radio::RadioConfig;
 use clap::Args;
 use mission_kit::wire::Keys;
 use net::NetConfig;
