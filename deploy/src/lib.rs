@@ -20,10 +20,13 @@
 //! - [`metrics`]: the run's bookkeeping: phase events, transition timings
 //!   against the finite-time bound, distances, connectivity.
 //! - [`report`]: the run report, as terminal text and JSON.
+//! - [`recording`]: recording a run with the Rerun bridge (`viz`): the
+//!   scenario's scene, `--save`/`--spawn`/`--connect`, the report's part.
 
 pub mod collect;
 pub mod metrics;
 pub mod parts;
+pub mod recording;
 pub mod report;
 pub mod scenarios;
 pub mod sim;

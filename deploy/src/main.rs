@@ -1,11 +1,13 @@
 //! `baton`: run Baton scenarios. `baton run <scenario>` runs the world node
 //! and one agent host per agent over Zenoh on 127.0.0.1 in this process
 //! (the library's `swarm` module); `--transport inproc` runs the in-process
-//! kinematic simulation instead (the `sim` module). `baton world`,
-//! `baton agent` and `baton router` run the swarm's parts as separate
-//! processes (the `parts` module).
+//! kinematic simulation instead (the `sim` module); the run is recorded
+//! for the Rerun viewer (the `recording` module). `baton world`,
+//! `baton agent`, `baton viz` and `baton router` run the swarm's parts as
+//! separate processes (the `parts` module).
 
-use baton::parts::{self, agent::AgentArgs, world::WorldArgs};
+use baton::parts::{self, agent::AgentArgs, viz::VizArgs, world::WorldArgs};
+use baton::recording::{RecordOpts, how_to_open};
 use baton::scenarios::{self, SCENARIOS};
 use baton::sim::{self, SimError, SimOptions};
 use baton::swarm::{self, SwarmClock, SwarmOptions};
@@ -69,6 +71,9 @@ enum Command {
         /// Zenoh: step the world every dt of wall time (sim time = wall time).
         #[arg(long)]
         realtime: bool,
+        /// Rerun recording (Zenoh runs): by default saved to <scenario>.rrd.
+        #[command(flatten)]
+        record: RecordOpts,
     },
     /// Run only the world node of a scenario; agents join with `baton agent`.
     ///
@@ -95,6 +100,17 @@ enum Command {
     /// after every hosted agent finished the plan, 1 when it stopped (or
     /// never ticked) before that.
     Agent(AgentArgs),
+    /// Record a running swarm with the Rerun bridge.
+    ///
+    /// Joins the swarm through --connect/--zenoh-config (the Zenoh
+    /// endpoints; e.g. the world's), subscribes to its ticks, states,
+    /// telemetry and events, and records them: to --save FILE.rrd (the
+    /// default: <scenario>.rrd), a --spawn'ed viewer, or the viewer at
+    /// --viewer URL. Once it hears the world and every agent it declares
+    /// baton/<swarm>/ready/viz/<id>, for `baton world --wait-for-viz`.
+    /// Stops when the world's liveliness token goes away (or Ctrl-C), then
+    /// flushes the recording and prints what it received.
+    Viz(VizArgs),
     /// Run an embedded Zenoh router (mode router, multicast scouting off)
     /// until Ctrl-C; prints `listening on <endpoint>` when it chose it.
     Router {
@@ -113,6 +129,7 @@ fn main() -> ExitCode {
     let run = match Cli::parse().command {
         Command::World(args) => return parts::world::main(args),
         Command::Agent(args) => return parts::agent::main(args),
+        Command::Viz(args) => return parts::viz::main(args),
         Command::Router { listen } => return parts::router(listen),
         run @ Command::Run { .. } => run,
     };
@@ -125,6 +142,7 @@ fn main() -> ExitCode {
         transport,
         lockstep: _,
         realtime,
+        record,
     } = run
     else {
         unreachable!("the other commands returned above")
@@ -164,6 +182,10 @@ fn main() -> ExitCode {
         scenario.start.len()
     );
     let mut print = |e: &baton::report::TeamEvent| println!("{}", e.line());
+    let mut recorded = None;
+    if transport == Transport::Inproc && record.target(scenario.name).is_some() {
+        println!("(--transport inproc is not recorded: the Rerun bridge listens on Zenoh)");
+    }
     let outcome = match transport {
         Transport::Inproc => sim::run(&scenario, &options, &mut print),
         Transport::Zenoh => {
@@ -172,7 +194,9 @@ fn main() -> ExitCode {
                 clock,
                 log: true,
             };
-            swarm::run_blocking(&scenario, &swarm_options, &mut print)
+            let target = record.target(scenario.name);
+            recorded = target.clone();
+            swarm::run_blocking(&scenario, &swarm_options, &mut print, target)
         }
     };
     let (result, failure) = match outcome {
@@ -193,6 +217,16 @@ fn main() -> ExitCode {
         }
     };
     println!("{}", result.summary());
+    if let (Some(target), Some(r)) = (&recorded, &result.recording) {
+        println!(
+            "recording: {} frames, {} transitions; missing {} ticks, {} states, {} telemetry",
+            r.frames, r.transitions, r.ticks_missing, r.states_missing, r.telemetry_missing
+        );
+        if let Some(e) = &r.flush_error {
+            eprintln!("baton: flushing the recording failed: {e}");
+        }
+        println!("{}", how_to_open(target));
+    }
     if let Some(path) = report {
         if let Err(e) = write_report(&path, &result.to_json()) {
             eprintln!("baton: {e}");

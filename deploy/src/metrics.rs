@@ -52,6 +52,8 @@ pub struct Tracker {
     index: BTreeMap<AgentId, usize>,
     barrier: BarrierParams,
     phases: Vec<Phase>,
+    /// Agent phase switches observed (each agent entering a new phase).
+    switches: u64,
     events: Vec<TeamEvent>,
     transitions: Vec<TransitionReport>,
     min_distance: f64,
@@ -82,6 +84,7 @@ impl Tracker {
             index,
             barrier,
             phases: vec![Phase::START; n],
+            switches: 0,
             events: Vec::new(),
             transitions: Vec::new(),
             min_distance: f64::INFINITY,
@@ -201,6 +204,7 @@ impl Tracker {
         for (i, phase) in listed {
             if phase != self.phases[i] {
                 self.phases[i] = phase;
+                self.switches += 1;
                 entered_now.entry(phase).or_default().push(i);
             }
         }
@@ -355,6 +359,7 @@ impl Tracker {
             transport: "inproc".to_string(),
             world: None,
             messages: None,
+            recording: None,
             scenario: scenario.to_string(),
             seed,
             dt,
@@ -364,6 +369,7 @@ impl Tracker {
             ticks,
             wall_time,
             events: self.events,
+            switches: self.switches,
             transitions: self.transitions,
             delta: self.barrier.delta,
             safety_distance: self.barrier.safety_distance,

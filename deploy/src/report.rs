@@ -161,6 +161,9 @@ pub struct RunReport {
     pub ticks: u64,
     pub wall_time: f64,
     pub events: Vec<TeamEvent>,
+    /// Agent phase switches: each agent entering a new phase counts once
+    /// (each is one `PhaseEntered` event on `baton/S/events`).
+    pub switches: u64,
     pub transitions: Vec<TransitionReport>,
     /// Δ and Dₐ of the run (m).
     pub delta: f64,
@@ -185,6 +188,8 @@ pub struct RunReport {
     pub world: Option<WorldContacts>,
     /// Message counters (Zenoh runs only).
     pub messages: Option<MessageCounters>,
+    /// What the Rerun bridge recorded (recorded runs only).
+    pub recording: Option<crate::recording::RecordingSummary>,
 }
 
 fn secs(v: Option<f64>) -> String {
@@ -310,6 +315,7 @@ impl RunReport {
         RunReport {
             wall_time: 0.0,
             messages: None,
+            recording: None,
             ..self.clone()
         }
     }

@@ -15,9 +15,13 @@
 //! session. The run ends when every agent is past its plan (as those
 //! states say) or after `max_time` simulated seconds; then the world is
 //! stopped, the hosts are shut down and their counters go into the
-//! report's `messages`.
+//! report's `messages`. With a recording target ([`run_recorded`]) the
+//! Rerun bridge ([`crate::recording`]) listens on the world's session as
+//! well, from before the first tick, and its counters go into the
+//! report's `recording`.
 
 use crate::collect::Collector;
+use crate::recording::{Recorder, RecordingSummary, scene_of};
 use crate::report::{MessageCounters, RunReport, TeamEvent};
 use crate::scenarios::Scenario;
 use crate::sim::{SimError, SimOptions, describe_phases};
@@ -118,6 +122,18 @@ pub async fn run(
     options: &SwarmOptions,
     on_event: &mut (dyn FnMut(&TeamEvent) + Send),
 ) -> Result<RunReport, SimError> {
+    run_recorded(scenario, options, on_event, None).await
+}
+
+/// [`run`], recorded by the Rerun bridge to `recording` if given: the
+/// bridge listens on the world's session from before the first tick, and
+/// the report's `recording` says what it logged.
+pub async fn run_recorded(
+    scenario: &Scenario,
+    options: &SwarmOptions,
+    on_event: &mut (dyn FnMut(&TeamEvent) + Send),
+    recording: Option<viz::Target>,
+) -> Result<RunReport, SimError> {
     options.sim.check()?;
     let SimOptions { dt, max_time } = options.sim;
     let wall = Instant::now();
@@ -152,6 +168,14 @@ pub async fn run(
         })
         .await
         .map_err(setup("subscribing to telemetry"))?;
+    let recorder = match recording {
+        Some(target) => Some(
+            Recorder::start(&session, &keys, scene_of(scenario), target, Default::default())
+                .await
+                .map_err(SimError::Setup)?,
+        ),
+        None => None,
+    };
 
     let mut host_config = HostConfig::new(keys.clone());
     let mut node_options = NodeOptions::lockstep()
@@ -253,6 +277,10 @@ pub async fn run(
     for host in hosts {
         reports.push(host.shutdown().await);
     }
+    let recorded = match recorder {
+        Some(r) => Some(r.finish().await),
+        None => None,
+    };
     let _ = states.undeclare().await;
     let _ = telemetry.undeclare().await;
     for s in sessions {
@@ -274,6 +302,7 @@ pub async fn run(
     }
     .to_string();
     report.messages = Some(messages(&summary, &reports, monitor));
+    report.recording = recorded.map(|(r, target)| RecordingSummary::new(&r, &target));
     if report.finished {
         Ok(report)
     } else {
@@ -316,17 +345,18 @@ fn messages(
     m
 }
 
-/// [`run`] on a runtime of its own, for the command line.
+/// [`run_recorded`] on a runtime of its own, for the command line.
 pub fn run_blocking(
     scenario: &Scenario,
     options: &SwarmOptions,
     on_event: &mut (dyn FnMut(&TeamEvent) + Send),
+    recording: Option<viz::Target>,
 ) -> Result<RunReport, SimError> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .build()
         .map_err(setup("tokio runtime"))?;
-    runtime.block_on(run(scenario, options, on_event))
+    runtime.block_on(run_recorded(scenario, options, on_event, recording))
 }
 
 #[cfg(test)]

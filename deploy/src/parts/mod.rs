@@ -1,5 +1,5 @@
-//! The swarm's parts as separate processes: `baton world`, `baton agent`
-//! and `baton router` (DESIGN §8).
+//! The swarm's parts as separate processes: `baton world`, `baton agent`,
+//! `baton viz` and `baton router` (DESIGN §8).
 //!
 //! `baton run` starts the world node and every agent host in one process;
 //! these commands start them one by one, so a swarm can span processes and
@@ -19,6 +19,15 @@
 //! starts ticking once every robot is ready (or after the startup timeout,
 //! naming the robots that are not), so no agent misses tick 0 or its
 //! neighbours' first states.
+//!
+//! A `baton viz` bridge ([`viz`]) started before the agents declares
+//! `baton/<swarm>/ready/viz/<id>` once it hears the world's and every
+//! agent's liveliness token (so it has a link to each); `baton world
+//! --wait-for-viz N` also waits for N of those, so the bridges record tick
+//! 0 on. (The bridge's subscriber declarations are sent to an agent when
+//! their link opens, so they are on the way before the bridge declares
+//! ready and long before the world's first tick reaches the agent; Zenoh
+//! does not promise that order across links, the test of it checks it.)
 //!
 //! # When an agent dies
 //! An agent process that dies (crash, SIGKILL) loses its Zenoh session;
@@ -50,8 +59,10 @@
 //! - this file: the shared options, [`router`].
 //! - [`world`]: `baton world`.
 //! - [`agent`]: `baton agent` and its id ranges.
+//! - [`viz`]: `baton viz`, the Rerun bridge joining a running swarm.
 
 pub mod agent;
+pub mod viz;
 pub mod world;
 
 use clap::Args;

@@ -3,7 +3,9 @@
 //! It builds the scenario's world ([`crate::swarm::world_config`]), opens a
 //! session listening on `--listen` (default: a free `tcp/127.0.0.1` port,
 //! printed first as `listening on <endpoint>`), waits until every robot's
-//! agent is ready (see the [parent module](super)), and runs the
+//! agent is ready (see the [parent module](super)) and, with
+//! `--wait-for-viz N`, until N `baton viz` bridges are ready (their
+//! `baton/S/ready/viz/<id>` tokens, [`super::viz`]), and runs the
 //! [`WorldNode`] in lockstep (default) or real time. It keeps the run's
 //! books like `baton run` (team phase events on stdout, a summary at the
 //! end), prints `tick <n> (t = <s> s)` every 100 ticks, and stops when
@@ -41,6 +43,10 @@ pub struct WorldArgs {
     /// Stop after this much simulated time (default: the scenario's).
     #[arg(long, value_name = "SECONDS")]
     pub max_time: Option<f64>,
+    /// Before the first tick, also wait for this many `baton viz` bridges
+    /// to be ready (so they record the whole run).
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub wait_for_viz: usize,
 }
 
 enum Input {
@@ -53,6 +59,8 @@ enum Input {
         ready: bool,
         up: bool,
     },
+    /// A `baton viz` bridge's ready token changed.
+    VizReady { id: u32, up: bool },
 }
 
 fn id_of(key: &str) -> Option<AgentId> {
@@ -119,16 +127,35 @@ async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
         );
     }
 
-    // Startup: wait until every robot's agent is ready.
+    let t = tx.clone();
+    token_subs.push(
+        (session.liveliness().declare_subscriber(super::viz::all_ready(&keys)))
+            .history(true)
+            .callback(move |s| {
+                if let Some(id) = id_of(s.key_expr().as_str()) {
+                    let up = s.kind() == SampleKind::Put;
+                    let _ = t.send(Input::VizReady { id: id.0, up });
+                }
+            })
+            .await
+            .map_err(zerr("subscribing to liveliness"))?,
+    );
+
+    // Startup: wait until every robot's agent (and --wait-for-viz
+    // bridges) is ready.
     let mut alive = BTreeSet::new();
     let mut ready = BTreeSet::new();
+    let mut viz_ready = BTreeSet::new();
     let until = tokio::time::Instant::now() + STARTUP;
-    while !ids.is_subset(&ready) {
+    while !ids.is_subset(&ready) || viz_ready.len() < args.wait_for_viz {
         tokio::select! {
             input = rx.recv() => match input {
                 Some(Input::Token { id, ready: r, up }) => {
                     let set = if r { &mut ready } else { &mut alive };
                     if up { set.insert(id); } else { set.remove(&id); }
+                }
+                Some(Input::VizReady { id, up }) => {
+                    if up { viz_ready.insert(id); } else { viz_ready.remove(&id); }
                 }
                 Some(_) => {}
                 None => break,
@@ -137,8 +164,10 @@ async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
                 let missing: Vec<String> =
                     ids.difference(&ready).map(|id| id.0.to_string()).collect();
                 eprintln!(
-                    "baton world: agents {} not ready after {} s; starting without waiting for them",
+                    "baton world: agents [{}] and {} of {} viz bridges not ready after {} s; starting without waiting for them",
                     missing.join(", "),
+                    args.wait_for_viz.saturating_sub(viz_ready.len()),
+                    args.wait_for_viz,
                     STARTUP.as_secs()
                 );
                 break;
@@ -214,7 +243,7 @@ async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
                     stop.stop();
                 }
             }
-            Input::Token { .. } => {}
+            Input::Token { .. } | Input::VizReady { .. } => {}
         }
         for e in books.advance() {
             say(&e.line());

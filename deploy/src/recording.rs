@@ -1,0 +1,210 @@
+//! Recording a run with the Rerun bridge (the `viz` crate, DESIGN §7).
+//!
+//! - [`scene_of`]: a scenario's static picture for the bridge (walls,
+//!   buildings, Δ, the plan's required graphs), built the same way by
+//!   `baton run` and by `baton viz` on another host.
+//! - [`RecordOpts`]: `baton run`'s `--save FILE.rrd | --spawn | --connect
+//!   URL | --no-recording`; by default a run is saved to `<scenario>.rrd`
+//!   (a file, so a headless machine never needs a viewer).
+//! - [`Recorder`]: a started bridge and where it records, with the line
+//!   that tells the user how to open the result.
+
+use crate::scenarios::Scenario;
+use crate::swarm::world_config;
+use clap::Args;
+use mission_kit::wire::Keys;
+use serde::Serialize;
+use std::path::PathBuf;
+use viz::{Area, Bridge, BridgeOptions, BridgeReport, Scene, Stage, Target, Team};
+
+/// The static picture of `scenario` (see the module docs).
+pub fn scene_of(scenario: &Scenario) -> Scene {
+    let world = world_config(scenario, scenario.dt);
+    let robots: Vec<_> = scenario.start.iter().map(|(id, _)| *id).collect();
+    let mut walls = vec![world.arena.polygon().vertices];
+    walls.extend(world.walls.iter().map(|s| vec![s.a, s.b]));
+    let buildings = (world.buildings.iter().enumerate())
+        .map(|(i, b)| Area {
+            name: format!("building {i}"),
+            outline: b.vertices.clone(),
+        })
+        .collect();
+    let plan = &scenario.plan;
+    let stages = (0..plan.len())
+        .map(|k| Stage {
+            behavior: plan.behavior(k).map_or("?", |b| b.name()).to_string(),
+            required: plan.required_graph(k).edges().map(|e| e.ends()).collect(),
+        })
+        .collect();
+    Scene {
+        name: scenario.name.to_string(),
+        teams: vec![Team {
+            name: "team".into(),
+            members: robots.clone(),
+        }],
+        robots,
+        robot_radius: world.robot_radius,
+        delta: scenario.config.barrier.delta,
+        walls,
+        buildings,
+        base: None,
+        safe_zone: None,
+        stages,
+    }
+}
+
+/// Where `baton run` records (one of these, or the default file).
+#[derive(Args, Clone, Debug, Default)]
+pub struct RecordOpts {
+    /// Save the Rerun recording to this file (default: <scenario>.rrd).
+    #[arg(long, value_name = "FILE.rrd", group = "recording")]
+    pub save: Option<PathBuf>,
+    /// Start a Rerun viewer and stream to it (`rerun` on the PATH).
+    #[arg(long, group = "recording")]
+    pub spawn: bool,
+    /// Stream to a running Rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL", group = "recording")]
+    pub connect: Option<String>,
+    /// Do not record.
+    #[arg(long, group = "recording")]
+    pub no_recording: bool,
+}
+
+impl RecordOpts {
+    /// The target, `None` with `--no-recording`.
+    pub fn target(&self, scenario: &str) -> Option<Target> {
+        if self.no_recording {
+            None
+        } else if self.spawn {
+            Some(Target::Spawn)
+        } else if let Some(url) = &self.connect {
+            Some(Target::Connect(url.clone()))
+        } else {
+            let path = (self.save.clone()).unwrap_or_else(|| PathBuf::from(format!("{scenario}.rrd")));
+            Some(Target::Save(path))
+        }
+    }
+}
+
+/// A bridge recording a swarm, and where to.
+pub struct Recorder {
+    bridge: Bridge,
+    target: Target,
+}
+
+impl Recorder {
+    /// Opens `target` and starts a bridge on `session` for the swarm of
+    /// `keys`. Call before the world's first tick to record all of it.
+    pub async fn start(
+        session: &zenoh::Session,
+        keys: &Keys,
+        scene: Scene,
+        target: Target,
+        options: BridgeOptions,
+    ) -> Result<Recorder, String> {
+        let rec = viz::open(&target, &scene).map_err(|e| e.to_string())?;
+        let bridge = Bridge::start(session, keys, scene, rec, options)
+            .await
+            .map_err(|e| e.to_string())?;
+        Ok(Recorder { bridge, target })
+    }
+
+    /// Stops the bridge and flushes the recording.
+    pub async fn finish(self) -> (BridgeReport, Target) {
+        (self.bridge.finish().await, self.target)
+    }
+}
+
+/// What the bridge of a run did, for the run's report (`recording`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RecordingSummary {
+    pub target: String,
+    /// Frames (one per world tick) logged, and those logged incomplete.
+    pub frames: u64,
+    pub partial_frames: u64,
+    /// Messages received, and missing (gaps in the senders' sequence
+    /// numbers: 0 when the bridge heard everything it was sent).
+    pub ticks_received: u64,
+    pub ticks_missing: u64,
+    pub states_received: u64,
+    pub states_missing: u64,
+    pub telemetry_received: u64,
+    pub telemetry_missing: u64,
+    pub events_received: u64,
+    pub undecodable: u64,
+    /// Transition lines logged (one per agent phase switch) and detections.
+    pub transitions: u64,
+    pub detections: u64,
+    /// From a tick's arrival to its frame being logged (ms).
+    pub lag_ms_p50: f64,
+    pub lag_ms_p99: f64,
+    pub lag_ms_max: f64,
+    pub flush_error: Option<String>,
+}
+
+impl RecordingSummary {
+    pub fn new(r: &BridgeReport, target: &Target) -> Self {
+        RecordingSummary {
+            target: target.to_string(),
+            frames: r.paint.frames,
+            partial_frames: r.assembly.partial,
+            ticks_received: r.ticks.received,
+            ticks_missing: r.ticks.missing,
+            states_received: r.states.received,
+            states_missing: r.states.missing,
+            telemetry_received: r.telemetry.received,
+            telemetry_missing: r.telemetry.missing,
+            events_received: r.events,
+            undecodable: r.decode.dropped(),
+            transitions: r.paint.transitions,
+            detections: r.paint.detections,
+            lag_ms_p50: r.lag_ms[0],
+            lag_ms_p99: r.lag_ms[1],
+            lag_ms_max: r.lag_ms[2],
+            flush_error: r.flush_error.clone(),
+        }
+    }
+}
+
+/// What to tell the user once a recording is done.
+pub fn how_to_open(target: &Target) -> String {
+    match target {
+        Target::Save(path) => format!(
+            "recording written to {p}; open it with `rerun {p}` (pip install rerun-sdk==0.36.3)",
+            p = path.display()
+        ),
+        other => format!("recorded to {other}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn robotarium_5_scene_has_the_arena_and_both_graphs() {
+        let s = crate::scenarios::build("robotarium-5", 0).unwrap();
+        let scene = scene_of(&s);
+        assert_eq!(scene.robots.len(), 5);
+        assert_eq!(scene.walls.len(), 1);
+        assert_eq!(scene.walls[0].len(), 4);
+        assert_eq!(scene.stages.len(), 2);
+        assert_eq!(scene.stages[0].required.len(), 5, "the cycle");
+        assert_eq!(scene.stages[1].required.len(), 7, "the fan");
+        assert_eq!(scene.delta, 0.6);
+    }
+
+    #[test]
+    fn default_target_is_a_file_named_after_the_scenario() {
+        let opts = RecordOpts::default();
+        assert_eq!(
+            opts.target("robotarium-5"),
+            Some(Target::Save("robotarium-5.rrd".into()))
+        );
+        let none = RecordOpts {
+            no_recording: true,
+            ..RecordOpts::default()
+        };
+        assert_eq!(none.target("x"), None);
+    }
+}
