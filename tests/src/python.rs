@@ -1,6 +1,11 @@
 //! A Python virtual environment with `eclipse-zenoh` (the official Python
-//! Zenoh client, same 1.10 line as our zenoh crate) and `cbor2`, for tests
-//! that check what a third-party client sees.
+//! Zenoh client, same 1.10 line as our zenoh crate), `cbor2` and
+//! `rerun-sdk` (the Rerun viewer, CLI and reader of the version `viz`
+//! links), for tests that check what a third-party client sees.
+//!
+//! `deploy/tests/recording.rs` includes this file as a module (the
+//! `deploy` crate's tests run the `baton` binary, which only its own
+//! tests can name), so it uses nothing but `std`.
 //!
 //! The environment lives in `$BATON_VENV`, else `$HOME/.cache/baton-venv`.
 //! If it is missing or lacks the packages it is made with
@@ -12,7 +17,10 @@ use std::path::PathBuf;
 use std::process::Command;
 
 /// The packages the tests need, pinned to our zenoh's minor version.
-pub const REQUIREMENTS: &[&str] = &["eclipse-zenoh==1.10.*", "cbor2"];
+pub const REQUIREMENTS: &[&str] = &["eclipse-zenoh==1.10.*", "cbor2", "rerun-sdk==0.36.3"];
+
+/// What `python -c` imports to check the venv is complete.
+const IMPORTS: &str = "import zenoh, cbor2, rerun";
 
 fn venv_dir() -> PathBuf {
     if let Some(dir) = std::env::var_os("BATON_VENV") {
@@ -26,7 +34,7 @@ fn venv_dir() -> PathBuf {
 
 fn has_packages(python: &PathBuf) -> bool {
     Command::new(python)
-        .args(["-c", "import zenoh, cbor2"])
+        .args(["-c", IMPORTS])
         .output()
         .is_ok_and(|o| o.status.success())
 }
@@ -45,7 +53,7 @@ pub fn python_with_zenoh() -> Result<PathBuf, String> {
     let lock = dir.with_extension("lock");
     let script = format!(
         "set -e; [ -x '{py}' ] || python3 -m venv '{dir}'; \
-         '{py}' -c 'import zenoh, cbor2' 2>/dev/null || '{py}' -m pip install -q {reqs}",
+         '{py}' -c '{IMPORTS}' 2>/dev/null || '{py}' -m pip install -q {reqs}",
         py = python.display(),
         dir = dir.display(),
         reqs = REQUIREMENTS
@@ -68,4 +76,16 @@ pub fn python_with_zenoh() -> Result<PathBuf, String> {
         ));
     }
     Ok(python)
+}
+
+/// The venv's `rerun` command (the viewer and `rerun rrd …`), made with
+/// the venv if needed.
+pub fn rerun_cli() -> Result<PathBuf, String> {
+    let python = python_with_zenoh()?;
+    let rerun = python.with_file_name("rerun");
+    if rerun.exists() {
+        Ok(rerun)
+    } else {
+        Err(format!("{} is missing (rerun-sdk not installed?)", rerun.display()))
+    }
 }
