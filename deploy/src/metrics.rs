@@ -55,6 +55,8 @@ pub struct Tracker {
     index: BTreeMap<AgentId, usize>,
     barrier: BarrierParams,
     phases: Vec<Phase>,
+    /// Agent phase switches observed (each agent entering a new phase).
+    switches: u64,
     events: Vec<TeamEvent>,
     transitions: Vec<TransitionReport>,
     min_distance: f64,
@@ -92,6 +94,7 @@ impl Tracker {
             index,
             barrier,
             phases: vec![Phase::START; n],
+            switches: 0,
             events: Vec::new(),
             transitions: Vec::new(),
             min_distance: f64::INFINITY,
@@ -216,6 +219,7 @@ impl Tracker {
             if phase != self.phases[i] {
                 self.phases[i] = phase;
                 self.entered[i].push((phase, time));
+                self.switches += 1;
                 entered_now.entry(phase).or_default().push(i);
             }
         }
@@ -423,6 +427,7 @@ impl Tracker {
             world: None,
             messages: None,
             radio: None,
+            recording: None,
             scenario: scenario.to_string(),
             seed,
             dt,
@@ -432,6 +437,7 @@ impl Tracker {
             ticks,
             wall_time,
             events: self.events,
+            switches: self.switches,
             transitions: self.transitions,
             delta: self.barrier.delta,
             safety_distance: self.barrier.safety_distance,

@@ -182,6 +182,9 @@ pub struct RunReport {
     pub ticks: u64,
     pub wall_time: f64,
     pub events: Vec<TeamEvent>,
+    /// Agent phase switches: each agent entering a new phase counts once
+    /// (each is one `PhaseEntered` event on `baton/S/events`).
+    pub switches: u64,
     pub transitions: Vec<TransitionReport>,
     /// Δ and Dₐ of the run (m).
     pub delta: f64,
@@ -210,6 +213,8 @@ pub struct RunReport {
     pub messages: Option<MessageCounters>,
     /// The agents' radio imperfections (Zenoh runs only).
     pub radio: Option<RadioSettings>,
+    /// What the Rerun bridge recorded (recorded runs only).
+    pub recording: Option<crate::recording::RecordingSummary>,
 }
 
 /// The radio's added delay (uniform, s) and loss probability.
@@ -353,6 +358,7 @@ impl RunReport {
         RunReport {
             wall_time: 0.0,
             messages: None,
+            recording: None,
             ..self.clone()
         }
     }
