@@ -138,11 +138,19 @@ impl Engine {
     /// had it as a neighbour in the newest link graph says so, in the
     /// report and as an `AgentLost` event under its own id. The lockstep
     /// wait stops waiting for `lost` at once (it is no longer alive).
+    ///
+    /// Once the world has stopped, or for an agent past the end of its
+    /// plan, a neighbour leaving is the normal end of a run and is not
+    /// reported.
     async fn on_agent_lost(&mut self, lost: AgentId) {
+        if self.report.world_stopped {
+            return;
+        }
         let noticed_by: Vec<AgentId> = self
             .agents
-            .keys()
-            .copied()
+            .iter()
+            .filter(|(_, a)| !a.is_finished())
+            .map(|(&me, _)| me)
             .filter(|&me| self.last_links.neighbors(me).any(|j| j == lost))
             .collect();
         for by in noticed_by {
