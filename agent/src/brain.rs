@@ -18,8 +18,8 @@ use crate::constraints::{
 };
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, NeighborState, Plan, Polygon,
-    Pose, Segment, Vec2,
+    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, NeighborState, Plan, Polygon, Pose,
+    Segment, Vec2,
 };
 use std::sync::Arc;
 

@@ -378,7 +378,11 @@ impl Tracker {
     /// (it entered Assemble(k+1) or finished), and its control effort.
     fn timelines(&self) -> Vec<AgentTimeline> {
         let len = self.plan.len() as u32;
-        let name = |k: u32| (self.plan.behavior(k as usize)).map_or("?", |b| b.name()).to_string();
+        let name = |k: u32| {
+            (self.plan.behavior(k as usize))
+                .map_or("?", |b| b.name())
+                .to_string()
+        };
         self.ids
             .iter()
             .zip(&self.entered)
@@ -387,7 +391,11 @@ impl Tracker {
                 let mut behaviors: Vec<BehaviorSpan> = Vec::new();
                 for &(phase, at) in entered {
                     if let Some(open) = behaviors.last_mut().filter(|b| b.end.is_none())
-                        && phase > (Phase { k: open.k, mode: Mode::Execute })
+                        && phase
+                            > (Phase {
+                                k: open.k,
+                                mode: Mode::Execute,
+                            })
                     {
                         open.end = Some(at);
                     }

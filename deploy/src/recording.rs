@@ -80,7 +80,8 @@ impl RecordOpts {
         } else if let Some(url) = &self.connect {
             Some(Target::Connect(url.clone()))
         } else {
-            let path = (self.save.clone()).unwrap_or_else(|| PathBuf::from(format!("{scenario}.rrd")));
+            let path =
+                (self.save.clone()).unwrap_or_else(|| PathBuf::from(format!("{scenario}.rrd")));
             Some(Target::Save(path))
         }
     }

@@ -313,8 +313,8 @@ impl RunReport {
             self.connectivity_violations, self.max_required_edge, self.delta
         );
         let total: f64 = self.timelines.iter().map(|a| a.control_effort).sum();
-        if let Some(max) = (self.timelines.iter())
-            .max_by(|a, b| a.control_effort.total_cmp(&b.control_effort))
+        if let Some(max) =
+            (self.timelines.iter()).max_by(|a, b| a.control_effort.total_cmp(&b.control_effort))
         {
             let _ = writeln!(
                 s,

@@ -65,7 +65,9 @@ pub const SCENARIOS: &[ScenarioInfo] = &[ScenarioInfo {
 /// so the message alone tells the user what to type.
 #[derive(Debug, Error, PartialEq)]
 pub enum ScenarioError {
-    #[error("unknown scenario `{name}`; known scenarios: {known} (or give a plan file, e.g. missions/robotarium-5.toml)")]
+    #[error(
+        "unknown scenario `{name}`; known scenarios: {known} (or give a plan file, e.g. missions/robotarium-5.toml)"
+    )]
     Unknown { name: String, known: String },
     /// The plan file is wrong; the message is `file:line:column: …`.
     #[error("{0}")]
@@ -83,7 +85,8 @@ pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
         return from_plan(plan, seed);
     }
     if name.ends_with(".toml") {
-        let plan = MissionPlan::load(Path::new(name)).map_err(|e| ScenarioError::Plan(e.to_string()))?;
+        let plan =
+            MissionPlan::load(Path::new(name)).map_err(|e| ScenarioError::Plan(e.to_string()))?;
         return from_plan(plan, seed);
     }
     Err(ScenarioError::Unknown {
@@ -104,8 +107,12 @@ pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, Strin
         delta: f.delta,
         connectivity: FiniteTimeAlpha::new(f.gamma, f.rho)?,
         safety_distance: f.safety_distance,
-        collision: ClassK::Linear { gamma: f.collision_gamma },
-        obstacle: ClassK::Linear { gamma: f.collision_gamma },
+        collision: ClassK::Linear {
+            gamma: f.collision_gamma,
+        },
+        obstacle: ClassK::Linear {
+            gamma: f.collision_gamma,
+        },
         wall_clearance: 0.1,
         obstacle_horizon: 1.0,
         u_max: Some(f.u_max),
@@ -117,12 +124,19 @@ pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, Strin
             let bar = (0..plan.len())
                 .flat_map(|k| {
                     let g = plan.required_graph(k);
-                    let both = if k == 0 { g.clone() } else { g.union(&plan.required_graph(k - 1)) };
+                    let both = if k == 0 {
+                        g.clone()
+                    } else {
+                        g.union(&plan.required_graph(k - 1))
+                    };
                     [g, both]
                 })
                 .map(|g| agent::consensus::safe_averaging_threshold(&g))
                 .fold(0.0, f64::max);
-            ConsensusRule::Averaging { sigma_bar: bar, eta_bar: bar }
+            ConsensusRule::Averaging {
+                sigma_bar: bar,
+                eta_bar: bar,
+            }
         }
     };
     Ok(BrainConfig::new(barrier, consensus))

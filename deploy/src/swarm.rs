@@ -177,9 +177,15 @@ pub async fn run_recorded(
         .map_err(setup("subscribing to telemetry"))?;
     let recorder = match recording {
         Some(target) => Some(
-            Recorder::start(&session, &keys, scene_of(scenario), target, Default::default())
-                .await
-                .map_err(SimError::Setup)?,
+            Recorder::start(
+                &session,
+                &keys,
+                scene_of(scenario),
+                target,
+                Default::default(),
+            )
+            .await
+            .map_err(SimError::Setup)?,
         ),
         None => None,
     };

@@ -16,10 +16,10 @@ use mission_kit::AgentId;
 use mission_kit::wire::{DecodeCounters, Event, EventKind, Keys, WorldTick};
 use net::{NetConfig, decode_sample, open_session};
 use std::io::{BufRead, BufReader};
-use world::node::WORLD_REPORTER;
 use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{self, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
+use world::node::WORLD_REPORTER;
 
 const BATON: &str = env!("CARGO_BIN_EXE_baton");
 const SCENARIO: &str = "robotarium-5";
@@ -216,24 +216,51 @@ fn a_real_time_multi_process_run_through_baton_router() {
     let mut router = Part::spawn("router", &["router"]);
     let hub = router.wait_line("listening on", Duration::from_secs(20));
     assert!(hub.starts_with("tcp/127.0.0.1:"), "{hub}");
-    let (mut world, _own) = world(&swarm, &["--connect", &hub, "--realtime", "--max-time", "5"]);
-    let radio = ["--delay-min", "0.01", "--delay-max", "0.05", "--loss", "0.05"];
+    let (mut world, _own) = world(
+        &swarm,
+        &["--connect", &hub, "--realtime", "--max-time", "5"],
+    );
+    let radio = [
+        "--delay-min",
+        "0.01",
+        "--delay-max",
+        "0.05",
+        "--loss",
+        "0.05",
+    ];
     let mut agents = agents_with(&swarm, &hub, &radio);
     let started = Instant::now();
     let status = world.wait_exit(Duration::from_secs(120));
     let wall = started.elapsed();
     // Not finished at --max-time (the plan takes about a minute): exit 1,
     // with the summary printed and no collision.
-    assert_eq!(status.code(), Some(1), "world: {status}\n{}", world.transcript());
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "world: {status}\n{}",
+        world.transcript()
+    );
     let out = world.out.join("\n");
-    assert!(out.contains("tick 400"), "the world ticked on the wall clock\n{out}");
+    assert!(
+        out.contains("tick 400"),
+        "the world ticked on the wall clock\n{out}"
+    );
     assert!(out.contains("collisions: 0 ticks"), "{out}");
-    assert!(out.contains("execute 0"), "the team started the pursuit\n{out}");
+    assert!(
+        out.contains("execute 0"),
+        "the team started the pursuit\n{out}"
+    );
     // Real time: 5 s of sim time cannot take much less than 5 s.
     assert!(wall >= Duration::from_millis(4500), "{wall:?}");
     for a in &mut agents {
         let status = a.wait_exit(Duration::from_secs(20));
-        assert_eq!(status.code(), Some(1), "{}: {status}\n{}", a.name, a.transcript());
+        assert_eq!(
+            status.code(),
+            Some(1),
+            "{}: {status}\n{}",
+            a.name,
+            a.transcript()
+        );
     }
     drop(router);
 }
@@ -300,7 +327,10 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
     // and 4 are kept in range by the barrier, so they must be among them.
     let expected = [WORLD_REPORTER, AgentId(2), AgentId(4)];
     let mut noticed: Vec<(AgentId, Duration)> = Vec::new();
-    while !expected.iter().all(|by| noticed.iter().any(|(n, _)| n == by)) {
+    while !expected
+        .iter()
+        .all(|by| noticed.iter().any(|(n, _)| n == by))
+    {
         match next("AgentLost from the world and the neighbours", until) {
             Heard::Event(Event {
                 kind: EventKind::AgentLost { id },
@@ -316,7 +346,11 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
             *after < Duration::from_secs(1),
             "agent {} lost after {after:?} for {}",
             victim.0,
-            if *by == WORLD_REPORTER { "the world".to_string() } else { format!("agent {}", by.0) }
+            if *by == WORLD_REPORTER {
+                "the world".to_string()
+            } else {
+                format!("agent {}", by.0)
+            }
         );
     }
     let lost_after = noticed.iter().map(|(_, d)| *d).max().expect("three heard");

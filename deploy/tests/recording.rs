@@ -78,7 +78,11 @@ impl Part {
 
     fn pump(&mut self, timeout: Duration) -> bool {
         let mut take = |l: (bool, String)| {
-            if l.0 { self.out.push(l.1) } else { self.err.push(l.1) }
+            if l.0 {
+                self.out.push(l.1)
+            } else {
+                self.err.push(l.1)
+            }
         };
         match self.lines.recv_timeout(timeout) {
             Ok(l) => take(l),
@@ -179,12 +183,27 @@ fn in_process() -> &'static InProcess {
         let json = dir.join("r.json");
         let mut run = Part::spawn(
             "baton run",
-            &["run", SCENARIO, "--save", rrd.to_str().unwrap(), "--report", json.to_str().unwrap()],
+            &[
+                "run",
+                SCENARIO,
+                "--save",
+                rrd.to_str().unwrap(),
+                "--report",
+                json.to_str().unwrap(),
+            ],
         );
         let status = run.wait_exit(Duration::from_secs(300));
-        assert!(status.success(), "baton run: {status}\n{}", run.transcript());
+        assert!(
+            status.success(),
+            "baton run: {status}\n{}",
+            run.transcript()
+        );
         let open = format!("open it with `rerun {}`", rrd.display());
-        assert!(run.out.iter().any(|l| l.contains(&open)), "{}", run.transcript());
+        assert!(
+            run.out.iter().any(|l| l.contains(&open)),
+            "{}",
+            run.transcript()
+        );
         let report: Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         InProcess {
             dump: dump(&rrd),
@@ -205,7 +224,11 @@ fn points(v: &Value) -> Vec<[f64; 2]> {
 fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
     let run = in_process();
     let rerun = python::rerun_cli().unwrap_or_else(|e| panic!("{e}"));
-    let verify = Command::new(&rerun).args(["rrd", "verify"]).arg(&run.rrd).output().unwrap();
+    let verify = Command::new(&rerun)
+        .args(["rrd", "verify"])
+        .arg(&run.rrd)
+        .output()
+        .unwrap();
     println!(
         "rerun rrd verify: {}{}",
         String::from_utf8_lossy(&verify.stdout),
@@ -230,21 +253,35 @@ fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
         "qp/solve_us",
         "events/transitions",
     ] {
-        assert!(entities.contains(&format!("/{path}").as_str()), "{path} missing: {entities:?}");
+        assert!(
+            entities.contains(&format!("/{path}").as_str()),
+            "{path} missing: {entities:?}"
+        );
     }
 
     // One transition line per agent phase switch, as the report counts them.
     let switches = run.report["switches"].as_u64().unwrap();
     let transitions = d["transitions"].as_array().unwrap();
     assert_eq!(transitions.len() as u64, switches);
-    assert_eq!(switches, 5 * 4, "5 agents: execute 0, assemble 1, execute 1, finished");
-    assert_eq!(run.report["recording"]["transitions"].as_u64(), Some(switches));
+    assert_eq!(
+        switches,
+        5 * 4,
+        "5 agents: execute 0, assemble 1, execute 1, finished"
+    );
+    assert_eq!(
+        run.report["recording"]["transitions"].as_u64(),
+        Some(switches)
+    );
     assert_eq!(run.report["recording"]["states_missing"].as_u64(), Some(0));
 
     // Every available link joins two robots within Δ at its tick.
     let ticks = d["ticks"].as_object().unwrap();
     let ran = run.report["ticks"].as_u64().unwrap();
-    assert!(ticks.len() as u64 >= ran, "{} ticks recorded, the run had {ran}", ticks.len());
+    assert!(
+        ticks.len() as u64 >= ran,
+        "{} ticks recorded, the run had {ran}",
+        ticks.len()
+    );
     let (mut links, mut missing) = (0, 0);
     for (tick, frame) in ticks {
         let robots = points(&frame["robots"]);
@@ -252,9 +289,16 @@ fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
         for strip in frame["available"].as_array().unwrap() {
             let ends = points(strip);
             let on_robot = |q: &[f64; 2]| robots.iter().any(|r| r == q);
-            assert!(ends.len() == 2 && on_robot(&ends[0]) && on_robot(&ends[1]), "tick {tick}: {ends:?}");
-            let dist = ((ends[0][0] - ends[1][0]).powi(2) + (ends[0][1] - ends[1][1]).powi(2)).sqrt();
-            assert!(dist <= DELTA + 1e-5, "tick {tick}: an available link of {dist} m");
+            assert!(
+                ends.len() == 2 && on_robot(&ends[0]) && on_robot(&ends[1]),
+                "tick {tick}: {ends:?}"
+            );
+            let dist =
+                ((ends[0][0] - ends[1][0]).powi(2) + (ends[0][1] - ends[1][1]).powi(2)).sqrt();
+            assert!(
+                dist <= DELTA + 1e-5,
+                "tick {tick}: an available link of {dist} m"
+            );
             links += 1;
         }
         missing += frame["missing"].as_array().map_or(0, |m| m.len());
@@ -262,7 +306,10 @@ fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
     // (1,5) starts beyond Δ and (2,5), (3,5) must be assembled: some
     // required links are missing for a while.
     assert!(links > 0 && missing > 0, "links {links}, missing {missing}");
-    println!("recording: {} ticks, {links} available and {missing} missing link strips, {switches} transitions", ticks.len());
+    println!(
+        "recording: {} ticks, {links} available and {missing} missing link strips, {switches} transitions",
+        ticks.len()
+    );
 }
 
 #[test]
@@ -270,9 +317,19 @@ fn the_headless_viewer_shows_robots_links_and_plots() {
     let run = in_process();
     let rerun = python::rerun_cli().unwrap_or_else(|e| panic!("{e}"));
     let shot = run.dir.join("shot.png");
-    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let port = std::net::TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port();
     let out = Command::new(&rerun)
-        .args(["--headless", "--bind", "127.0.0.1", "--port", &port.to_string()])
+        .args([
+            "--headless",
+            "--bind",
+            "127.0.0.1",
+            "--port",
+            &port.to_string(),
+        ])
         .args(["--window-size", "1400x800", "--screenshot-to"])
         .arg(&shot)
         .arg(&run.rrd)
@@ -288,16 +345,35 @@ fn the_headless_viewer_shows_robots_links_and_plots() {
     }
     let python = python::python_with_zenoh().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../viz/scripts/shot_check.py");
-    let out = Command::new(&python).arg(script).arg(&shot).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = Command::new(&python)
+        .arg(script)
+        .arg(&shot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let c: Value = serde_json::from_slice(&out.stdout).unwrap();
     println!("screenshot: {c}");
     let (w, h) = (c["width"].as_u64().unwrap(), c["height"].as_u64().unwrap());
     let world_area = (w * 3 / 7) * h;
-    let columns: Vec<u64> = (c["columns"].as_array().unwrap().iter()).map(|v| v.as_u64().unwrap()).collect();
-    assert!(columns[0] * 100 > world_area, "world column nearly blank: {c}");
-    assert!(c["world_colors"].as_u64().unwrap() >= 20, "world column of few colours: {c}");
-    assert!(columns[1] * 200 > (w * 2 / 7) * h, "plots column nearly blank: {c}");
+    let columns: Vec<u64> = (c["columns"].as_array().unwrap().iter())
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    assert!(
+        columns[0] * 100 > world_area,
+        "world column nearly blank: {c}"
+    );
+    assert!(
+        c["world_colors"].as_u64().unwrap() >= 20,
+        "world column of few colours: {c}"
+    );
+    assert!(
+        columns[1] * 200 > (w * 2 / 7) * h,
+        "plots column nearly blank: {c}"
+    );
 }
 
 #[test]
@@ -306,11 +382,23 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
     let dir = scratch("viz");
     let rrd = dir.join("b.rrd");
     let swarm = format!("viz-processes-{}", std::process::id());
-    let mut world = Part::spawn("world", &["world", SCENARIO, "--swarm", &swarm, "--wait-for-viz", "1"]);
+    let mut world = Part::spawn(
+        "world",
+        &["world", SCENARIO, "--swarm", &swarm, "--wait-for-viz", "1"],
+    );
     let endpoint = world.wait_line("listening on", Duration::from_secs(20));
     let mut viz = Part::spawn(
         "viz",
-        &["viz", SCENARIO, "--swarm", &swarm, "--connect", &endpoint, "--save", rrd.to_str().unwrap()],
+        &[
+            "viz",
+            SCENARIO,
+            "--swarm",
+            &swarm,
+            "--connect",
+            &endpoint,
+            "--save",
+            rrd.to_str().unwrap(),
+        ],
     );
     viz.wait_line("recording to", Duration::from_secs(20));
     let mut agents: Vec<Part> = ["1..=3", "4..=5"]
@@ -318,7 +406,16 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
         .map(|ids| {
             Part::spawn(
                 &format!("agents {ids}"),
-                &["agent", SCENARIO, "--swarm", &swarm, "--ids", ids, "--connect", &endpoint],
+                &[
+                    "agent",
+                    SCENARIO,
+                    "--swarm",
+                    &swarm,
+                    "--ids",
+                    ids,
+                    "--connect",
+                    &endpoint,
+                ],
             )
         })
         .collect();
@@ -333,10 +430,16 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
     assert!(status.success(), "viz: {status}\n{}", viz.transcript());
     let line = viz.wait_line("viz:", Duration::ZERO);
     println!("baton viz: {line}");
-    assert!(line.contains("missing: 0 ticks, 0 states, 0 telemetry"), "{line}");
+    assert!(
+        line.contains("missing: 0 ticks, 0 states, 0 telemetry"),
+        "{line}"
+    );
 
     let (a, b) = (&run.dump, &dump(&rrd));
-    let (ta, tb) = (a["ticks"].as_object().unwrap(), b["ticks"].as_object().unwrap());
+    let (ta, tb) = (
+        a["ticks"].as_object().unwrap(),
+        b["ticks"].as_object().unwrap(),
+    );
     let ran = run.report["ticks"].as_u64().unwrap();
     let mut compared = 0;
     for t in 0..=ran {
@@ -348,8 +451,14 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
         }
         compared += 1;
     }
-    assert_eq!(a["transitions"], b["transitions"], "transition lines differ");
+    assert_eq!(
+        a["transitions"], b["transitions"],
+        "transition lines differ"
+    );
     assert_eq!(a["entities"], b["entities"]);
-    println!("baton viz and baton run recorded the same {compared} ticks and {} transitions", a["transitions"].as_array().unwrap().len());
+    println!(
+        "baton viz and baton run recorded the same {compared} ticks and {} transitions",
+        a["transitions"].as_array().unwrap().len()
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

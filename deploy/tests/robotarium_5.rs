@@ -51,10 +51,7 @@ fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
         let pairs: Vec<(u32, u32)> = t.new_edges.iter().map(|e| (e.a, e.b)).collect();
         assert_eq!(pairs, vec![(2, 5), (3, 5)]);
         for e in &t.new_edges {
-            assert!(
-                e.distance_at_start > r.delta,
-                "seed {seed}: {e:?}"
-            );
+            assert!(e.distance_at_start > r.delta, "seed {seed}: {e:?}");
             assert!(e.bound > 0.0);
             let first = e.distance_at_first_execute.expect("formation started");
             let last = e.distance_at_last_execute.expect("every agent started it");
@@ -64,12 +61,7 @@ fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
                 e.a,
                 e.b
             );
-            assert!(
-                last <= r.delta,
-                "seed {seed}: ({}, {}) at {last}",
-                e.a,
-                e.b
-            );
+            assert!(last <= r.delta, "seed {seed}: ({}, {}) at {last}", e.a, e.b);
         }
         // The edges were in range before the finite-time bound ran out
         // (allowing two ticks of discrete-time lateness, DESIGN §2).

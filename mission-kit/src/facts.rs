@@ -96,7 +96,10 @@ impl Facts {
 
     /// The fact `name` as a flag; unknown reads as `false`.
     pub fn flag(&self, name: &str) -> bool {
-        matches!(self.get(name).map(|f| &f.value), Some(FactValue::Flag(true)))
+        matches!(
+            self.get(name).map(|f| &f.value),
+            Some(FactValue::Flag(true))
+        )
     }
 
     pub fn iter(&self) -> impl Iterator<Item = (&str, &Fact)> {

@@ -86,6 +86,9 @@ pub fn rerun_cli() -> Result<PathBuf, String> {
     if rerun.exists() {
         Ok(rerun)
     } else {
-        Err(format!("{} is missing (rerun-sdk not installed?)", rerun.display()))
+        Err(format!(
+            "{} is missing (rerun-sdk not installed?)",
+            rerun.display()
+        ))
     }
 }

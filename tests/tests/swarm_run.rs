@@ -87,7 +87,11 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
         assert_eq!(ks, vec![0, 1], "agent {}", t.id);
         for b in &t.behaviors {
             let end = b.end.expect("finished runs close every behavior");
-            assert!(b.start <= end && end <= a.sim_time + 1e-9, "agent {}: {b:?}", t.id);
+            assert!(
+                b.start <= end && end <= a.sim_time + 1e-9,
+                "agent {}: {b:?}",
+                t.id
+            );
         }
         assert!(t.control_effort > 0.0 && t.control_effort.is_finite());
     }
@@ -97,8 +101,14 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
     let json: serde_json::Value = serde_json::from_str(&a.to_json()).unwrap();
     let mut keys = std::collections::BTreeSet::new();
     collect_keys(&json, &mut keys);
-    let missing: Vec<&String> = keys.iter().filter(|k| !doc.contains(&format!("`{k}`"))).collect();
-    assert!(missing.is_empty(), "keys not in docs/report.md: {missing:?}");
+    let missing: Vec<&String> = keys
+        .iter()
+        .filter(|k| !doc.contains(&format!("`{k}`")))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "keys not in docs/report.md: {missing:?}"
+    );
 
     // Same seed, same books: everything but wall time and message counts.
     let (b, _) = run(3, SwarmClock::Lockstep, None, None).await;
@@ -134,14 +144,19 @@ async fn lockstep_run_with_radio_delay_and_loss_finishes_safely() {
     options.radio.delay_min = 0.02;
     options.radio.delay_max = 0.1;
     options.radio.loss = 0.1;
-    let r = swarm::run(&scenario, &options, &mut |_| {}).await.unwrap_or_else(|e| panic!("{e}"));
+    let r = swarm::run(&scenario, &options, &mut |_| {})
+        .await
+        .unwrap_or_else(|e| panic!("{e}"));
     eprintln!("{}", r.summary());
     assert!(r.finished);
     assert_eq!(r.collision_ticks, 0);
     assert_eq!(r.connectivity_violations, 0, "{}", r.summary());
     let m = r.messages.unwrap();
     let lost = m.radio_lost as f64 / m.radio_sent as f64;
-    assert!((0.07..0.13).contains(&lost), "lost {lost} of states, asked 0.1");
+    assert!(
+        (0.07..0.13).contains(&lost),
+        "lost {lost} of states, asked 0.1"
+    );
     assert_eq!(r.radio.unwrap().loss, 0.1);
 }
 

@@ -38,7 +38,9 @@ pub fn blueprint() -> Blueprint {
         series("QP solve time (µs)", QP_SOLVE_US).into(),
     ]);
     let right = Vertical::new([
-        GraphView::new(TOPOLOGY_VIEW).with_origin(format!("/{GRAPH}")).into(),
+        GraphView::new(TOPOLOGY_VIEW)
+            .with_origin(format!("/{GRAPH}"))
+            .into(),
         TextLogView::new(EVENTS_VIEW).with_origin("/events").into(),
     ]);
     Blueprint::new(

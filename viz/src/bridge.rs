@@ -16,9 +16,7 @@
 use crate::frame::{Assembler, AssemblyCounters};
 use crate::paint::{PaintCounters, Painter};
 use crate::scene::Scene;
-use mission_kit::wire::{
-    AgentState, DecodeCounters, Event, Keys, Role, Telemetry, WorldTick,
-};
+use mission_kit::wire::{AgentState, DecodeCounters, Event, Keys, Role, Telemetry, WorldTick};
 use rerun::RecordingStream;
 use std::collections::BTreeMap;
 use std::sync::Arc;

@@ -197,7 +197,10 @@ mod tests {
         a.state(state(1, 0));
         a.telemetry(telemetry(1, 0));
         a.state(state(2, 0));
-        assert!(a.ready().is_empty(), "agent 2's telemetry of tick 0 missing");
+        assert!(
+            a.ready().is_empty(),
+            "agent 2's telemetry of tick 0 missing"
+        );
         a.telemetry(telemetry(2, 0));
         let ticks: Vec<u64> = a.ready().iter().map(|f| f.tick).collect();
         assert_eq!(ticks, [0, 1]);

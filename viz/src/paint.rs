@@ -109,7 +109,9 @@ impl Painter {
     fn check<E: std::fmt::Display>(&mut self, r: Result<(), E>) {
         if let Err(e) = r {
             if self.counters.log_errors == 0 {
-                eprintln!("baton viz: logging to Rerun failed: {e} (further failures only counted)");
+                eprintln!(
+                    "baton viz: logging to Rerun failed: {e} (further failures only counted)"
+                );
             }
             self.counters.log_errors += 1;
         }
@@ -144,7 +146,11 @@ impl Painter {
             }
         }
         let n = s.robots.len();
-        let names: Vec<String> = s.robots.iter().map(|id| format!("robot {}", id.0)).collect();
+        let names: Vec<String> = s
+            .robots
+            .iter()
+            .map(|id| format!("robot {}", id.0))
+            .collect();
         let colors: Vec<Color> = (0..n).map(|i| series_color(i, n)).collect();
         for path in [SIGMA, ETA, CONTROL_NORM, QP_SOLVE_US] {
             let style = SeriesLines::new()
@@ -227,7 +233,11 @@ impl Painter {
         if f.world.is_some() {
             results.push(self.log_links(&links));
             if self.graph_edges.as_ref() != Some(&links) {
-                let edges = GraphEdges::new(links.iter().map(|(a, b)| (a.0.to_string(), b.0.to_string())));
+                let edges = GraphEdges::new(
+                    links
+                        .iter()
+                        .map(|(a, b)| (a.0.to_string(), b.0.to_string())),
+                );
                 results.push(self.rec.log(GRAPH, &edges));
                 self.graph_edges = Some(links);
             }
@@ -267,12 +277,16 @@ impl Painter {
             }
         }
         let s = &self.scene;
-        let strips = LineStrips2D::new(self.trails.values().map(|t| t.iter().copied().map(xy).collect::<Vec<_>>()))
-            .with_colors(self.trails.keys().map(|&id| {
-                let [r, g, b, _] = team_color(s.team_of(id)).to_array();
-                Color::from_unmultiplied_rgba(r, g, b, TRAIL_ALPHA)
-            }))
-            .with_radii([TRAIL_WIDTH / 2.0]);
+        let strips = LineStrips2D::new(
+            self.trails
+                .values()
+                .map(|t| t.iter().copied().map(xy).collect::<Vec<_>>()),
+        )
+        .with_colors(self.trails.keys().map(|&id| {
+            let [r, g, b, _] = team_color(s.team_of(id)).to_array();
+            Color::from_unmultiplied_rgba(r, g, b, TRAIL_ALPHA)
+        }))
+        .with_radii([TRAIL_WIDTH / 2.0]);
         self.rec.log(TRAILS, &strips)
     }
 
@@ -280,10 +294,7 @@ impl Painter {
         Some([xy(*self.positions.get(&a)?), xy(*self.positions.get(&b)?)])
     }
 
-    fn log_links(
-        &self,
-        links: &BTreeSet<(AgentId, AgentId)>,
-    ) -> rerun::RecordingStreamResult<()> {
+    fn log_links(&self, links: &BTreeSet<(AgentId, AgentId)>) -> rerun::RecordingStreamResult<()> {
         let available: Vec<[[f32; 2]; 2]> = links.iter().filter_map(|&e| self.segment(e)).collect();
         let strips = LineStrips2D::new(available)
             .with_colors([LINK_COLOR])
@@ -307,8 +318,12 @@ impl Painter {
     fn log_series(&self, f: &Frame) -> Vec<rerun::RecordingStreamResult<()>> {
         let robots = &self.scene.robots;
         let state = |id: &AgentId| f.states.get(id);
-        let sigma = robots.iter().map(|id| state(id).and_then(|s| s.sigma()).unwrap_or(f64::NAN));
-        let eta = robots.iter().map(|id| state(id).and_then(|s| s.eta()).unwrap_or(f64::NAN));
+        let sigma = robots
+            .iter()
+            .map(|id| state(id).and_then(|s| s.sigma()).unwrap_or(f64::NAN));
+        let eta = robots
+            .iter()
+            .map(|id| state(id).and_then(|s| s.eta()).unwrap_or(f64::NAN));
         let norm = robots
             .iter()
             .map(|id| state(id).map_or(f64::NAN, |s| s.velocity.norm()));
@@ -348,23 +363,36 @@ impl Painter {
                     (WireMode::Assemble, _) => format!("assembles the graph of {k} ({behavior})"),
                     (WireMode::Execute, _) => format!("executes {k} ({behavior})"),
                 };
-                (TRANSITIONS, TextLogLevelName::Info, format!("{who} {label}"))
+                (
+                    TRANSITIONS,
+                    TextLogLevelName::Info,
+                    format!("{who} {label}"),
+                )
             }
             EventKind::Detection { what, position } => {
                 self.counters.detections += 1;
-                let text = format!("{who} detected {what} at ({:.2}, {:.2})", position.x, position.y);
+                let text = format!(
+                    "{who} detected {what} at ({:.2}, {:.2})",
+                    position.x, position.y
+                );
                 (DETECTIONS, TextLogLevelName::Warn, text)
             }
             EventKind::AgentLost { id } => {
                 self.counters.notes += 1;
-                (NOTES, TextLogLevelName::Error, format!("{who}: agent {} lost", id.0))
+                (
+                    NOTES,
+                    TextLogLevelName::Error,
+                    format!("{who}: agent {} lost", id.0),
+                )
             }
             EventKind::Note { text } => {
                 self.counters.notes += 1;
                 (NOTES, TextLogLevelName::Debug, format!("{who}: {text}"))
             }
         };
-        let r = self.rec.log(path, &TextLog::new(text).with_level(level.as_str()));
+        let r = self
+            .rec
+            .log(path, &TextLog::new(text).with_level(level.as_str()));
         self.check(r);
     }
 }
@@ -408,7 +436,11 @@ mod tests {
 
     #[test]
     fn polygons_close_and_segments_stay_open() {
-        let tri = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)];
+        let tri = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+        ];
         assert_eq!(closed(&tri).len(), 4);
         assert_eq!(closed(&tri[..2]).len(), 2);
     }

@@ -125,12 +125,7 @@ pub fn ordered(a: AgentId, b: AgentId) -> (AgentId, AgentId) {
 
 /// The rectangle's outline, counter-clockwise from the lower left.
 pub fn rectangle(min: Vec2, max: Vec2) -> Polygon {
-    vec![
-        min,
-        Vec2::new(max.x, min.y),
-        max,
-        Vec2::new(min.x, max.y),
-    ]
+    vec![min, Vec2::new(max.x, min.y), max, Vec2::new(min.x, max.y)]
 }
 
 #[cfg(test)]

@@ -64,9 +64,7 @@ pub fn open(target: &Target, scene: &Scene) -> Result<RecordingStream, TargetErr
     result.map_err(|e| TargetError {
         target: target.to_string(),
         reason: match target {
-            Target::Spawn => format!(
-                "{e} (is `rerun` on the PATH? pip install rerun-sdk==0.36.3)"
-            ),
+            Target::Spawn => format!("{e} (is `rerun` on the PATH? pip install rerun-sdk==0.36.3)"),
             _ => e.to_string(),
         },
     })

@@ -43,16 +43,22 @@ async fn everything_sent_is_logged_and_reads_back() {
     // no lockstep world can do.
     let sent = fake.publish(TICKS, Duration::from_millis(2)).await;
     // The last frame logged means every earlier message was handled.
-    let last = tokio::task::spawn_blocking(move || loop {
-        match frames.recv_timeout(WAIT) {
-            Ok((tick, _)) if tick == TICKS - 1 => return Ok(()),
-            Ok(_) => {}
-            Err(e) => return Err(e),
+    let last = tokio::task::spawn_blocking(move || {
+        loop {
+            match frames.recv_timeout(WAIT) {
+                Ok((tick, _)) if tick == TICKS - 1 => return Ok(()),
+                Ok(_) => {}
+                Err(e) => return Err(e),
+            }
         }
     });
     let last = last.await.unwrap();
     let report = bridge.finish().await;
-    assert!(last.is_ok(), "the last frame was not logged: {}", report.line());
+    assert!(
+        last.is_ok(),
+        "the last frame was not logged: {}",
+        report.line()
+    );
     fake.close().await;
     println!("{}", report.line());
 
@@ -63,7 +69,11 @@ async fn everything_sent_is_logged_and_reads_back() {
     assert_eq!(report.decode.dropped(), 1);
     assert_eq!(report.decode.malformed, 1);
     assert_eq!(
-        (report.ticks.missing, report.states.missing, report.telemetry.missing),
+        (
+            report.ticks.missing,
+            report.states.missing,
+            report.telemetry.missing
+        ),
         (0, 0, 0)
     );
     assert_eq!(report.paint.frames, TICKS);
@@ -77,7 +87,11 @@ async fn everything_sent_is_logged_and_reads_back() {
     // Read the file back with Rerun's reader.
     let python = python::python_with_zenoh().unwrap_or_else(|e| panic!("{e}"));
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/rrd_dump.py");
-    let out = Command::new(&python).arg(script).arg(&path).output().unwrap();
+    let out = Command::new(&python)
+        .arg(script)
+        .arg(&path)
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "rrd_dump.py failed: {}",
@@ -93,11 +107,22 @@ async fn everything_sent_is_logged_and_reads_back() {
             "{path} missing from {entities:?}"
         );
     }
-    for path in ["world/walls", "world/buildings", "world/base", "world/safe_zone"] {
+    for path in [
+        "world/walls",
+        "world/buildings",
+        "world/base",
+        "world/safe_zone",
+    ] {
         let statics = dump["static"].as_array().unwrap();
-        assert!(statics.iter().any(|s| s == &format!("/{path}")), "{path} not static");
+        assert!(
+            statics.iter().any(|s| s == &format!("/{path}")),
+            "{path} not static"
+        );
     }
-    assert_eq!(dump["transitions"].as_array().unwrap().len() as u64, sent.events);
+    assert_eq!(
+        dump["transitions"].as_array().unwrap().len() as u64,
+        sent.events
+    );
     assert_eq!(dump["detections"].as_array().unwrap().len(), 1);
     let ticks = dump["ticks"].as_object().unwrap();
     assert_eq!(ticks.len() as u64, TICKS);
@@ -115,7 +140,10 @@ async fn everything_sent_is_logged_and_reads_back() {
             let ends = points(strip);
             assert_eq!(ends.len(), 2);
             let on_robot = |q: &[f64; 2]| robots.iter().any(|r| r == q);
-            assert!(on_robot(&ends[0]) && on_robot(&ends[1]), "tick {tick}: {ends:?}");
+            assert!(
+                on_robot(&ends[0]) && on_robot(&ends[1]),
+                "tick {tick}: {ends:?}"
+            );
             let d = ((ends[0][0] - ends[1][0]).powi(2) + (ends[0][1] - ends[1][1]).powi(2)).sqrt();
             assert!(d <= DELTA + 1e-5, "tick {tick}: link of {d} m");
             links += 1;

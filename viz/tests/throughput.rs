@@ -49,7 +49,9 @@ async fn keeps_up_with_64_agents_at_30_hz() {
         .unwrap();
     fake.wait_for_bridge().await;
     let wall = Instant::now();
-    let sent = fake.publish(TICKS, Duration::from_nanos(1_000_000_000 / HZ)).await;
+    let sent = fake
+        .publish(TICKS, Duration::from_nanos(1_000_000_000 / HZ))
+        .await;
     let publish_time = wall.elapsed();
     let logged = tokio::task::spawn_blocking(move || {
         let mut at = vec![None; TICKS as usize];
@@ -81,7 +83,8 @@ async fn keeps_up_with_64_agents_at_30_hz() {
     let first = mean(&lags[..HZ as usize]);
     let last = mean(&lags[lags.len() - HZ as usize..]);
     let sent_total = sent.ticks + sent.states + sent.telemetry + sent.events;
-    let received = report.ticks.received + report.states.received + report.telemetry.received + report.events;
+    let received =
+        report.ticks.received + report.states.received + report.telemetry.received + report.events;
     println!(
         "64 agents at {HZ} Hz for {TICKS} ticks ({:.2} s of publishing): sent {sent_total} messages \
          ({} ticks, {} states, {} telemetry, {} events), received {received}; missing {}; \
@@ -105,7 +108,10 @@ async fn keeps_up_with_64_agents_at_30_hz() {
         size as f64 / 1e6,
     );
     assert_eq!(received, sent_total, "{}", report.line());
-    assert_eq!(report.ticks.missing + report.states.missing + report.telemetry.missing, 0);
+    assert_eq!(
+        report.ticks.missing + report.states.missing + report.telemetry.missing,
+        0
+    );
     assert_eq!(report.decode.dropped(), 0);
     assert_eq!((report.paint.frames, report.assembly.partial), (TICKS, 0));
     assert!(
@@ -113,5 +119,8 @@ async fn keeps_up_with_64_agents_at_30_hz() {
         "the publisher itself fell behind real time: {publish_time:?}"
     );
     assert!(pct(0.99) < 200.0, "p99 lag {} ms", pct(0.99));
-    assert!(last < first + 100.0, "lag grows: first second {first} ms, last {last} ms");
+    assert!(
+        last < first + 100.0,
+        "lag grows: first second {first} ms, last {last} ms"
+    );
 }

@@ -151,7 +151,10 @@ impl HostedAgent {
             .collect();
         for (id, s) in &self.recent {
             let age = now - s.time;
-            if !latest.contains_key(id) && age <= NEIGHBOR_HOLD && links.neighbors(me).any(|j| j == *id) {
+            if !latest.contains_key(id)
+                && age <= NEIGHBOR_HOLD
+                && links.neighbors(me).any(|j| j == *id)
+            {
                 neighbors.push(NeighborReport {
                     id: *id,
                     position: s.pose.position + age.max(0.0) * s.velocity,

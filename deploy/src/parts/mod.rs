@@ -129,7 +129,10 @@ impl RadioOpts {
     pub fn to_config(&self, seed: u64) -> Result<RadioConfig, String> {
         let delay_max = self.delay_max.unwrap_or(self.delay_min);
         if !(self.delay_min >= 0.0 && self.delay_min.is_finite()) {
-            return Err(format!("--delay-min must be a finite number ≥ 0 s, got {}", self.delay_min));
+            return Err(format!(
+                "--delay-min must be a finite number ≥ 0 s, got {}",
+                self.delay_min
+            ));
         }
         if !(delay_max >= self.delay_min && delay_max.is_finite()) {
             return Err(format!(
@@ -178,8 +181,8 @@ impl ScenarioOpts {
                 .collect();
             format!("{e}\n{}", known.join("\n"))
         })?;
-        let name =
-            (self.swarm.clone()).unwrap_or_else(|| crate::swarm::default_swarm_name(&scenario.name));
+        let name = (self.swarm.clone())
+            .unwrap_or_else(|| crate::swarm::default_swarm_name(&scenario.name));
         let keys = Keys::new(&name).map_err(|e| format!("swarm name {name:?}: {e}"))?;
         Ok((scenario, keys))
     }

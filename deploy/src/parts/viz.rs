@@ -130,9 +130,11 @@ async fn run(args: VizArgs) -> Result<(), (u8, String)> {
             _ = tokio::signal::ctrl_c() => break Err((1, "interrupted".to_string())),
         }
         if ready.is_none() && world_seen && robots.is_subset(&agents) {
-            let token = (session.liveliness().declare_token(ready_key(&keys, args.viz_id)))
-                .await
-                .map_err(|e| setup(format!("declaring the ready token: {e}")))?;
+            let token = (session
+                .liveliness()
+                .declare_token(ready_key(&keys, args.viz_id)))
+            .await
+            .map_err(|e| setup(format!("declaring the ready token: {e}")))?;
             ready = Some(token);
             say("ready");
         }

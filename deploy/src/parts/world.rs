@@ -60,7 +60,10 @@ enum Input {
         up: bool,
     },
     /// A `baton viz` bridge's ready token changed.
-    VizReady { id: u32, up: bool },
+    VizReady {
+        id: u32,
+        up: bool,
+    },
 }
 
 fn id_of(key: &str) -> Option<AgentId> {
@@ -129,16 +132,18 @@ async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
 
     let t = tx.clone();
     token_subs.push(
-        (session.liveliness().declare_subscriber(super::viz::all_ready(&keys)))
-            .history(true)
-            .callback(move |s| {
-                if let Some(id) = id_of(s.key_expr().as_str()) {
-                    let up = s.kind() == SampleKind::Put;
-                    let _ = t.send(Input::VizReady { id: id.0, up });
-                }
-            })
-            .await
-            .map_err(zerr("subscribing to liveliness"))?,
+        (session
+            .liveliness()
+            .declare_subscriber(super::viz::all_ready(&keys)))
+        .history(true)
+        .callback(move |s| {
+            if let Some(id) = id_of(s.key_expr().as_str()) {
+                let up = s.kind() == SampleKind::Put;
+                let _ = t.send(Input::VizReady { id: id.0, up });
+            }
+        })
+        .await
+        .map_err(zerr("subscribing to liveliness"))?,
     );
 
     // Startup: wait until every robot's agent (and --wait-for-viz

@@ -38,8 +38,8 @@
 
 mod building_pursuit;
 mod containment;
-mod coverage;
 mod control;
+mod coverage;
 mod cyclic_pursuit;
 mod formation;
 mod go_to_goal;
@@ -50,10 +50,10 @@ mod offset_path;
 mod perimeter_patrol;
 mod persistent_coverage;
 mod rendezvous;
-mod stage;
 #[cfg(test)]
 mod saturated_runs;
 mod scatter;
+mod stage;
 mod task_allocation;
 #[cfg(test)]
 mod testkit;
@@ -64,8 +64,8 @@ pub use building_pursuit::{
     AroundBuildingError, ClearingCircle, cyclic_pursuit_around, ring_order,
 };
 pub use containment::{Containment, ContainmentError};
-pub use coverage::Coverage;
 pub use control::{NotPositive, go_to_point, saturate};
+pub use coverage::Coverage;
 pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use go_to_goal::{GoToGoal, GoToGoalError};
@@ -76,8 +76,8 @@ pub use offset_path::{ClosedPath, PathError, Projection};
 pub use perimeter_patrol::{PatrolError, PerimeterPatrol};
 pub use persistent_coverage::PersistentCoverage;
 pub use rendezvous::Rendezvous;
-pub use stage::{Stage, StageError, TeamPart};
 pub use scatter::{Scatter, ScatterError};
+pub use stage::{Stage, StageError, TeamPart};
 pub use task_allocation::{
     ASSIGNMENT_RESOLUTION, AllocationError, Assignment, TaskAllocation, assign,
 };

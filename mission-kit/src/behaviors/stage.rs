@@ -81,7 +81,8 @@ impl Stage {
                     });
                 }
             }
-            if let Some(agent) = (a.behavior.required_graph().nodes()).find(|n| !a.members.contains(n))
+            if let Some(agent) =
+                (a.behavior.required_graph().nodes()).find(|n| !a.members.contains(n))
             {
                 return Err(StageError::EdgeOutsideTeam {
                     stage: name,
@@ -91,9 +92,9 @@ impl Stage {
                 });
             }
         }
-        let graph = parts
-            .iter()
-            .fold(Graph::default(), |g, p| g.union(p.behavior.required_graph()));
+        let graph = parts.iter().fold(Graph::default(), |g, p| {
+            g.union(p.behavior.required_graph())
+        });
         Ok(Stage {
             name,
             parts,
@@ -141,7 +142,10 @@ impl Behavior for Stage {
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
-        self.ended_by_fact(ctx) || self.part_of(ctx.me).is_none_or(|p| p.behavior.is_complete(ctx))
+        self.ended_by_fact(ctx)
+            || self
+                .part_of(ctx.me)
+                .is_none_or(|p| p.behavior.is_complete(ctx))
     }
 
     fn parameters(&self) -> Vec<Parameter> {
@@ -155,9 +159,9 @@ impl Behavior for Stage {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::NeighborState;
     use crate::behaviors::{Hold, Rendezvous};
     use crate::facts::{Fact, FactValue, Facts};
-    use crate::NeighborState;
 
     fn team(name: &str, ids: &[u32], b: Arc<dyn Behavior>) -> TeamPart {
         TeamPart {
@@ -180,18 +184,33 @@ mod tests {
 
     #[test]
     fn each_team_runs_its_own_behavior_and_the_graph_is_the_union() {
-        let a: Arc<dyn Behavior> = Arc::new(Rendezvous::new(Graph::from_pairs([(1, 2)]), 1.0, 0.01));
+        let a: Arc<dyn Behavior> =
+            Arc::new(Rendezvous::new(Graph::from_pairs([(1, 2)]), 1.0, 0.01));
         let b: Arc<dyn Behavior> = Arc::new(Hold::new(Graph::from_pairs([(3, 4)]), 0.0));
-        let s = Stage::new("split", vec![team("a", &[1, 2], a), team("b", &[3, 4], b)], None).unwrap();
+        let s = Stage::new(
+            "split",
+            vec![team("a", &[1, 2], a), team("b", &[3, 4], b)],
+            None,
+        )
+        .unwrap();
         assert_eq!(s.required_graph(), &Graph::from_pairs([(1, 2), (3, 4)]));
         let heard = [
-            NeighborState { id: AgentId(2), position: Vec2::new(1.0, 0.0) },
-            NeighborState { id: AgentId(4), position: Vec2::new(0.0, 1.0) },
+            NeighborState {
+                id: AgentId(2),
+                position: Vec2::new(1.0, 0.0),
+            },
+            NeighborState {
+                id: AgentId(4),
+                position: Vec2::new(0.0, 1.0),
+            },
         ];
         let none = Facts::new();
         // Agent 1 rendezvous towards 2; agent 3 holds (û = 0).
         assert!(s.nominal_control(&ctx(1, Vec2::zeros(), &heard, &none)).x > 0.0);
-        assert_eq!(s.nominal_control(&ctx(3, Vec2::zeros(), &heard, &none)), Vec2::zeros());
+        assert_eq!(
+            s.nominal_control(&ctx(3, Vec2::zeros(), &heard, &none)),
+            Vec2::zeros()
+        );
         // An agent in no team holds and is done.
         assert!(s.is_complete(&ctx(9, Vec2::zeros(), &heard, &none)));
         assert!(!s.is_complete(&ctx(1, Vec2::zeros(), &heard, &none)));
@@ -199,17 +218,29 @@ mod tests {
 
     #[test]
     fn a_known_until_fact_ends_the_stage() {
-        let a: Arc<dyn Behavior> = Arc::new(Rendezvous::new(Graph::from_pairs([(1, 2)]), 1.0, 0.01));
+        let a: Arc<dyn Behavior> =
+            Arc::new(Rendezvous::new(Graph::from_pairs([(1, 2)]), 1.0, 0.01));
         let s = Stage::new("find", vec![team("a", &[1, 2], a)], Some("target".into())).unwrap();
-        let heard = [NeighborState { id: AgentId(2), position: Vec2::new(1.0, 0.0) }];
+        let heard = [NeighborState {
+            id: AgentId(2),
+            position: Vec2::new(1.0, 0.0),
+        }];
         let mut facts = Facts::new();
         assert!(!s.is_complete(&ctx(1, Vec2::zeros(), &heard, &facts)));
         facts.learn(
             "target",
-            Fact { value: FactValue::Name("b4".into()), learned_at: 3.0, by: AgentId(2), tracking: false },
+            Fact {
+                value: FactValue::Name("b4".into()),
+                learned_at: 3.0,
+                by: AgentId(2),
+                tracking: false,
+            },
         );
         assert!(s.is_complete(&ctx(1, Vec2::zeros(), &heard, &facts)));
-        assert_eq!(s.nominal_control(&ctx(1, Vec2::zeros(), &heard, &facts)), Vec2::zeros());
+        assert_eq!(
+            s.nominal_control(&ctx(1, Vec2::zeros(), &heard, &facts)),
+            Vec2::zeros()
+        );
     }
 
     #[test]
@@ -217,11 +248,24 @@ mod tests {
         let h = |pairs: &[(u32, u32)]| -> Arc<dyn Behavior> {
             Arc::new(Hold::new(Graph::from_pairs(pairs.iter().copied()), 0.0))
         };
-        let err = Stage::new("s", vec![team("a", &[1, 2], h(&[])), team("b", &[2, 3], h(&[]))], None)
-            .unwrap_err();
-        assert_eq!(err.to_string(), "stage `s`: agent 2 is in teams `a` and `b`");
+        let err = Stage::new(
+            "s",
+            vec![team("a", &[1, 2], h(&[])), team("b", &[2, 3], h(&[]))],
+            None,
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "stage `s`: agent 2 is in teams `a` and `b`"
+        );
         let err = Stage::new("s", vec![team("a", &[1, 2], h(&[(2, 5)]))], None).unwrap_err();
-        assert!(err.to_string().contains("requires an edge to agent 5"), "{err}");
-        assert!(matches!(Stage::new("s", vec![], None), Err(StageError::NoTeams { .. })));
+        assert!(
+            err.to_string().contains("requires an edge to agent 5"),
+            "{err}"
+        );
+        assert!(matches!(
+            Stage::new("s", vec![], None),
+            Err(StageError::NoTeams { .. })
+        ));
     }
 }

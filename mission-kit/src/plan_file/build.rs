@@ -10,12 +10,12 @@ use crate::behaviors::{
     PerimeterPatrol, Rendezvous, Scatter, Stage, TeamPart, cyclic_pursuit_around,
 };
 use crate::geometry::Polygon;
-use crate::voronoi::Domain;
 use crate::geometry::Vec2;
 use crate::graph::Graph;
 use crate::ids::AgentId;
 use crate::plan::Plan;
 use crate::source::SourceError;
+use crate::voronoi::Domain;
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 use std::sync::Arc;
@@ -34,7 +34,10 @@ impl Source<'_> {
 }
 
 fn ids_list(ids: &[AgentId]) -> String {
-    ids.iter().map(|i| i.0.to_string()).collect::<Vec<_>>().join(", ")
+    ids.iter()
+        .map(|i| i.0.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, SourceError> {
@@ -58,7 +61,10 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
         Some(a) => {
             let [w, h] = *a.get_ref();
             if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
-                return Err(src.err(a.span(), format!("arena must be [width, height] > 0 m, got [{w}, {h}]")));
+                return Err(src.err(
+                    a.span(),
+                    format!("arena must be [width, height] > 0 m, got [{w}, {h}]"),
+                ));
             }
             Some((w, h))
         }
@@ -69,7 +75,10 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
         if x > 0.0 && x.is_finite() {
             Ok(x)
         } else {
-            Err(src.err(v.span(), format!("{what} must be a positive number of seconds, got {x}")))
+            Err(src.err(
+                v.span(),
+                format!("{what} must be a positive number of seconds, got {x}"),
+            ))
         }
     };
     Ok(MissionPlan {
@@ -78,7 +87,10 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
         dt: positive(&doc.mission.dt, "dt")?,
         max_time: positive(&doc.mission.max_time, "max_time")?,
         agents,
-        teams: teams.into_iter().map(|(k, v)| (k, v.into_iter().collect())).collect(),
+        teams: teams
+            .into_iter()
+            .map(|(k, v)| (k, v.into_iter().collect()))
+            .collect(),
         plan,
         framework,
         start,
@@ -89,7 +101,10 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
 fn agents(src: &Source<'_>, doc: &PlanDoc) -> Result<Vec<AgentId>, SourceError> {
     let list = &doc.mission.agents;
     if list.get_ref().is_empty() {
-        return Err(src.err(list.span(), "the mission has no agents: `agents` must list at least one id"));
+        return Err(src.err(
+            list.span(),
+            "the mission has no agents: `agents` must list at least one id",
+        ));
     }
     let mut seen = BTreeSet::new();
     let mut out = Vec::new();
@@ -112,7 +127,10 @@ fn teams(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<Teams, S
     let mut out = BTreeMap::new();
     for (name, members) in &doc.teams {
         if members.get_ref().is_empty() {
-            return Err(src.err(members.span(), format!("team `{}` is empty", name.get_ref())));
+            return Err(src.err(
+                members.span(),
+                format!("team `{}` is empty", name.get_ref()),
+            ));
         }
         let mut list = Vec::new();
         for m in members.get_ref() {
@@ -129,7 +147,10 @@ fn teams(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<Teams, S
                 ));
             }
             if list.contains(&id) {
-                return Err(src.err(m.span(), format!("team `{}` lists agent {} twice", name.get_ref(), id.0)));
+                return Err(src.err(
+                    m.span(),
+                    format!("team `{}` lists agent {} twice", name.get_ref(), id.0),
+                ));
             }
             list.push(id);
         }
@@ -138,22 +159,36 @@ fn teams(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<Teams, S
     Ok(out)
 }
 
-fn framework(src: &Source<'_>, f: &FrameworkDoc, team: usize) -> Result<FrameworkSpec, SourceError> {
+fn framework(
+    src: &Source<'_>,
+    f: &FrameworkDoc,
+    team: usize,
+) -> Result<FrameworkSpec, SourceError> {
     let check = |v: &Spanned<f64>, name: &str, ok: fn(f64) -> bool, expected: &str| {
         let x = *v.get_ref();
         if ok(x) {
             Ok(x)
         } else {
-            Err(src.err(v.span(), format!("framework.{name} must be {expected}, got {x}")))
+            Err(src.err(
+                v.span(),
+                format!("framework.{name} must be {expected}, got {x}"),
+            ))
         }
     };
     let positive = |x: f64| x > 0.0 && x.is_finite();
     let delta = check(&f.delta, "delta", positive, "a positive distance (m)")?;
-    let safety_distance = check(&f.safety_distance, "safety_distance", positive, "a positive distance (m)")?;
+    let safety_distance = check(
+        &f.safety_distance,
+        "safety_distance",
+        positive,
+        "a positive distance (m)",
+    )?;
     if safety_distance >= delta {
         return Err(src.err(
             f.safety_distance.span(),
-            format!("framework.safety_distance ({safety_distance} m) must be below delta ({delta} m)"),
+            format!(
+                "framework.safety_distance ({safety_distance} m) must be below delta ({delta} m)"
+            ),
         ));
     }
     let consensus = match f.consensus.get_ref().as_str() {
@@ -162,7 +197,9 @@ fn framework(src: &Source<'_>, f: &FrameworkDoc, team: usize) -> Result<Framewor
         other => {
             return Err(src.err(
                 f.consensus.span(),
-                format!("framework.consensus `{other}` is not known; expected `min-plus` or `averaging`"),
+                format!(
+                    "framework.consensus `{other}` is not known; expected `min-plus` or `averaging`"
+                ),
             ));
         }
     };
@@ -172,7 +209,12 @@ fn framework(src: &Source<'_>, f: &FrameworkDoc, team: usize) -> Result<Framewor
         u_max: check(&f.u_max, "u_max", positive, "a positive speed (m/s)")?,
         gamma: check(&f.gamma, "gamma", positive, "a positive number")?,
         rho: check(&f.rho, "rho", |x| (0.0..1.0).contains(&x), "in [0, 1)")?,
-        collision_gamma: check(&f.collision_gamma, "collision_gamma", positive, "a positive number")?,
+        collision_gamma: check(
+            &f.collision_gamma,
+            "collision_gamma",
+            positive,
+            "a positive number",
+        )?,
         consensus,
     })
 }
@@ -186,7 +228,10 @@ fn stage_of(
     let doc = stage.get_ref();
     let name = doc.name.get_ref();
     if doc.teams.is_empty() {
-        return Err(src.err(stage.span(), format!("stage `{name}` gives no team a behavior")));
+        return Err(src.err(
+            stage.span(),
+            format!("stage `{name}` gives no team a behavior"),
+        ));
     }
     let mut parts = Vec::new();
     for (team, behavior) in &doc.teams {
@@ -201,7 +246,12 @@ fn stage_of(
                 ),
             ));
         };
-        let here = |msg: String| src.err(behavior.span(), format!("stage `{name}`, team `{}`: {msg}", team.get_ref()));
+        let here = |msg: String| {
+            src.err(
+                behavior.span(),
+                format!("stage `{name}`, team `{}`: {msg}", team.get_ref()),
+            )
+        };
         let b = behavior_of(behavior.get_ref(), members, framework).map_err(here)?;
         parts.push(TeamPart {
             team: team.get_ref().clone(),
@@ -218,7 +268,12 @@ fn graph_of(doc: Option<&GraphDoc>, members: &[AgentId], default: &str) -> Resul
         Ok(match name {
             "complete" => Graph::complete(members),
             "cycle" if members.len() >= 3 => Graph::cycle(members),
-            "cycle" => return Err(format!("a cycle needs at least 3 agents, the team has {}", members.len())),
+            "cycle" => {
+                return Err(format!(
+                    "a cycle needs at least 3 agents, the team has {}",
+                    members.len()
+                ));
+            }
             "line" => Graph::line(members),
             "star" => Graph::star(members[0], &members[1..]),
             "none" => Graph::empty(members.iter().copied()),
@@ -247,7 +302,10 @@ fn member(id: u32, members: &[AgentId]) -> Result<AgentId, String> {
     if members.contains(&id) {
         Ok(id)
     } else {
-        Err(format!("{id} is not in the team (members: {})", ids_list(members)))
+        Err(format!(
+            "{id} is not in the team (members: {})",
+            ids_list(members)
+        ))
     }
 }
 
@@ -260,9 +318,15 @@ fn point([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
 }
 
 fn polygon(points: &[[f64; 2]], what: &str) -> Result<Polygon, String> {
-    let vertices = points.iter().map(|&p| point(p, what)).collect::<Result<Vec<_>, _>>()?;
+    let vertices = points
+        .iter()
+        .map(|&p| point(p, what))
+        .collect::<Result<Vec<_>, _>>()?;
     if vertices.len() < 3 {
-        return Err(format!("{what} needs at least 3 vertices, got {}", vertices.len()));
+        return Err(format!(
+            "{what} needs at least 3 vertices, got {}",
+            vertices.len()
+        ));
     }
     let polygon = Polygon::new(vertices);
     if !polygon.is_simple() {
@@ -272,10 +336,16 @@ fn polygon(points: &[[f64; 2]], what: &str) -> Result<Polygon, String> {
 }
 
 /// Agent id keys (`"3"`) of a table, each in the team.
-fn id_keyed(table: &BTreeMap<String, [f64; 2]>, members: &[AgentId], what: &str) -> Result<BTreeMap<AgentId, Vec2>, String> {
+fn id_keyed(
+    table: &BTreeMap<String, [f64; 2]>,
+    members: &[AgentId],
+    what: &str,
+) -> Result<BTreeMap<AgentId, Vec2>, String> {
     let mut out = BTreeMap::new();
     for (key, p) in table {
-        let id: u32 = key.parse().map_err(|_| format!("{what} key `{key}` is not an agent id"))?;
+        let id: u32 = key
+            .parse()
+            .map_err(|_| format!("{what} key `{key}` is not an agent id"))?;
         out.insert(member(id, members)?, point(*p, what)?);
     }
     Ok(out)
@@ -296,17 +366,31 @@ fn behavior_of(
     let speed = |s: &Option<f64>| s.unwrap_or(framework.u_max);
     let e = |e: &dyn std::fmt::Display| e.to_string();
     Ok(match doc {
-        BehaviorDoc::Hold { graph, dwell } => {
-            Arc::new(Hold::new(graph_of(graph.as_ref(), members, "none")?, *dwell))
-        }
-        BehaviorDoc::Rendezvous { graph, gain, epsilon } => Arc::new(Rendezvous::new(
+        BehaviorDoc::Hold { graph, dwell } => Arc::new(Hold::new(
+            graph_of(graph.as_ref(), members, "none")?,
+            *dwell,
+        )),
+        BehaviorDoc::Rendezvous {
+            graph,
+            gain,
+            epsilon,
+        } => Arc::new(Rendezvous::new(
             graph_of(graph.as_ref(), members, "complete")?,
             *gain,
             *epsilon,
         )),
-        BehaviorDoc::CyclicPursuit { center, radius, order, angular_speed, min_time } => {
+        BehaviorDoc::CyclicPursuit {
+            center,
+            radius,
+            order,
+            angular_speed,
+            min_time,
+        } => {
             let order: Vec<AgentId> = match order {
-                Some(o) => o.iter().map(|&i| member(i, members)).collect::<Result<_, _>>()?,
+                Some(o) => o
+                    .iter()
+                    .map(|&i| member(i, members))
+                    .collect::<Result<_, _>>()?,
                 None => members.to_vec(),
             };
             let mut b = CyclicPursuit::new(&order, point(*center, "center")?, *radius)
@@ -319,7 +403,12 @@ fn behavior_of(
             }
             Arc::new(b)
         }
-        BehaviorDoc::FormationWithLeader { leader, goal, edges, shape } => {
+        BehaviorDoc::FormationWithLeader {
+            leader,
+            goal,
+            edges,
+            shape,
+        } => {
             let mut g = Graph::empty(members.iter().copied());
             for &[a, b] in edges {
                 g.add_pair(member(a, members)?, member(b, members)?);
@@ -332,11 +421,21 @@ fn behavior_of(
                 at.insert(member(id, members)?, point(*p, "a shape position")?);
             }
             Arc::new(
-                FormationWithLeader::from_shape(g, &at, member(*leader, members)?, point(*goal, "goal")?)
-                    .map_err(|e| e.to_string())?,
+                FormationWithLeader::from_shape(
+                    g,
+                    &at,
+                    member(*leader, members)?,
+                    point(*goal, "goal")?,
+                )
+                .map_err(|e| e.to_string())?,
             )
         }
-        BehaviorDoc::GoToGoal { graph, goals, max_speed, epsilon } => Arc::new(
+        BehaviorDoc::GoToGoal {
+            graph,
+            goals,
+            max_speed,
+            epsilon,
+        } => Arc::new(
             GoToGoal::new(
                 graph_of(graph.as_ref(), members, "none")?,
                 id_keyed(goals, members, "goals")?,
@@ -345,7 +444,13 @@ fn behavior_of(
             )
             .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::LeaderFollower { order, goal, spacing, leader_speed, max_speed } => Arc::new(
+        BehaviorDoc::LeaderFollower {
+            order,
+            goal,
+            spacing,
+            leader_speed,
+            max_speed,
+        } => Arc::new(
             LeaderFollower::chain(
                 &order_of(order, members)?,
                 point(*goal, "goal")?,
@@ -355,7 +460,14 @@ fn behavior_of(
             )
             .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::PerimeterPatrol { outline, offset, start, spacing, speed: v, max_speed } => Arc::new(
+        BehaviorDoc::PerimeterPatrol {
+            outline,
+            offset,
+            start,
+            spacing,
+            speed: v,
+            max_speed,
+        } => Arc::new(
             PerimeterPatrol::new(
                 members,
                 &polygon(outline, "outline")?,
@@ -367,7 +479,11 @@ fn behavior_of(
             )
             .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::PursuitAroundBuilding { outline, clearance, order } => Arc::new(
+        BehaviorDoc::PursuitAroundBuilding {
+            outline,
+            clearance,
+            order,
+        } => Arc::new(
             cyclic_pursuit_around(
                 &order_of(order, members)?,
                 &polygon(outline, "outline")?,
@@ -376,7 +492,12 @@ fn behavior_of(
             )
             .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::Scatter { graph, distance, region, max_speed } => Arc::new(
+        BehaviorDoc::Scatter {
+            graph,
+            distance,
+            region,
+            max_speed,
+        } => Arc::new(
             Scatter::new(
                 graph_of(graph.as_ref(), members, "none")?,
                 *distance,
@@ -385,14 +506,36 @@ fn behavior_of(
             )
             .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::Containment { subject, goal, radius, escort_speed, order } => Arc::new(
-            Containment::new(&order_of(order, members)?, subject.clone(), point(*goal, "goal")?, *radius, *escort_speed)
-                .map_err(|x| e(&x))?,
+        BehaviorDoc::Containment {
+            subject,
+            goal,
+            radius,
+            escort_speed,
+            order,
+        } => Arc::new(
+            Containment::new(
+                &order_of(order, members)?,
+                subject.clone(),
+                point(*goal, "goal")?,
+                *radius,
+                *escort_speed,
+            )
+            .map_err(|x| e(&x))?,
         ),
-        BehaviorDoc::Coverage { graph, domain, holes } => {
-            let holes = holes.iter().map(|h| polygon(h, "a hole")).collect::<Result<Vec<_>, _>>()?;
+        BehaviorDoc::Coverage {
+            graph,
+            domain,
+            holes,
+        } => {
+            let holes = holes
+                .iter()
+                .map(|h| polygon(h, "a hole"))
+                .collect::<Result<Vec<_>, _>>()?;
             let domain = Domain::new(polygon(domain, "domain")?, holes).map_err(|x| e(&x))?;
-            Arc::new(Coverage::new(graph_of(graph.as_ref(), members, "none")?, domain))
+            Arc::new(Coverage::new(
+                graph_of(graph.as_ref(), members, "none")?,
+                domain,
+            ))
         }
     })
 }
@@ -407,16 +550,27 @@ fn start(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<StartSpe
     let s = start.get_ref();
     let jitter = s.jitter;
     if !(jitter >= 0.0 && jitter.is_finite()) {
-        return Err(src.err(start.span(), format!("start.jitter must be ≥ 0 m, got {jitter}")));
+        return Err(src.err(
+            start.span(),
+            format!("start.jitter must be ≥ 0 m, got {jitter}"),
+        ));
     }
     match (&s.arc, s.positions.is_empty()) {
         (Some(arc), true) => {
             let a = arc.get_ref();
             let center = point(a.center, "start.arc.center").map_err(|m| src.err(arc.span(), m))?;
             if !(a.radius > 0.0 && a.radius.is_finite() && a.step_deg.is_finite()) {
-                return Err(src.err(arc.span(), "start.arc needs a positive radius and a finite step_deg"));
+                return Err(src.err(
+                    arc.span(),
+                    "start.arc needs a positive radius and a finite step_deg",
+                ));
             }
-            Ok(StartSpec::Arc { center, radius: a.radius, step_deg: a.step_deg, jitter })
+            Ok(StartSpec::Arc {
+                center,
+                radius: a.radius,
+                step_deg: a.step_deg,
+                jitter,
+            })
         }
         (None, false) => {
             let mut at = BTreeMap::new();
@@ -432,15 +586,21 @@ fn start(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<StartSpe
                         ),
                     ));
                 };
-                let x = point(*p.get_ref(), "a start position").map_err(|m| src.err(p.span(), m))?;
+                let x =
+                    point(*p.get_ref(), "a start position").map_err(|m| src.err(p.span(), m))?;
                 at.insert(id, x);
             }
             if let Some(missing) = agents.iter().find(|a| !at.contains_key(a)) {
-                return Err(src.err(start.span(), format!("start.positions has no position for {missing}")));
+                return Err(src.err(
+                    start.span(),
+                    format!("start.positions has no position for {missing}"),
+                ));
             }
             Ok(StartSpec::Positions { at, jitter })
         }
-        (Some(_), false) => Err(src.err(start.span(), "[start] takes `positions` or `arc`, not both")),
+        (Some(_), false) => {
+            Err(src.err(start.span(), "[start] takes `positions` or `arc`, not both"))
+        }
         (None, true) => Err(src.err(start.span(), "[start] needs `positions` or an `arc`")),
     }
 }

@@ -82,9 +82,17 @@ pub struct FrameworkSpec {
 /// Where the robots start, before the seed's jitter.
 #[derive(Clone, Debug, PartialEq)]
 pub enum StartSpec {
-    Positions { at: BTreeMap<AgentId, Vec2>, jitter: f64 },
+    Positions {
+        at: BTreeMap<AgentId, Vec2>,
+        jitter: f64,
+    },
     /// Agents in id order at angles 0, step, 2·step, … on a circle.
-    Arc { center: Vec2, radius: f64, step_deg: f64, jitter: f64 },
+    Arc {
+        center: Vec2,
+        radius: f64,
+        step_deg: f64,
+        jitter: f64,
+    },
 }
 
 impl StartSpec {
@@ -94,8 +102,15 @@ impl StartSpec {
     pub fn poses(&self, agents: &[AgentId], seed: u64) -> Vec<(AgentId, Pose)> {
         let mut state = seed ^ 0x5EED_0FBA_7000;
         let (jitter, base): (f64, Vec<Vec2>) = match self {
-            StartSpec::Positions { at, jitter } => (*jitter, agents.iter().map(|a| at[a]).collect()),
-            StartSpec::Arc { center, radius, step_deg, jitter } => (
+            StartSpec::Positions { at, jitter } => {
+                (*jitter, agents.iter().map(|a| at[a]).collect())
+            }
+            StartSpec::Arc {
+                center,
+                radius,
+                step_deg,
+                jitter,
+            } => (
                 *jitter,
                 (0..agents.len())
                     .map(|k| {

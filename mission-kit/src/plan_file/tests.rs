@@ -27,12 +27,18 @@ teams.blue = { behavior = "hold", dwell = 1.0 }
 fn error(text: &str) -> (String, usize) {
     let e = MissionPlan::from_toml_str("bad.toml", text).unwrap_err();
     let s = e.to_string();
-    assert!(s.starts_with(&format!("bad.toml:{}:", e.location.line)), "{s}");
+    assert!(
+        s.starts_with(&format!("bad.toml:{}:", e.location.line)),
+        "{s}"
+    );
     (s, e.location.line)
 }
 
 fn line_of(text: &str, needle: &str) -> usize {
-    text.lines().position(|l| l.contains(needle)).expect("needle in text") + 1
+    text.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle in text")
+        + 1
 }
 
 #[test]
@@ -61,7 +67,10 @@ fn the_shipped_robotarium_5_plan_loads() {
 fn a_small_two_team_plan_loads() {
     let m = MissionPlan::from_toml_str("small.toml", SMALL).unwrap();
     assert_eq!(m.teams["red"], vec![AgentId(1), AgentId(2)]);
-    assert_eq!(m.plan.required_graph(0), Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)])));
+    assert_eq!(
+        m.plan.required_graph(0),
+        Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)]))
+    );
     assert_eq!(m.start.poses(&m.agents, 0).len(), 3);
 }
 
@@ -77,7 +86,10 @@ fn unknown_behaviors_list_the_known_ones() {
     let text = SMALL.replace("\"hold\", dwell = 1.0", "\"dance\"");
     let (msg, line) = error(&text);
     assert_eq!(line, line_of(&text, "dance"), "{msg}");
-    assert!(msg.contains("unknown variant `dance`") && msg.contains("rendezvous"), "{msg}");
+    assert!(
+        msg.contains("unknown variant `dance`") && msg.contains("rendezvous"),
+        "{msg}"
+    );
     eprintln!("{msg}");
 }
 
@@ -86,7 +98,10 @@ fn unknown_teams_list_the_defined_ones() {
     let text = SMALL.replace("teams.blue", "teams.green");
     let (msg, line) = error(&text);
     assert_eq!(line, line_of(&text, "teams.green"), "{msg}");
-    assert!(msg.contains("team `green`, which is not defined; teams: blue, red"), "{msg}");
+    assert!(
+        msg.contains("team `green`, which is not defined; teams: blue, red"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -97,12 +112,18 @@ fn edges_to_missing_agents_are_refused() {
     );
     let (msg, line) = error(&text);
     assert_eq!(line, line_of(&text, "[2, 7]"), "{msg}");
-    assert!(msg.contains("agent 7 is not in the team (members: 1, 2)"), "{msg}");
+    assert!(
+        msg.contains("agent 7 is not in the team (members: 1, 2)"),
+        "{msg}"
+    );
     // A team listing an agent the mission does not have.
     let text = SMALL.replace("blue = [3]", "blue = [3, 9]");
     let (msg, line) = error(&text);
     assert_eq!(line, line_of(&text, "blue = [3, 9]"), "{msg}");
-    assert!(msg.contains("agent 9, which is not in the mission (agents: 1, 2, 3)"), "{msg}");
+    assert!(
+        msg.contains("agent 9, which is not in the mission (agents: 1, 2, 3)"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -122,7 +143,10 @@ fn missing_required_fields_are_named() {
     let (msg, line) = error(&text);
     assert!(msg.contains("missing field `leader`"), "{msg}");
     // The formation's table (serde buffers the behavior, so not the exact key).
-    assert!(line > line_of(&text, "name = \"formation-with-leader\""), "{msg}");
+    assert!(
+        line > line_of(&text, "name = \"formation-with-leader\""),
+        "{msg}"
+    );
     eprintln!("{msg}");
 }
 
@@ -135,7 +159,10 @@ fn unknown_fields_and_bad_numbers_are_refused() {
     let text = ROBOTARIUM_5.replace("delta = 0.6 ", "delta = -0.6");
     let (msg, line) = error(&text);
     assert_eq!(line, line_of(&text, "delta = -0.6"), "{msg}");
-    assert!(msg.contains("framework.delta must be a positive distance"), "{msg}");
+    assert!(
+        msg.contains("framework.delta must be a positive distance"),
+        "{msg}"
+    );
 }
 
 #[test]
@@ -143,7 +170,10 @@ fn a_plan_without_stages_or_start_is_refused() {
     let no_stages = &SMALL[..SMALL.find("[[stage]]").unwrap()];
     let (msg, _) = error(no_stages);
     assert!(msg.contains("no stages"), "{msg}");
-    let no_start = SMALL.replace("[start]\npositions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3] }\n", "");
+    let no_start = SMALL.replace(
+        "[start]\npositions = { 1 = [0.0, 0.0], 2 = [0.3, 0.0], 3 = [0.0, 0.3] }\n",
+        "",
+    );
     let (msg, _) = error(&no_start);
     assert!(msg.contains("no [start]"), "{msg}");
     let missing = SMALL.replace(", 3 = [0.0, 0.3]", "");
@@ -191,8 +221,15 @@ teams.all = { behavior = "coverage", domain = [[-1.0, -1.0], [1.0, -1.0], [1.0, 
 #[test]
 fn every_library_behavior_can_be_written_in_a_plan() {
     let m = MissionPlan::from_toml_str("library.toml", LIBRARY).unwrap();
-    let names: Vec<&str> = (0..m.plan.len()).map(|k| m.plan.behavior(k).unwrap().name()).collect();
-    assert_eq!(names, ["go", "follow", "patrol", "surround", "escort", "spread", "cover"]);
+    let names: Vec<&str> = (0..m.plan.len())
+        .map(|k| m.plan.behavior(k).unwrap().name())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "go", "follow", "patrol", "surround", "escort", "spread", "cover"
+        ]
+    );
 }
 
 #[test]

@@ -2,11 +2,11 @@
 
 use super::codec::{WireMessage, first_bad, first_bad_item, pose_finite, vec2_finite};
 use super::phase::{WireMode, WirePhase};
+use crate::facts::{Fact, FactValue, Facts};
 use crate::geometry::Vec2;
 use crate::ids::AgentId;
 use crate::pose::Pose;
 use serde::{Deserialize, Serialize};
-use crate::facts::{Fact, FactValue, Facts};
 
 /// The shared state of one agent, on `baton/S/agent/<id>/state`
 /// (schema `baton.AgentState/v1`).

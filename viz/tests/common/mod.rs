@@ -55,14 +55,20 @@ pub fn scene(name: &str, n: usize) -> Scene {
     let ids: Vec<AgentId> = (1..=n as u32).map(AgentId).collect();
     let mut s = Scene::bare(name, &ids, DELTA);
     let half = 0.3 * n as f64 / std::f64::consts::PI + 0.5;
-    s.walls = vec![viz::scene::rectangle(Vec2::new(-half, -half), Vec2::new(half, half))];
+    s.walls = vec![viz::scene::rectangle(
+        Vec2::new(-half, -half),
+        Vec2::new(half, half),
+    )];
     s.buildings = vec![viz::Area {
         name: "b0".into(),
         outline: viz::scene::rectangle(Vec2::new(-0.1, -0.1), Vec2::new(0.1, 0.1)),
     }];
     s.base = Some(viz::Area {
         name: "base".into(),
-        outline: viz::scene::rectangle(Vec2::new(-half, -half), Vec2::new(-half + 0.3, -half + 0.3)),
+        outline: viz::scene::rectangle(
+            Vec2::new(-half, -half),
+            Vec2::new(-half + 0.3, -half + 0.3),
+        ),
     });
     s.safe_zone = Some(viz::Area {
         name: "safe zone".into(),
@@ -101,12 +107,18 @@ impl Fake {
     pub async fn new(swarm: &str, n: usize, hosts: usize) -> Fake {
         let keys = Keys::new(swarm).unwrap();
         let endpoint = free_loopback_endpoint().unwrap();
-        let bridge_session = open_session(&NetConfig::listening_on(&endpoint)).await.unwrap();
-        let world = open_session(&NetConfig::loopback_connecting_to(&endpoint)).await.unwrap();
+        let bridge_session = open_session(&NetConfig::listening_on(&endpoint))
+            .await
+            .unwrap();
+        let world = open_session(&NetConfig::loopback_connecting_to(&endpoint))
+            .await
+            .unwrap();
         let ids: Vec<AgentId> = (1..=n as u32).map(AgentId).collect();
         let mut host_sessions = Vec::new();
         for chunk in ids.chunks(n.div_ceil(hosts)) {
-            let s = open_session(&NetConfig::loopback_connecting_to(&endpoint)).await.unwrap();
+            let s = open_session(&NetConfig::loopback_connecting_to(&endpoint))
+                .await
+                .unwrap();
             host_sessions.push((s, chunk.to_vec()));
         }
         Fake {
@@ -141,7 +153,11 @@ impl Fake {
         let n = self.ids.len();
         let mut sent = Sent::default();
         let mut clock = (!period.is_zero()).then(|| tokio::time::interval(period));
-        let dt = if period.is_zero() { 0.01 } else { period.as_secs_f64() };
+        let dt = if period.is_zero() {
+            0.01
+        } else {
+            period.as_secs_f64()
+        };
         for t in 0..ticks {
             if let Some(c) = clock.as_mut() {
                 c.tick().await;
@@ -171,7 +187,9 @@ impl Fake {
                 links,
                 ..WorldTick::default()
             };
-            put_message(&self.world, &self.keys.world_tick(), &tick).await.unwrap();
+            put_message(&self.world, &self.keys.world_tick(), &tick)
+                .await
+                .unwrap();
             sent.ticks += 1;
             for (session, mine) in &self.hosts {
                 for &id in mine {
@@ -197,7 +215,9 @@ impl Fake {
                             .collect(),
                         ..AgentState::default()
                     };
-                    put_message(session, &self.keys.agent_state(id), &state).await.unwrap();
+                    put_message(session, &self.keys.agent_state(id), &state)
+                        .await
+                        .unwrap();
                     sent.states += 1;
                     let c = p.position;
                     let telemetry = Telemetry {
@@ -213,7 +233,9 @@ impl Fake {
                         ),
                         ..Telemetry::default()
                     };
-                    put_message(session, &self.keys.agent_telemetry(id), &telemetry).await.unwrap();
+                    put_message(session, &self.keys.agent_telemetry(id), &telemetry)
+                        .await
+                        .unwrap();
                     sent.telemetry += 1;
                     if t > 0 && phase(i, t - 1) != ph {
                         let event = Event {
@@ -226,7 +248,9 @@ impl Fake {
                             },
                             ..Event::default()
                         };
-                        put_message(session, &self.keys.events(), &event).await.unwrap();
+                        put_message(session, &self.keys.events(), &event)
+                            .await
+                            .unwrap();
                         sent.events += 1;
                     }
                 }
@@ -248,14 +272,20 @@ impl Fake {
             },
             ..Event::default()
         };
-        put_message(session, &self.keys.events(), &event).await.unwrap();
+        put_message(session, &self.keys.events(), &event)
+            .await
+            .unwrap();
         let note = Event {
             time,
             agent: mine[0],
-            kind: EventKind::Note { text: "hello".into() },
+            kind: EventKind::Note {
+                text: "hello".into(),
+            },
             ..Event::default()
         };
-        put_message(session, &self.keys.events(), &note).await.unwrap();
+        put_message(session, &self.keys.events(), &note)
+            .await
+            .unwrap();
         session
             .put(self.keys.agent_state(mine[0]), vec![0xffu8, 0x00, 0x13])
             .await
