@@ -56,7 +56,7 @@ mod scatter;
 mod stage;
 mod task_allocation;
 #[cfg(test)]
-mod testkit;
+pub(crate) mod testkit;
 #[cfg(test)]
 mod testsim;
 

@@ -5,24 +5,18 @@
 use super::clip::convex_intersection_area;
 use super::*;
 use crate::geometry::{Polygon, Vec2};
+use crate::behaviors::testkit::TestRng;
 use proptest::prelude::*;
 
-/// SplitMix64, seeded.
-pub(super) struct Rng(u64);
+/// The behaviors' seeded test source, plus points in a domain.
+pub(super) struct Rng(TestRng);
 
 impl Rng {
     pub(super) fn new(seed: u64) -> Self {
-        Rng(seed)
-    }
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        Rng(TestRng::new(seed))
     }
     pub(super) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        self.0.uniform(lo, hi)
     }
     /// A point uniform in the domain (rejection from its bounding box).
     pub(super) fn in_domain(&mut self, d: &Domain) -> Vec2 {
