@@ -52,6 +52,8 @@ pub struct Collector {
     filter: BTreeMap<AgentId, (u64, u64)>,
     /// States and telemetry decoded and dropped.
     pub decode: DecodeCounters,
+    /// First sighting of each kind of detection (s), for the mission outcome.
+    first_sighting: BTreeMap<String, f64>,
 }
 
 impl Collector {
@@ -69,6 +71,7 @@ impl Collector {
             touching: BTreeSet::new(),
             filter: BTreeMap::new(),
             decode: DecodeCounters::default(),
+            first_sighting: BTreeMap::new(),
         }
     }
 
@@ -91,6 +94,9 @@ impl Collector {
     }
 
     pub fn tick(&mut self, report: TickReport) {
+        if self.end.is_none() {
+            crate::mission::note_sightings(&mut self.first_sighting, &report);
+        }
         if report.tick >= self.next {
             self.reports.insert(report.tick, report);
         }
@@ -263,6 +269,12 @@ impl Collector {
             agents,
         );
         report.world = Some(self.contacts);
+        report.mission = crate::mission::outcome(
+            &self.scenario,
+            self.reports.get(&ticks),
+            &report.events,
+            self.first_sighting,
+        );
         report
     }
 }
@@ -281,6 +293,7 @@ mod tests {
             contacts: Vec::new(),
             detections: Vec::new(),
             commands: Default::default(),
+            subject: None,
         }
     }
 

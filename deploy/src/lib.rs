@@ -24,7 +24,9 @@
 //!   scenario's scene, `--save`/`--spawn`/`--connect`, the report's part.
 
 pub mod collect;
+pub mod local;
 pub mod metrics;
+pub mod mission;
 pub mod parts;
 pub mod recording;
 pub mod report;

@@ -33,6 +33,10 @@ enum Transport {
     /// and one agent host per agent, each with its own Zenoh session on
     /// 127.0.0.1, all in this process.
     Zenoh,
+    /// No network: the same world (rapier2d, walls, sensors, subject) and
+    /// the same agent code as `zenoh`, stepped in one loop in lockstep.
+    /// The fastest faithful run; no message counters, not recorded.
+    Local,
     /// No network, no physics: every brain stepped in one loop, Euler
     /// integration of the single integrators, a radio and gossip stand-in.
     Inproc,
@@ -45,8 +49,10 @@ enum Command {
     /// By default the swarm runs over Zenoh on loopback in lockstep (the
     /// world steps once every agent has answered: deterministic, as fast
     /// as the CPU allows); `--realtime` steps the world every dt of wall
-    /// time instead. `--transport inproc` runs the kinematic simulation
-    /// without Zenoh or physics (faster; no contact or message counters).
+    /// time instead. `--transport local` steps the same world and agents
+    /// in one loop without Zenoh (fastest; no message counters, not
+    /// recorded); `--transport inproc` runs the kinematic simulation
+    /// without Zenoh or physics (no walls, sensors or contact counters).
     Run {
         /// The scenario's name (e.g. robotarium-5).
         scenario: String,
@@ -150,7 +156,7 @@ fn main() -> ExitCode {
     else {
         unreachable!("the other commands returned above")
     };
-    if realtime && transport == Transport::Inproc {
+    if realtime && transport != Transport::Zenoh {
         eprintln!("baton: --realtime needs --transport zenoh");
         return ExitCode::from(2);
     }
@@ -185,6 +191,7 @@ fn main() -> ExitCode {
     };
     let how = match (transport, clock) {
         (Transport::Inproc, _) => "in-process simulation",
+        (Transport::Local, _) => "world and agents in one loop, lockstep",
         (Transport::Zenoh, SwarmClock::Lockstep) => "zenoh on 127.0.0.1, lockstep",
         (Transport::Zenoh, SwarmClock::Realtime) => "zenoh on 127.0.0.1, real time",
     };
@@ -203,13 +210,23 @@ fn main() -> ExitCode {
         options.max_time,
         scenario.start.len()
     );
-    let mut print = |e: &baton::report::TeamEvent| println!("{}", e.line());
+    let phases = scenario.clone();
+    let mut print = |e: &baton::report::TeamEvent| {
+        if e.mode == "assemble"
+            && e.entry != baton::report::Entry::Last
+            && let Some(phase) = phases.phase_starting_at(e.k)
+        {
+            println!("[{:8.3} s] ===== phase {phase} =====", e.time);
+        }
+        println!("{}", e.line())
+    };
     let mut recorded = None;
-    if transport == Transport::Inproc && record.target(&scenario.name).is_some() {
-        println!("(--transport inproc is not recorded: the Rerun bridge listens on Zenoh)");
+    if transport != Transport::Zenoh && record.target(&scenario.name).is_some() {
+        println!("(only --transport zenoh is recorded: the Rerun bridge listens on Zenoh)");
     }
     let outcome = match transport {
         Transport::Inproc => sim::run(&scenario, &options, &mut print),
+        Transport::Local => baton::local::run(&scenario, &options, radio, &mut print),
         Transport::Zenoh => {
             let swarm_options = SwarmOptions {
                 sim: options,

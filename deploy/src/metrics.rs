@@ -436,6 +436,12 @@ impl Tracker {
             messages: None,
             radio: None,
             recording: None,
+            real_time_factor: if wall_time > 0.0 {
+                ticks as f64 * dt / wall_time
+            } else {
+                0.0
+            },
+            mission: None,
             scenario: scenario.to_string(),
             seed,
             dt,

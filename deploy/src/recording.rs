@@ -23,12 +23,36 @@ pub fn scene_of(scenario: &Scenario) -> Scene {
     let robots: Vec<_> = scenario.start.iter().map(|(id, _)| *id).collect();
     let mut walls = vec![world.arena.polygon().vertices];
     walls.extend(world.walls.iter().map(|s| vec![s.a, s.b]));
+    let map = scenario.map.as_ref().map(|(m, _)| m);
     let buildings = (world.buildings.iter().enumerate())
         .map(|(i, b)| Area {
-            name: format!("building {i}"),
+            name: map.map_or_else(|| format!("building {i}"), |m| m.buildings[i].name.clone()),
             outline: b.vertices.clone(),
         })
         .collect();
+    // With a map, the walls drawn are the map's (doors open), not the
+    // outlines; the buildings are drawn as areas.
+    if let Some(m) = map {
+        walls = vec![world.arena.polygon().vertices];
+        walls.extend(m.walls().iter().map(|(_, s)| vec![s.a, s.b]));
+    }
+    let zone = |name: &str, z: &mission_kit::map::Zone| Area {
+        name: name.to_string(),
+        outline: z.polygon().vertices,
+    };
+    let teams = if scenario.teams.len() > 1 {
+        (scenario.teams.iter())
+            .map(|(name, members)| Team {
+                name: name.clone(),
+                members: members.clone(),
+            })
+            .collect()
+    } else {
+        vec![Team {
+            name: "team".into(),
+            members: robots.clone(),
+        }]
+    };
     let plan = &scenario.plan;
     let stages = (0..plan.len())
         .map(|k| Stage {
@@ -38,17 +62,14 @@ pub fn scene_of(scenario: &Scenario) -> Scene {
         .collect();
     Scene {
         name: scenario.name.to_string(),
-        teams: vec![Team {
-            name: "team".into(),
-            members: robots.clone(),
-        }],
+        teams,
         robots,
         robot_radius: world.robot_radius,
         delta: scenario.config.barrier.delta,
         walls,
         buildings,
-        base: None,
-        safe_zone: None,
+        base: map.map(|m| zone("base", &m.base)),
+        safe_zone: map.map(|m| zone("safe zone", &m.safe_zone)),
         stages,
     }
 }

@@ -215,6 +215,10 @@ pub struct RunReport {
     pub radio: Option<RadioSettings>,
     /// What the Rerun bridge recorded (recorded runs only).
     pub recording: Option<crate::recording::RecordingSummary>,
+    /// Simulated seconds per wall-clock second (sim_time / wall_time).
+    pub real_time_factor: f64,
+    /// The mission's outcome on its map (scenarios with a map only).
+    pub mission: Option<crate::mission::MissionOutcome>,
 }
 
 /// The radio's added delay (uniform, s) and loss probability.
@@ -245,9 +249,12 @@ impl RunReport {
         );
         let _ = writeln!(
             s,
-            "sim time {:.3} s ({} ticks of {} s), wall time {:.3} s",
-            self.sim_time, self.ticks, self.dt, self.wall_time
+            "sim time {:.3} s ({} ticks of {} s), wall time {:.3} s ({:.1}x real time)",
+            self.sim_time, self.ticks, self.dt, self.wall_time, self.real_time_factor
         );
+        if let Some(m) = &self.mission {
+            m.summarise(&mut s);
+        }
         for t in &self.transitions {
             let _ = writeln!(
                 s,
@@ -357,6 +364,7 @@ impl RunReport {
     pub fn deterministic_part(&self) -> RunReport {
         RunReport {
             wall_time: 0.0,
+            real_time_factor: 0.0,
             messages: None,
             recording: None,
             ..self.clone()

@@ -19,7 +19,7 @@
 use agent::consensus::ConsensusRule;
 use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
 use mission_kit::plan_file::{ConsensusSpec, FrameworkSpec};
-use mission_kit::{AgentId, MissionPlan, Plan, Pose};
+use mission_kit::{AgentId, Map, MissionPlan, Plan, Pose, Segment, TargetChoice};
 use std::path::Path;
 use std::sync::Arc;
 use thiserror::Error;
@@ -41,6 +41,24 @@ pub struct Scenario {
     /// Default tick (s) and time limit (s) of `baton run`.
     pub dt: f64,
     pub max_time: f64,
+    /// The map the plan names, and where the seed put the target and the
+    /// subject on it.
+    pub map: Option<(Arc<Map>, TargetChoice)>,
+    /// Each stage's mission phase (`FIND`, …), in stage order.
+    pub phases: Vec<Option<String>>,
+}
+
+impl Scenario {
+    /// The phase of stage `k`, if the plan names one.
+    pub fn phase_of(&self, k: u32) -> Option<&str> {
+        self.phases.get(k as usize).and_then(|p| p.as_deref())
+    }
+
+    /// The phase that starts with stage `k` (its first stage), if any.
+    pub fn phase_starting_at(&self, k: u32) -> Option<&str> {
+        let here = self.phase_of(k)?;
+        (k == 0 || self.phase_of(k - 1) != Some(here)).then_some(here)
+    }
 }
 
 /// A known scenario's name, one-line description and plan file.
@@ -61,6 +79,26 @@ pub const SCENARIOS: &[ScenarioInfo] = &[ScenarioInfo {
     text: include_str!("../../missions/robotarium-5.toml"),
 }];
 
+/// Maps shipped plans may name, compiled in beside them (path relative to
+/// `missions/`, text). `missions/securing-a-building.toml` (a draft plan,
+/// issue 4, run by path) names the first.
+pub const MAPS: &[(&str, &str)] = &[(
+    "maps/securing-a-building.toml",
+    include_str!("../../missions/maps/securing-a-building.toml"),
+)];
+
+/// A shipped map by the name a shipped plan gives it.
+fn shipped_map(name: &str) -> Result<Map, String> {
+    let Some((file, text)) = MAPS.iter().find(|(n, _)| *n == name) else {
+        let known: Vec<&str> = MAPS.iter().map(|(n, _)| *n).collect();
+        return Err(format!(
+            "no shipped map `{name}`; shipped: {}",
+            known.join(", ")
+        ));
+    };
+    Map::from_toml_str(&format!("missions/{file}"), text).map_err(|e| e.to_string())
+}
+
 /// Why a scenario could not be built. Unknown names list the known ones,
 /// so the message alone tells the user what to type.
 #[derive(Debug, Error, PartialEq)]
@@ -80,7 +118,7 @@ pub enum ScenarioError {
 /// plan file ending in `.toml`) with `seed`.
 pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
     if let Some(info) = SCENARIOS.iter().find(|s| s.name == name) {
-        let plan = MissionPlan::from_toml_str(info.file, info.text)
+        let plan = MissionPlan::from_toml_str_with_maps(info.file, info.text, &shipped_map)
             .map_err(|e| ScenarioError::Plan(e.to_string()))?;
         return from_plan(plan, seed);
     }
@@ -148,16 +186,31 @@ pub fn from_plan(plan: MissionPlan, seed: u64) -> Result<Scenario, ScenarioError
         name: plan.name.clone(),
         reason,
     };
-    let config = brain_config(&plan.framework, &plan.plan).map_err(invalid)?;
+    let mut config = brain_config(&plan.framework, &plan.plan).map_err(invalid)?;
     let (w, h) = plan.arena.unwrap_or((10.0, 10.0));
+    let mut arena = Arena::centered(w, h);
+    let map = plan.map.clone().map(|m| {
+        let choice = m.choose_target(seed);
+        (m, choice)
+    });
+    if let Some((m, _)) = &map {
+        // The robots' wall rows: every wall with the doors left open (the
+        // world builds the same walls, see `world::map_load`).
+        config
+            .walls
+            .extend(m.walls().into_iter().map(|(_, w): (usize, Segment)| w));
+        arena = Arena::new(m.arena.min, m.arena.max);
+    }
     Ok(Scenario {
+        map,
+        phases: plan.phases.clone(),
         start: plan.start.poses(&plan.agents, seed),
         name: plan.name,
         seed,
         plan: Arc::new(plan.plan),
         teams: plan.teams,
         config,
-        arena: Arena::centered(w, h),
+        arena,
         dt: plan.dt,
         max_time: plan.max_time,
     })

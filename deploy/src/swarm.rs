@@ -79,17 +79,35 @@ impl SwarmOptions {
     }
 }
 
-/// The world `scenario` runs in with time step `dt`.
+/// The world `scenario` runs in with time step `dt`: its map's buildings,
+/// doors and walls if it has a map (`world::map_load`), else the bare arena.
 pub fn world_config(scenario: &Scenario, dt: f64) -> WorldConfig {
     let barrier = &scenario.config.barrier;
     let u_max = barrier.u_max.unwrap_or(1.0);
-    WorldConfig {
+    let template = WorldConfig {
         robot_radius: barrier.safety_distance / 2.0 - RADIUS_MARGIN,
         ..WorldConfig::single_integrator(scenario.arena, u_max)
             .with_radio_range(barrier.delta)
             .with_dt(dt)
             .with_occlusion(true)
+    };
+    match &scenario.map {
+        Some((map, _)) => world::map_load::world_config(map, template),
+        None => template,
     }
+}
+
+/// The world of `scenario` with its robots at the start, and with a map,
+/// the mission sensor of the seed's target (markers, entrance, subject).
+pub fn world_of(scenario: &Scenario, dt: f64) -> Result<World, SimError> {
+    let config = world_config(scenario, dt);
+    let sensor = (scenario.map.as_ref())
+        .map(|(map, choice)| world::map_load::mission_sensor(map, choice, &config));
+    let mut world = World::new(config, &scenario.start).map_err(setup("the scenario's world"))?;
+    if let Some(sensor) = sensor {
+        world.add_sensor(sensor);
+    }
+    Ok(world)
 }
 
 fn setup<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> SimError {
@@ -145,8 +163,7 @@ pub async fn run_recorded(
     let SimOptions { dt, max_time } = options.sim;
     let wall = Instant::now();
     let ids: Vec<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
-    let world = World::new(world_config(scenario, dt), &scenario.start)
-        .map_err(setup("the scenario's world"))?;
+    let world = world_of(scenario, dt)?;
     let keys = Keys::new(&swarm_name(&scenario.name)).map_err(setup("swarm keys"))?;
     let endpoint = free_loopback_endpoint().map_err(setup("world endpoint"))?;
     let world_net = NetConfig {

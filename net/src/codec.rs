@@ -2,6 +2,7 @@
 
 use mission_kit::wire::{DecodeCounters, WireMessage};
 use zenoh::bytes::Encoding;
+use zenoh::qos::CongestionControl;
 
 /// `application/cbor;baton.<Type>/v<N>` for message type `M`.
 pub fn encoding_of<M: WireMessage>() -> Encoding {
@@ -9,6 +10,13 @@ pub fn encoding_of<M: WireMessage>() -> Encoding {
 }
 
 /// Publishes `message` on `key` with its encoding.
+///
+/// Congestion control is `Block`: Zenoh's default for data (`Drop`)
+/// silently discards a put when the session's transmit queue is full,
+/// which under load lost whole frames for the Rerun bridge (issue 5's
+/// 64-agent test) and, in lockstep, would stall a tick waiting for a state
+/// that was never sent. Blocking pushes back on the publisher instead; a
+/// dead link is still closed by Zenoh's own timeout.
 pub async fn put_message<M: WireMessage>(
     session: &zenoh::Session,
     key: &str,
@@ -17,6 +25,7 @@ pub async fn put_message<M: WireMessage>(
     session
         .put(key, message.encode())
         .encoding(encoding_of::<M>())
+        .congestion_control(CongestionControl::Block)
         .await
         .map_err(|e| format!("put on {key}: {e}"))
 }

@@ -26,11 +26,9 @@ const HOSTS: usize = 8;
 const HZ: u64 = 30;
 const TICKS: u64 = 10 * HZ;
 
-// A measurement, not a CI gate: on this 2-core machine under other builds'
-// load one run in two lost a frame (suspected: Zenoh's drop-on-congestion
-// at the sender, not confirmed). Run it on a quiet machine with
-// `cargo test --release -p baton-viz --test throughput -- --ignored --nocapture`.
-#[ignore = "measurement; flaky under load, see the comment above"]
+// Puts use Zenoh's blocking congestion control (`net::put_message`): with
+// the default (drop), one run in two under other builds' load lost a frame.
+// Since: 0 lost in every run, also with both cores busy (p99 lag 11.7 ms).
 #[tokio::test(flavor = "multi_thread")]
 async fn keeps_up_with_64_agents_at_30_hz() {
     let fake = Fake::new("viz-throughput", N, HOSTS).await;

@@ -60,6 +60,10 @@ impl MissionSensor {
 }
 
 impl Sensor for MissionSensor {
+    fn subject(&self) -> Option<Vec2> {
+        Some(self.subject.position)
+    }
+
     fn sense(&mut self, view: &WorldView<'_>) -> Vec<Detection> {
         let robots: Vec<Vec2> = view.poses.values().map(|p| p.position).collect();
         if self.subject.found {

@@ -94,6 +94,12 @@ pub trait Sensor: Send {
     /// What the robots sense this tick. Called once per tick, in the order
     /// the sensors were added; the result should be in a deterministic order.
     fn sense(&mut self, view: &WorldView<'_>) -> Vec<Detection>;
+
+    /// The position of the subject this sensor simulates, if any (for
+    /// reports: where the subject really is, seen or not).
+    fn subject(&self) -> Option<Vec2> {
+        None
+    }
 }
 
 /// A thing at a fixed point, e.g. a target building's marker.

@@ -70,6 +70,10 @@ pub struct TickReport {
     pub detections: Vec<Detection>,
     /// This tick's command trouble.
     pub commands: CommandStats,
+    /// Where the mission's subject is (the truth, not a detection), if a
+    /// sensor simulates one ([`Sensor::subject`]).
+    #[serde(default)]
+    pub subject: Option<Vec2>,
 }
 
 /// Totals since the world started.
@@ -216,6 +220,7 @@ impl World {
             contacts: self.touching.iter().copied().collect(),
             detections: Vec::new(),
             commands: CommandStats::default(),
+            subject: self.subject(),
         }
     }
 
@@ -275,7 +280,13 @@ impl World {
             contacts,
             detections,
             commands: stats,
+            subject: self.subject(),
         }
+    }
+
+    /// The subject's true position, if a sensor simulates one.
+    pub fn subject(&self) -> Option<Vec2> {
+        self.sensors.iter().find_map(|s| s.subject())
     }
 
     fn run_sensors(&mut self, poses: &BTreeMap<AgentId, Pose>) -> Vec<Detection> {

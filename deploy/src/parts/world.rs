@@ -1,6 +1,6 @@
 //! `baton world`: the world node of a scenario, alone in its process.
 //!
-//! It builds the scenario's world ([`crate::swarm::world_config`]), opens a
+//! It builds the scenario's world ([`crate::swarm::world_of`]), opens a
 //! session listening on `--listen` (default: a free `tcp/127.0.0.1` port,
 //! printed first as `listening on <endpoint>`), waits until every robot's
 //! agent is ready (see the [parent module](super)) and, with
@@ -14,7 +14,7 @@
 
 use super::{NetOpts, STARTUP, ScenarioOpts, WORLD_DEADLINE, all_ready, listen_or_free, say};
 use crate::collect::Collector;
-use crate::swarm::world_config;
+use crate::swarm::world_of;
 use clap::Args;
 use mission_kit::AgentId;
 use mission_kit::wire::Role;
@@ -22,7 +22,7 @@ use std::collections::BTreeSet;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
-use world::{NodeOptions, TickReport, World, WorldNode, WorldRunSummary};
+use world::{NodeOptions, TickReport, WorldNode, WorldRunSummary};
 use zenoh::sample::SampleKind;
 
 /// How long, after the world stopped, to wait for messages in flight.
@@ -85,8 +85,7 @@ async fn run(args: WorldArgs) -> Result<(), (u8, String)> {
     }
     let max_ticks = (max_time / dt).ceil() as u64;
     let ids: BTreeSet<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
-    let world = World::new(world_config(&scenario, dt), &scenario.start)
-        .map_err(|e| setup(format!("the scenario's world: {e}")))?;
+    let world = world_of(&scenario, dt).map_err(|e| setup(e.to_string()))?;
     let (listen, chosen) = listen_or_free(args.net.listen.clone()).map_err(setup)?;
     let session = net::open_session(&args.net.to_net(listen))
         .await

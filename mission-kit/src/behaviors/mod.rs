@@ -9,6 +9,8 @@
 //! - [`FormationWithLeader`]: the paper's distance-based formation law
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
+//! - [`ByFact`]: a branch: one variant per value of a fact (e.g. the
+//!   target building), chosen by what the agent has learned.
 //! - [`Stage`]: a plan step in which each team runs its own behavior over
 //!   the union of their graphs, optionally ended early by a fact.
 //! - [`Coverage`]: Voronoi area coverage, ûᵢ = sat(k (Cᵢ − xᵢ)) (Lloyd/Cortés).
@@ -37,6 +39,7 @@
 //! the error of a parameter that must be a positive number.
 
 mod building_pursuit;
+mod by_fact;
 mod containment;
 mod control;
 mod coverage;
@@ -63,6 +66,7 @@ mod testsim;
 pub use building_pursuit::{
     AroundBuildingError, ClearingCircle, cyclic_pursuit_around, ring_order,
 };
+pub use by_fact::{ByFact, ByFactError};
 pub use containment::{Containment, ContainmentError};
 pub use control::{NotPositive, go_to_point, saturate};
 pub use coverage::Coverage;

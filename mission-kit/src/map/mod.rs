@@ -126,6 +126,21 @@ pub enum Zone {
 }
 
 impl Zone {
+    /// The zone as a polygon (a disc as a 32-gon), for drawing.
+    pub fn polygon(&self) -> Polygon {
+        match self {
+            Zone::Disc { center, radius } => Polygon::new(
+                (0..32)
+                    .map(|k| {
+                        let t = std::f64::consts::TAU * k as f64 / 32.0;
+                        center + *radius * Vec2::new(t.cos(), t.sin())
+                    })
+                    .collect(),
+            ),
+            Zone::Polygon(p) => p.clone(),
+        }
+    }
+
     pub fn contains(&self, p: Vec2) -> bool {
         match self {
             Zone::Disc { center, radius } => (p - center).norm() <= *radius,

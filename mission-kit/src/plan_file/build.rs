@@ -2,20 +2,16 @@
 //! than the TOML types (ids that exist, teams that exist, sensible numbers,
 //! graphs inside their teams), each failing with the place in the file.
 
-use super::doc::{BehaviorDoc, FrameworkDoc, GraphDoc, PlanDoc, StageDoc};
-use super::{ConsensusSpec, FrameworkSpec, MissionPlan, StartSpec};
+use super::behavior::{behavior_of, point};
+use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
+use super::places::Places;
+use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StartSpec};
 use crate::behavior::Behavior;
-use crate::behaviors::{
-    Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, Hold, LeaderFollower,
-    PerimeterPatrol, Rendezvous, Scatter, Stage, TeamPart, cyclic_pursuit_around,
-};
-use crate::geometry::Polygon;
-use crate::geometry::Vec2;
-use crate::graph::Graph;
+use crate::behaviors::{ByFact, Stage, TeamPart};
 use crate::ids::AgentId;
+use crate::map::{FACT_TARGET, Map};
 use crate::plan::Plan;
 use crate::source::SourceError;
-use crate::voronoi::Domain;
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 use std::sync::Arc;
@@ -40,8 +36,21 @@ fn ids_list(ids: &[AgentId]) -> String {
         .join(", ")
 }
 
-pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, SourceError> {
+pub(super) fn build(
+    src: &Source<'_>,
+    doc: PlanDoc,
+    load_map: &MapLoader<'_>,
+) -> Result<MissionPlan, SourceError> {
     let agents = agents(src, &doc)?;
+    let map = match &doc.mission.map {
+        Some(path) => Some(Arc::new(load_map(path.get_ref()).map_err(|e| {
+            src.err(
+                path.span(),
+                format!("mission.map `{}`: {e}", path.get_ref()),
+            )
+        })?)),
+        None => None,
+    };
     let teams = teams(src, &doc, &agents)?;
     let framework = framework(src, &doc.framework, agents.len())?;
     if doc.stages.is_empty() {
@@ -52,11 +61,22 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
     }
     let mut behaviors: Vec<Arc<dyn Behavior>> = Vec::new();
     for stage in &doc.stages {
-        behaviors.push(Arc::new(stage_of(src, stage, &teams, &framework)?));
+        behaviors.push(Arc::new(stage_of(
+            src,
+            stage,
+            &teams,
+            &framework,
+            map.as_deref(),
+        )?));
     }
+    let phases = doc
+        .stages
+        .iter()
+        .map(|s| s.get_ref().phase.as_ref().map(|p| p.get_ref().clone()))
+        .collect();
     let plan = Plan::new(agents.iter().copied(), behaviors)
         .map_err(|e| src.err(doc.mission.name.span(), e.to_string()))?;
-    let start = start(src, &doc, &agents)?;
+    let start = start(src, &doc, &agents, map.as_deref())?;
     let arena = match &doc.mission.arena {
         Some(a) => {
             let [w, h] = *a.get_ref();
@@ -95,6 +115,8 @@ pub(super) fn build(src: &Source<'_>, doc: PlanDoc) -> Result<MissionPlan, Sourc
         framework,
         start,
         arena,
+        map,
+        phases,
     })
 }
 
@@ -224,6 +246,7 @@ fn stage_of(
     stage: &Spanned<StageDoc>,
     teams: &Teams,
     framework: &FrameworkSpec,
+    map: Option<&Map>,
 ) -> Result<Stage, SourceError> {
     let doc = stage.get_ref();
     let name = doc.name.get_ref();
@@ -252,7 +275,14 @@ fn stage_of(
                 format!("stage `{name}`, team `{}`: {msg}", team.get_ref()),
             )
         };
-        let b = behavior_of(behavior.get_ref(), members, framework).map_err(here)?;
+        let places = Places::new(map, None);
+        let b = match behavior_of(behavior.get_ref(), members, framework, &places) {
+            Ok(b) => b,
+            Err(_) if places.wanted_target() => {
+                target_variants(behavior.get_ref(), members, framework, map).map_err(here)?
+            }
+            Err(m) => return Err(here(m)),
+        };
         parts.push(TeamPart {
             team: team.get_ref().clone(),
             members: members.iter().copied().collect(),
@@ -263,284 +293,36 @@ fn stage_of(
     Stage::new(name.clone(), parts, until).map_err(|e| src.err(stage.span(), e.to_string()))
 }
 
-fn graph_of(doc: Option<&GraphDoc>, members: &[AgentId], default: &str) -> Result<Graph, String> {
-    let family = |name: &str| -> Result<Graph, String> {
-        Ok(match name {
-            "complete" => Graph::complete(members),
-            "cycle" if members.len() >= 3 => Graph::cycle(members),
-            "cycle" => {
-                return Err(format!(
-                    "a cycle needs at least 3 agents, the team has {}",
-                    members.len()
-                ));
-            }
-            "line" => Graph::line(members),
-            "star" => Graph::star(members[0], &members[1..]),
-            "none" => Graph::empty(members.iter().copied()),
-            other => {
-                return Err(format!(
-                    "graph `{other}` is not known; expected complete, cycle, line, star, none or a list of edges"
-                ));
-            }
-        })
-    };
-    match doc {
-        None => family(default),
-        Some(GraphDoc::Family(name)) => family(name),
-        Some(GraphDoc::Edges(edges)) => {
-            let mut g = Graph::empty(members.iter().copied());
-            for &[a, b] in edges {
-                g.add_pair(member(a, members)?, member(b, members)?);
-            }
-            Ok(g)
-        }
-    }
-}
-
-fn member(id: u32, members: &[AgentId]) -> Result<AgentId, String> {
-    let id = AgentId(id);
-    if members.contains(&id) {
-        Ok(id)
-    } else {
-        Err(format!(
-            "{id} is not in the team (members: {})",
-            ids_list(members)
-        ))
-    }
-}
-
-fn point([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
-    if x.is_finite() && y.is_finite() {
-        Ok(Vec2::new(x, y))
-    } else {
-        Err(format!("{what} must be finite, got [{x}, {y}]"))
-    }
-}
-
-fn polygon(points: &[[f64; 2]], what: &str) -> Result<Polygon, String> {
-    let vertices = points
-        .iter()
-        .map(|&p| point(p, what))
-        .collect::<Result<Vec<_>, _>>()?;
-    if vertices.len() < 3 {
-        return Err(format!(
-            "{what} needs at least 3 vertices, got {}",
-            vertices.len()
-        ));
-    }
-    let polygon = Polygon::new(vertices);
-    if !polygon.is_simple() {
-        return Err(format!("{what} is not a simple polygon (its edges cross)"));
-    }
-    Ok(polygon)
-}
-
-/// Agent id keys (`"3"`) of a table, each in the team.
-fn id_keyed(
-    table: &BTreeMap<String, [f64; 2]>,
-    members: &[AgentId],
-    what: &str,
-) -> Result<BTreeMap<AgentId, Vec2>, String> {
-    let mut out = BTreeMap::new();
-    for (key, p) in table {
-        let id: u32 = key
-            .parse()
-            .map_err(|_| format!("{what} key `{key}` is not an agent id"))?;
-        out.insert(member(id, members)?, point(*p, what)?);
-    }
-    Ok(out)
-}
-
-fn order_of(order: &Option<Vec<u32>>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
-    match order {
-        Some(o) => o.iter().map(|&i| member(i, members)).collect(),
-        None => Ok(members.to_vec()),
-    }
-}
-
-fn behavior_of(
-    doc: &BehaviorDoc,
+/// A behavior that names `$target`, once per target candidate of the map,
+/// chosen at run time by the `target` fact.
+fn target_variants(
+    doc: &super::doc::BehaviorDoc,
     members: &[AgentId],
     framework: &FrameworkSpec,
+    map: Option<&Map>,
 ) -> Result<Arc<dyn Behavior>, String> {
-    let speed = |s: &Option<f64>| s.unwrap_or(framework.u_max);
-    let e = |e: &dyn std::fmt::Display| e.to_string();
-    Ok(match doc {
-        BehaviorDoc::Hold { graph, dwell } => Arc::new(Hold::new(
-            graph_of(graph.as_ref(), members, "none")?,
-            *dwell,
-        )),
-        BehaviorDoc::Rendezvous {
-            graph,
-            gain,
-            epsilon,
-        } => Arc::new(Rendezvous::new(
-            graph_of(graph.as_ref(), members, "complete")?,
-            *gain,
-            *epsilon,
-        )),
-        BehaviorDoc::CyclicPursuit {
-            center,
-            radius,
-            order,
-            angular_speed,
-            min_time,
-        } => {
-            let order: Vec<AgentId> = match order {
-                Some(o) => o
-                    .iter()
-                    .map(|&i| member(i, members))
-                    .collect::<Result<_, _>>()?,
-                None => members.to_vec(),
-            };
-            let mut b = CyclicPursuit::new(&order, point(*center, "center")?, *radius)
-                .map_err(|e| e.to_string())?;
-            if let Some(w) = angular_speed {
-                b.angular_speed = *w;
-            }
-            if let Some(t) = min_time {
-                b.min_time = *t;
-            }
-            Arc::new(b)
-        }
-        BehaviorDoc::FormationWithLeader {
-            leader,
-            goal,
-            edges,
-            shape,
-        } => {
-            let mut g = Graph::empty(members.iter().copied());
-            for &[a, b] in edges {
-                g.add_pair(member(a, members)?, member(b, members)?);
-            }
-            let mut at = BTreeMap::new();
-            for (key, p) in shape {
-                let id: u32 = key
-                    .parse()
-                    .map_err(|_| format!("shape key `{key}` is not an agent id"))?;
-                at.insert(member(id, members)?, point(*p, "a shape position")?);
-            }
-            Arc::new(
-                FormationWithLeader::from_shape(
-                    g,
-                    &at,
-                    member(*leader, members)?,
-                    point(*goal, "goal")?,
-                )
-                .map_err(|e| e.to_string())?,
-            )
-        }
-        BehaviorDoc::GoToGoal {
-            graph,
-            goals,
-            max_speed,
-            epsilon,
-        } => Arc::new(
-            GoToGoal::new(
-                graph_of(graph.as_ref(), members, "none")?,
-                id_keyed(goals, members, "goals")?,
-                speed(max_speed),
-                *epsilon,
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::LeaderFollower {
-            order,
-            goal,
-            spacing,
-            leader_speed,
-            max_speed,
-        } => Arc::new(
-            LeaderFollower::chain(
-                &order_of(order, members)?,
-                point(*goal, "goal")?,
-                *spacing,
-                *leader_speed,
-                speed(max_speed),
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::PerimeterPatrol {
-            outline,
-            offset,
-            start,
-            spacing,
-            speed: v,
-            max_speed,
-        } => Arc::new(
-            PerimeterPatrol::new(
-                members,
-                &polygon(outline, "outline")?,
-                *offset,
-                point(*start, "start")?,
-                *spacing,
-                *v,
-                speed(max_speed),
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::PursuitAroundBuilding {
-            outline,
-            clearance,
-            order,
-        } => Arc::new(
-            cyclic_pursuit_around(
-                &order_of(order, members)?,
-                &polygon(outline, "outline")?,
-                *clearance,
-                framework.delta,
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::Scatter {
-            graph,
-            distance,
-            region,
-            max_speed,
-        } => Arc::new(
-            Scatter::new(
-                graph_of(graph.as_ref(), members, "none")?,
-                *distance,
-                polygon(region, "region")?,
-                speed(max_speed),
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::Containment {
-            subject,
-            goal,
-            radius,
-            escort_speed,
-            order,
-        } => Arc::new(
-            Containment::new(
-                &order_of(order, members)?,
-                subject.clone(),
-                point(*goal, "goal")?,
-                *radius,
-                *escort_speed,
-            )
-            .map_err(|x| e(&x))?,
-        ),
-        BehaviorDoc::Coverage {
-            graph,
-            domain,
-            holes,
-        } => {
-            let holes = holes
-                .iter()
-                .map(|h| polygon(h, "a hole"))
-                .collect::<Result<Vec<_>, _>>()?;
-            let domain = Domain::new(polygon(domain, "domain")?, holes).map_err(|x| e(&x))?;
-            Arc::new(Coverage::new(
-                graph_of(graph.as_ref(), members, "none")?,
-                domain,
-            ))
-        }
-    })
+    let Some(map) = map.filter(|m| !m.target_candidates.is_empty()) else {
+        return Err("`$target` needs a map with target candidates (`mission.map`)".into());
+    };
+    let mut variants = BTreeMap::new();
+    for &i in &map.target_candidates {
+        let name = map.buildings[i].name.as_str();
+        let places = Places::new(Some(map), Some(name));
+        let b = behavior_of(doc, members, framework, &places)
+            .map_err(|m| format!("with the target in `{name}`: {m}"))?;
+        variants.insert(name.to_string(), b);
+    }
+    Ok(Arc::new(
+        ByFact::new(FACT_TARGET, variants).map_err(|e| e.to_string())?,
+    ))
 }
 
-fn start(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<StartSpec, SourceError> {
+fn start(
+    src: &Source<'_>,
+    doc: &PlanDoc,
+    agents: &[AgentId],
+    map: Option<&Map>,
+) -> Result<StartSpec, SourceError> {
     let Some(start) = &doc.start else {
         return Err(src.err(
             doc.mission.name.span(),
@@ -554,6 +336,33 @@ fn start(src: &Source<'_>, doc: &PlanDoc, agents: &[AgentId]) -> Result<StartSpe
             start.span(),
             format!("start.jitter must be ≥ 0 m, got {jitter}"),
         ));
+    }
+    if let Some(spacing) = &s.base_spacing {
+        let here = |m: String| src.err(spacing.span(), m);
+        if s.arc.is_some() || !s.positions.is_empty() {
+            return Err(here(
+                "[start] takes one of `positions`, `arc` or `base_spacing`".into(),
+            ));
+        }
+        let Some(map) = map else {
+            return Err(here(
+                "start.base_spacing needs a map (`mission.map`)".into(),
+            ));
+        };
+        let step = *spacing.get_ref();
+        let at = map.base_positions(agents.len(), step);
+        if at.len() < agents.len() {
+            return Err(here(format!(
+                "the base of map `{}` holds {} robots {step} m apart, the mission has {}",
+                map.name,
+                at.len(),
+                agents.len()
+            )));
+        }
+        return Ok(StartSpec::Positions {
+            at: agents.iter().copied().zip(at).collect(),
+            jitter,
+        });
     }
     match (&s.arc, s.positions.is_empty()) {
         (Some(arc), true) => {

@@ -38,6 +38,9 @@ pub struct MissionDoc {
     pub dt: Spanned<f64>,
     #[serde(default = "default_max_time")]
     pub max_time: Spanned<f64>,
+    /// A map file (path relative to the plan file) whose buildings, base
+    /// and safe zone the stages may name (see [`PointDoc`]).
+    pub map: Option<Spanned<String>>,
 }
 
 fn default_dt() -> Spanned<f64> {
@@ -92,6 +95,9 @@ pub struct StartDoc {
     pub positions: BTreeMap<Spanned<String>, Spanned<[f64; 2]>>,
     /// Or an arc: agents in id order at angles 0, step, 2·step, …
     pub arc: Option<Spanned<ArcDoc>>,
+    /// Or the map's base: agents in id order on a grid of this step (m)
+    /// nearest the base's centre first (needs `mission.map`).
+    pub base_spacing: Option<Spanned<f64>>,
     /// Largest seed-driven displacement of each start position (m).
     #[serde(default)]
     pub jitter: f64,
@@ -112,6 +118,9 @@ pub struct StageDoc {
     pub name: Spanned<String>,
     /// The stage ends early for an agent once it knows this fact.
     pub until: Option<Spanned<String>>,
+    /// The mission phase the stage belongs to (e.g. `FIND`); reports give
+    /// each phase's start and end, and runs print it as it starts.
+    pub phase: Option<Spanned<String>>,
     /// Team name → its behavior in this stage.
     pub teams: BTreeMap<Spanned<String>, Spanned<BehaviorDoc>>,
 }
@@ -141,7 +150,7 @@ pub enum BehaviorDoc {
     },
     /// Circle `center` at `radius` on a cycle graph in team order (or `order`).
     CyclicPursuit {
-        center: [f64; 2],
+        center: PointDoc,
         radius: f64,
         #[serde(default)]
         order: Option<Vec<u32>>,
@@ -152,7 +161,7 @@ pub enum BehaviorDoc {
     /// (agent id → [x, y]) giving the distances and `leader` pulled to `goal`.
     FormationWithLeader {
         leader: u32,
-        goal: [f64; 2],
+        goal: PointDoc,
         edges: Vec<[u32; 2]>,
         shape: BTreeMap<String, [f64; 2]>,
     },
@@ -160,7 +169,7 @@ pub enum BehaviorDoc {
     GoToGoal {
         #[serde(default)]
         graph: Option<GraphDoc>,
-        goals: BTreeMap<String, [f64; 2]>,
+        goals: BTreeMap<String, PointDoc>,
         max_speed: Option<f64>,
         #[serde(default = "goal_epsilon")]
         epsilon: f64,
@@ -170,16 +179,24 @@ pub enum BehaviorDoc {
     LeaderFollower {
         #[serde(default)]
         order: Option<Vec<u32>>,
-        goal: [f64; 2],
+        goal: PointDoc,
         spacing: f64,
         leader_speed: f64,
         max_speed: Option<f64>,
     },
-    /// One lap of `outline` offset outward by `offset`, from `start`.
+    /// One lap of `outline` (or the map's `building`) offset outward by
+    /// `offset`, from `start`.
     PerimeterPatrol {
-        outline: Vec<[f64; 2]>,
+        #[serde(default)]
+        outline: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
         offset: f64,
-        start: [f64; 2],
+        start: PointDoc,
+        /// Members in patrol order (default: team order); the first starts
+        /// at `start`, the others trail it by `spacing` each.
+        #[serde(default)]
+        order: Option<Vec<u32>>,
         spacing: f64,
         speed: f64,
         max_speed: Option<f64>,
@@ -187,7 +204,10 @@ pub enum BehaviorDoc {
     /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
     /// by `clearance`, in team order (give the ids counter-clockwise).
     PursuitAroundBuilding {
-        outline: Vec<[f64; 2]>,
+        #[serde(default)]
+        outline: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
         clearance: f64,
         #[serde(default)]
         order: Option<Vec<u32>>,
@@ -197,23 +217,31 @@ pub enum BehaviorDoc {
         #[serde(default)]
         graph: Option<GraphDoc>,
         distance: f64,
-        region: Vec<[f64; 2]>,
+        /// A polygon, or `building` (its outline).
+        #[serde(default)]
+        region: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
         max_speed: Option<f64>,
     },
     /// A ring of radius `radius` escorts the subject at fact `subject` to `goal`.
     Containment {
         subject: String,
-        goal: [f64; 2],
+        goal: PointDoc,
         radius: f64,
         escort_speed: f64,
         #[serde(default)]
         order: Option<Vec<u32>>,
     },
-    /// Lloyd coverage of `domain` (outer polygon) minus `holes`.
+    /// Lloyd coverage of `domain` (outer polygon) minus `holes`, or of the
+    /// map's `building` (its outline minus its interior walls).
     Coverage {
         #[serde(default)]
         graph: Option<GraphDoc>,
-        domain: Vec<[f64; 2]>,
+        #[serde(default)]
+        domain: Option<Vec<PointDoc>>,
+        #[serde(default)]
+        building: Option<String>,
         #[serde(default)]
         holes: Vec<Vec<[f64; 2]>>,
     },
@@ -241,4 +269,27 @@ pub enum GraphDoc {
     Family(String),
     /// `[[1, 2], [2, 3]]`
     Edges(Vec<[u32; 2]>),
+}
+
+/// A point: coordinates, or a place on the map (`mission.map`):
+///
+/// - `[x, y]` (m);
+/// - `"base"`, `"safe-zone"`: the zone's centre;
+/// - `"<building>"`: the building's centroid; `"<building>.entrance"`: the
+///   middle of its entrance;
+/// - `{ at = "<place>", offset = [dx, dy] }`: a place moved by an offset.
+///   At an entrance the offset is in the door's frame (y points out of
+///   the building, x to the right of someone walking out); elsewhere in
+///   the map's frame.
+///
+/// `$target` stands for the target building while it is unknown when the
+/// plan is written: the behavior is built once per target candidate and
+/// each agent runs the variant of the target it learned (see
+/// [`crate::behaviors::ByFact`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PointDoc {
+    Xy([f64; 2]),
+    Place(String),
+    Offset { at: String, offset: [f64; 2] },
 }

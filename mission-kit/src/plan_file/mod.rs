@@ -45,17 +45,21 @@
 
 pub mod doc;
 
+mod behavior;
 mod build;
+mod places;
 #[cfg(test)]
 mod tests;
 
 use crate::geometry::Vec2;
 use crate::ids::AgentId;
+use crate::map::Map;
 use crate::plan::Plan;
 use crate::pose::Pose;
 use crate::source::SourceError;
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 
 /// The consensus rule a plan asks for (the agent crate implements both).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -159,14 +163,43 @@ pub struct MissionPlan {
     pub arena: Option<(f64, f64)>,
     pub dt: f64,
     pub max_time: f64,
+    /// The map the plan names (`mission.map`), if any.
+    pub map: Option<Arc<Map>>,
+    /// Each stage's mission phase (`phase = "FIND"`), in stage order.
+    pub phases: Vec<Option<String>>,
 }
 
+/// Loads the map a plan names (`mission.map`, as written).
+pub type MapLoader<'a> = dyn Fn(&str) -> Result<Map, String> + 'a;
+
 impl MissionPlan {
-    /// Parses and checks a plan; `file` names it in errors.
+    /// Parses and checks a plan; `file` names it in errors, and a map it
+    /// names is read from disk relative to `file`'s folder.
     pub fn from_toml_str(file: &str, text: &str) -> Result<MissionPlan, SourceError> {
+        let folder = Path::new(file)
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        MissionPlan::from_toml_str_with_maps(file, text, &|name: &str| {
+            Map::load(folder.join(name)).map_err(|e| e.to_string())
+        })
+    }
+
+    /// As [`MissionPlan::from_toml_str`], with `load_map` finding the map
+    /// a plan names (e.g. among maps compiled into a binary).
+    pub fn from_toml_str_with_maps(
+        file: &str,
+        text: &str,
+        load_map: &MapLoader<'_>,
+    ) -> Result<MissionPlan, SourceError> {
         let doc: doc::PlanDoc =
             toml::from_str(text).map_err(|e| SourceError::from_toml(file, text, &e))?;
-        build::build(&build::Source { file, text }, doc)
+        build::build(&build::Source { file, text }, doc, load_map)
+    }
+
+    /// The phase stage `k` belongs to, if the plan names one.
+    pub fn phase_of(&self, k: usize) -> Option<&str> {
+        self.phases.get(k).and_then(|p| p.as_deref())
     }
 
     /// Reads, parses and checks the plan file at `path`.

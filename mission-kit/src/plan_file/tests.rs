@@ -242,3 +242,143 @@ fn non_simple_polygons_are_refused() {
     assert_eq!(line, line_of(&text, "behavior = \"scatter\""), "{msg}");
     assert!(msg.contains("region is not a simple polygon"), "{msg}");
 }
+
+/// A plan on the shipped map, as if it sat in `missions/`.
+fn on_map(stages: &str) -> Result<MissionPlan, SourceError> {
+    let text = format!(
+        r#"[mission]
+name = "on-map"
+agents = [1, 2, 3]
+map = "maps/securing-a-building.toml"
+
+[start]
+base_spacing = 0.2
+
+{stages}"#
+    );
+    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../missions/on-map.toml");
+    MissionPlan::from_toml_str(file, &text)
+}
+
+#[test]
+fn the_draft_securing_a_building_plan_loads_with_a_variant_per_target() {
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../missions/securing-a-building.toml"
+    );
+    let plan = MissionPlan::load(std::path::Path::new(file)).unwrap();
+    let map = plan.map.as_ref().expect("the plan names its map");
+    assert_eq!(map.buildings.len(), 6);
+    assert_eq!(plan.agents.len(), 8);
+    assert_eq!(plan.phase_of(0), Some("FIND"));
+    // Stages after FIND name $target: one variant per candidate, chosen by
+    // the fact, so they hold until an agent knows the target.
+    let k = (0..plan.plan.len())
+        .find(|&k| plan.phase_of(k) == Some("ISOLATE"))
+        .unwrap();
+    let stage = plan.plan.behavior(k).unwrap();
+    let ctx = crate::BehaviorContext {
+        me: AgentId(5),
+        position: map.base.center(),
+        heading: 0.0,
+        elapsed: 0.0,
+        neighbors: &[],
+        facts: crate::Facts::none(),
+    };
+    assert_eq!(stage.nominal_control(&ctx), crate::Vec2::zeros());
+    assert!(!stage.is_complete(&ctx));
+}
+
+#[test]
+fn places_on_the_map_resolve_and_target_makes_variants() {
+    let plan = on_map(
+        r#"[[stage]]
+name = "go"
+teams.all = { behavior = "go-to-goal", goals = { 1 = "base", 2 = "north.entrance", 3 = { at = "$target.entrance", offset = [0.0, 0.3] } } }
+
+[[stage]]
+name = "lap"
+teams.all = { behavior = "perimeter-patrol", building = "$target", offset = 0.25, start = [0.2, 0.15], spacing = 0.3, speed = 0.15 }
+"#,
+    )
+    .unwrap();
+    assert_eq!(plan.plan.len(), 2);
+    assert_eq!(plan.start.poses(&plan.agents, 0).len(), 3);
+    let mut facts = crate::Facts::new();
+    facts.learn(
+        crate::map::FACT_TARGET,
+        crate::Fact {
+            value: crate::FactValue::Name("south-east".into()),
+            learned_at: 0.0,
+            by: AgentId(1),
+            tracking: false,
+        },
+    );
+    // Agent 3 heads for 0.3 m out of the south-east door, (2.2, -0.1).
+    let at = crate::Vec2::new(2.2, -1.0);
+    let ctx = crate::BehaviorContext {
+        me: AgentId(3),
+        position: at,
+        heading: 0.0,
+        elapsed: 0.0,
+        neighbors: &[],
+        facts: &facts,
+    };
+    let u = plan.plan.behavior(0).unwrap().nominal_control(&ctx);
+    assert!(u.x.abs() < 1e-9 && u.y > 0.0, "{u:?}");
+}
+
+#[test]
+fn bad_map_references_name_the_place() {
+    let e = on_map(
+        r#"[[stage]]
+name = "go"
+teams.all = { behavior = "perimeter-patrol", building = "town-hall", offset = 0.25, start = [0.2, 0.15], spacing = 0.3, speed = 0.15 }
+"#,
+    )
+    .unwrap_err();
+    let s = e.to_string();
+    assert!(
+        s.contains("no building `town-hall`") && s.contains("north-west"),
+        "{s}"
+    );
+    assert!(s.contains("on-map.toml:"), "{s}");
+    let e = on_map(
+        r#"[[stage]]
+name = "go"
+teams.all = { behavior = "go-to-goal", goals = { 1 = "south.entrance" } }
+"#,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("has no entrance"), "{e}");
+    // `$target` without a map, and a map that is not there.
+    let (s, _) = error(
+        r#"[mission]
+name = "x"
+agents = [1]
+[start]
+positions = { 1 = [0.0, 0.0] }
+[[stage]]
+name = "go"
+teams.all = { behavior = "go-to-goal", goals = { 1 = "$target.entrance" } }
+"#,
+    );
+    assert!(s.contains("mission.map"), "{s}");
+    let (s, line) = error(
+        r#"[mission]
+name = "x"
+agents = [1]
+map = "no-such-map.toml"
+[start]
+positions = { 1 = [0.0, 0.0] }
+[[stage]]
+name = "go"
+teams.all = { behavior = "hold" }
+"#,
+    );
+    assert!(
+        s.contains("no-such-map.toml") && s.contains("cannot read"),
+        "{s}"
+    );
+    assert_eq!(line, 4);
+}

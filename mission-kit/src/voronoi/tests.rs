@@ -4,8 +4,8 @@
 
 use super::clip::convex_intersection_area;
 use super::*;
-use crate::geometry::{Polygon, Vec2};
 use crate::behaviors::testkit::TestRng;
+use crate::geometry::{Polygon, Vec2};
 use proptest::prelude::*;
 
 /// The behaviors' seeded test source, plus points in a domain.

@@ -1,0 +1,116 @@
+//! The swarm in one loop, no network: `baton run --transport local`.
+//!
+//! The same parts as the Zenoh run ([`crate::swarm`]), minus the wire
+//! between them: the scenario's rapier [`World`] (bodies, walls, doors,
+//! the link graph with occlusion, the map's sensors and subject, built by
+//! [`world_of`]) and one [`HostedAgent`] per agent, the very code an agent
+//! host runs (radio, relayed estimates, facts, brain). Each tick, in the
+//! order of the lockstep world node:
+//!
+//! 1. the world's report of tick t becomes the [`WorldTick`] the world
+//!    node would publish ([`world::node::publish::world_tick`]);
+//! 2. every agent steps tick t, hearing the states its neighbours shared
+//!    after tick t − 1 (delivered by its radio against tick t's links);
+//! 3. every state of tick t is handed to every other agent (held until
+//!    it steps t + 1), and every command goes to the world, which steps.
+//!
+//! The books are kept by the same [`Collector`] as the Zenoh run, fed the
+//! encoded states and telemetry, so the report is the same report. What
+//! is left out is only what needs a network: message counters, a Rerun
+//! recording, delays other than the radio model's. Deterministic: the same
+//! seed gives the same run, bit for bit.
+
+use crate::collect::Collector;
+use crate::report::{RunReport, TeamEvent};
+use crate::scenarios::Scenario;
+use crate::sim::{SimError, SimOptions, describe_phases};
+use crate::swarm::world_of;
+use agent::AgentBrain;
+use agent::node::HostedAgent;
+use agent::radio::RadioConfig;
+use mission_kit::AgentId;
+use mission_kit::wire::WireMessage;
+use std::collections::BTreeMap;
+use std::time::Instant;
+use world::World;
+use world::node::inbox::world_command;
+use world::node::publish::world_tick;
+
+/// How long relayed estimates are kept and extrapolated (s): the agent
+/// host's defaults ([`agent::node::HostConfig`]).
+const ESTIMATE_MAX_AGE: f64 = 5.0;
+const ESTIMATE_MAX_EXTRAPOLATION: f64 = 1.0;
+
+/// Runs `scenario` to the end of its plan (or `options.max_time`).
+pub fn run(
+    scenario: &Scenario,
+    options: &SimOptions,
+    radio: RadioConfig,
+    on_event: &mut dyn FnMut(&TeamEvent),
+) -> Result<RunReport, SimError> {
+    options.check()?;
+    let wall = Instant::now();
+    let mut world: World = world_of(scenario, options.dt)?;
+    let mut agents = BTreeMap::new();
+    for &(id, _) in &scenario.start {
+        let brain = AgentBrain::new(id, scenario.plan.clone(), scenario.config.clone());
+        let agent = HostedAgent::new(brain, radio, ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION)
+            .map_err(|e| SimError::Setup(format!("agent {}: {e}", id.0)))?;
+        agents.insert(id, agent);
+    }
+    let mut books = Collector::new(scenario);
+    let mut report = world.snapshot();
+    let max_ticks = options.max_ticks();
+    loop {
+        let tick = world_tick(&report, &world.counters().contacts);
+        let links = tick.link_graph();
+        books.tick(report);
+        let mut commands = BTreeMap::new();
+        let mut states = Vec::with_capacity(agents.len());
+        for (&id, agent) in agents.iter_mut() {
+            let Some(out) = agent.step(&tick, &links) else {
+                continue;
+            };
+            books.state(&out.state.encode());
+            books.telemetry(&out.telemetry.encode());
+            commands.insert(id, world_command(&out.command.control));
+            states.push(out.state);
+        }
+        for state in states {
+            for (&id, agent) in agents.iter_mut() {
+                if id != state.id {
+                    agent.hear(state.clone());
+                }
+            }
+        }
+        for e in books.advance() {
+            on_event(&e);
+        }
+        if books.end().is_some() || world.tick() >= max_ticks {
+            break;
+        }
+        report = world.step(&commands);
+    }
+    // The books count tick t once the report of t + 1 is in.
+    if books.end().is_none() {
+        books.tick(world.snapshot());
+        for e in books.advance() {
+            on_event(&e);
+        }
+    }
+    let solver_faults: BTreeMap<AgentId, u64> = (agents.iter())
+        .map(|(&id, a)| (id, a.brain().counters().solver_faults))
+        .collect();
+    let where_ = describe_phases(scenario, &books.phases());
+    let mut report = books.finish(options.dt, wall.elapsed().as_secs_f64(), &solver_faults);
+    report.transport = "local-lockstep".to_string();
+    if report.finished {
+        Ok(report)
+    } else {
+        Err(SimError::NotFinished {
+            max_time: options.max_time,
+            where_,
+            report: Box::new(report),
+        })
+    }
+}
