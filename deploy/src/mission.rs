@@ -162,12 +162,14 @@ impl MissionOutcome {
         };
         let _ = writeln!(
             s,
-            "end: subject {} the safe zone; robots in the target: {}; at the base: {}; elsewhere: {}",
+            "end: subject {} the safe zone{}; robots in the target: {}; at the base: {}; elsewhere: {}",
             if self.subject_in_safe_zone {
                 "in"
             } else {
                 "NOT in"
             },
+            self.subject_final
+                .map_or_else(String::new, |[x, y]| format!(" (at [{x:.3}, {y:.3}])")),
             ids(&self.robots_in_target),
             ids(&self.robots_at_base),
             ids(&self.robots_elsewhere)

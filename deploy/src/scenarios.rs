@@ -72,16 +72,23 @@ pub struct ScenarioInfo {
 }
 
 /// Every scenario shipped in the binary.
-pub const SCENARIOS: &[ScenarioInfo] = &[ScenarioInfo {
-    name: "robotarium-5",
-    summary: "5 robots: cyclic pursuit (cycle graph), then formation with leader 1 (assembles (2,5), (3,5))",
-    file: "missions/robotarium-5.toml",
-    text: include_str!("../../missions/robotarium-5.toml"),
-}];
+pub const SCENARIOS: &[ScenarioInfo] = &[
+    ScenarioInfo {
+        name: "robotarium-5",
+        summary: "5 robots: cyclic pursuit (cycle graph), then formation with leader 1 (assembles (2,5), (3,5))",
+        file: "missions/robotarium-5.toml",
+        text: include_str!("../../missions/robotarium-5.toml"),
+    },
+    ScenarioInfo {
+        name: "securing-a-building",
+        summary: "8 robots, 6 buildings: find the target, isolate it, rescue the subject, leave two beacons (Pierpaoli et al.)",
+        file: "missions/securing-a-building.toml",
+        text: include_str!("../../missions/securing-a-building.toml"),
+    },
+];
 
-/// Maps shipped plans may name, compiled in beside them (path relative to
-/// `missions/`, text). `missions/securing-a-building.toml` (a draft plan,
-/// issue 4, run by path) names the first.
+/// Maps the shipped plans name, compiled in beside them (path relative to
+/// `missions/`, text).
 pub const MAPS: &[(&str, &str)] = &[(
     "maps/securing-a-building.toml",
     include_str!("../../missions/maps/securing-a-building.toml"),
@@ -200,6 +207,10 @@ pub fn from_plan(plan: MissionPlan, seed: u64) -> Result<Scenario, ScenarioError
             .walls
             .extend(m.walls().into_iter().map(|(_, w): (usize, Segment)| w));
         arena = Arena::new(m.arena.min, m.arena.max);
+        // And the arena's sides: the world has them as colliders too.
+        // Measured: without them the last robot of a chain backing off to
+        // its spacing at the start drove into the base's west side.
+        config.walls.extend(arena.polygon().edges());
     }
     Ok(Scenario {
         map,
@@ -223,10 +234,10 @@ mod tests {
 
     #[test]
     fn unknown_names_list_the_known_scenarios() {
-        let err = build("securing-a-building", 0).unwrap_err();
+        let err = build("securing-a-city", 0).unwrap_err();
         assert!(
             err.to_string().starts_with(
-                "unknown scenario `securing-a-building`; known scenarios: robotarium-5"
+                "unknown scenario `securing-a-city`; known scenarios: robotarium-5, securing-a-building"
             ),
             "{err}"
         );

@@ -4,16 +4,19 @@
 //!    two reports agree on everything but transport, timing and message
 //!    counters (same events, switches, transitions, distances, contacts),
 //!    bit for bit.
-//! 2. The draft securing-a-building plan (issue 4): FIND finds the seed's
-//!    target for each of the three candidate buildings with no collision
-//!    and no connectivity violation; the report names the target and
-//!    times the phase.
+//! 2. securing-a-building runs to the end for ten seeds (issue 4): no
+//!    collision, no contact, no connectivity violation, the subject in the
+//!    safe zone, two robots in the target building and six at the base,
+//!    at least 50x faster than real time.
 
 use baton::local;
 use baton::report::RunReport;
 use baton::scenarios;
-use baton::sim::{SimError, SimOptions};
+use baton::sim::SimOptions;
 use baton::swarm::{self, SwarmOptions};
+
+/// The tests here measure speed: one at a time, so neither slows the other.
+static ALONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 fn comparable(mut r: RunReport) -> RunReport {
     r.transport = String::new();
@@ -24,6 +27,7 @@ fn comparable(mut r: RunReport) -> RunReport {
 
 #[test]
 fn local_lockstep_equals_zenoh_lockstep() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
     let scenario = scenarios::build("robotarium-5", 3).unwrap();
     let options = SwarmOptions {
         log: false,
@@ -44,58 +48,71 @@ fn local_lockstep_equals_zenoh_lockstep() {
     assert_eq!(comparable(again), comparable(here));
 }
 
-/// Runs the draft plan until `max_time` (it does not finish yet).
-fn draft(seed: u64, max_time: f64) -> RunReport {
-    let plan = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/securing-a-building.toml"
-    );
-    let scenario = scenarios::build(plan, seed).unwrap();
-    let options = SimOptions {
-        max_time,
-        ..SimOptions::for_scenario(&scenario)
-    };
-    match local::run(&scenario, &options, Default::default(), &mut |_| {}) {
-        Ok(r) => r,
-        Err(SimError::NotFinished { report, .. }) => *report,
-        Err(e) => panic!("seed {seed}: {e}"),
-    }
-}
-
+/// Issue 4, done-when 2 (and 6): securing-a-building for ten seeds, each
+/// of the three candidate targets among them.
 #[test]
-fn the_draft_mission_finds_every_candidate_target_safely() {
-    // Seeds 0, 3 and 1 put the target in south-west, north, south-east
-    // (the first building of the south list, the second of the north
-    // list, the third of the south list).
-    // Each run stops at `by`, a few seconds after FIND ended (what comes
-    // after FIND is not right yet: see the plan's header).
-    for (seed, target, by) in [
-        (0, "south-west", 10.0),
-        (3, "north", 90.0),
-        (1, "south-east", 200.0),
-    ] {
-        let r = draft(seed, by);
+fn securing_a_building_completes_for_ten_seeds() {
+    let _alone = ALONE.lock().unwrap_or_else(|e| e.into_inner());
+    let mut targets = std::collections::BTreeSet::new();
+    for seed in 0..10 {
+        let scenario = scenarios::build("securing-a-building", seed).unwrap();
+        let options = SimOptions::for_scenario(&scenario);
+        let r = local::run(&scenario, &options, Default::default(), &mut |_| {})
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(r.finished, "seed {seed}");
+        assert_eq!(r.collision_ticks, 0, "seed {seed}");
+        assert_eq!(r.connectivity_violations, 0, "seed {seed}");
+        assert_eq!(
+            (r.relaxed, r.braked, r.solver_faults),
+            (0, 0, 0),
+            "seed {seed}"
+        );
+        let world = r.world.expect("the local run has the rapier world");
+        assert_eq!((world.robot_robot, world.robot_wall), (0, 0), "seed {seed}");
         let m = r
             .mission
             .as_ref()
             .expect("a plan on a map reports its mission");
-        assert_eq!(m.target, target, "seed {seed}");
-        let seen = m.first_sighting.get("target").copied();
+        targets.insert(m.target.clone());
+        assert!(m.first_sighting.contains_key("target"), "seed {seed}");
+        assert!(m.first_sighting.contains_key("subject"), "seed {seed}");
         assert!(
-            seen.is_some_and(|t| t < by),
-            "seed {seed}: target seen at {seen:?}"
+            m.subject_in_safe_zone,
+            "seed {seed}: subject at {:?}",
+            m.subject_final
         );
-        let find = &m.phases[0];
-        assert_eq!(find.name, "FIND");
-        assert!(find.end.is_some_and(|t| t <= by), "seed {seed}: {find:?}");
-        assert_eq!(r.collision_ticks, 0, "seed {seed}");
-        assert_eq!(r.connectivity_violations, 0, "seed {seed}");
-        let world = r.world.expect("the local run has the rapier world");
-        assert_eq!(world.robot_robot, 0, "seed {seed}");
-        // Not asserted yet: robot-wall contacts. Targets north and
-        // south-east show 2 during FIND (the agents' wall rows keep 0.1 m
-        // from every map wall; not yet diagnosed, noted on issue 4).
-        println!("seed {seed}: {} robot-wall contacts", world.robot_wall);
-        assert!(r.real_time_factor > 0.0);
+        assert_eq!(m.robots_in_target.len(), 2, "seed {seed}: {m:?}");
+        assert_eq!(m.robots_at_base.len(), 6, "seed {seed}: {m:?}");
+        let names: Vec<&str> = m.phases.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["FIND", "ISOLATE", "RESCUE", "FOLLOW-THROUGH"]);
+        for p in &m.phases {
+            let (Some(a), Some(b)) = (p.start, p.end) else {
+                panic!("seed {seed}: phase {} has no start or end", p.name)
+            };
+            assert!(a <= b && b <= r.sim_time + 1e-9, "seed {seed}: {p:?}");
+        }
+        // Each agent ran every stage (its timeline has a span per stage).
+        for t in &r.timelines {
+            assert_eq!(
+                t.behaviors.len(),
+                scenario.plan.len(),
+                "seed {seed}, agent {}",
+                t.id
+            );
+        }
+        assert!(
+            r.real_time_factor >= 50.0,
+            "seed {seed}: {:.1}x real time",
+            r.real_time_factor
+        );
+        println!(
+            "seed {seed}: target {}, {:.1} s simulated, {:.1}x real time",
+            m.target, r.sim_time, r.real_time_factor
+        );
     }
+    assert_eq!(
+        targets.len(),
+        3,
+        "the seeds cover every candidate: {targets:?}"
+    );
 }

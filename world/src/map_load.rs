@@ -89,6 +89,7 @@ pub fn mission_sensor(map: &Map, choice: &TargetChoice, config: &WorldConfig) ->
         radius: map.sensing_radius,
         robot_radius: config.robot_radius,
         dt: config.dt,
+        safe_zone: Some(map.safe_zone.polygon()),
     }
 }
 

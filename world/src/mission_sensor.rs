@@ -4,7 +4,9 @@
 //!
 //! Per tick, after physics:
 //! 1. the subject, if found on an earlier tick, walks with its escort
-//!    (robots within the escort radius and in line of sight);
+//!    (robots within the escort radius and in line of sight); once inside
+//!    the safe zone it never steps out of it (a rescued person waits there
+//!    while the team leaves);
 //! 2. every robot (id order) senses, each within the sensing radius
 //!    (centre to thing) and with line of sight (the world's ray cast):
 //!    - a target marker, from outside the target building (sight checked
@@ -47,6 +49,10 @@ pub struct MissionSensor {
     pub robot_radius: f64,
     /// The world's step (s), for the subject's walk.
     pub dt: f64,
+    /// Where the subject is safe: once inside it follows its escort only
+    /// within it (a rescued person waits in the safe zone while the team
+    /// leaves). `None`: it follows its escort anywhere.
+    pub safe_zone: Option<mission_kit::Polygon>,
 }
 
 impl MissionSensor {
@@ -66,6 +72,8 @@ impl Sensor for MissionSensor {
 
     fn sense(&mut self, view: &WorldView<'_>) -> Vec<Detection> {
         let robots: Vec<Vec2> = view.poses.values().map(|p| p.position).collect();
+        let in_zone = |p: Vec2| (self.safe_zone.as_ref()).is_some_and(|z| z.contains(p));
+        let before = self.subject.position;
         if self.subject.found {
             let s = self.subject.position;
             let escort: Vec<Vec2> = robots
@@ -77,6 +85,9 @@ impl Sensor for MissionSensor {
                 .collect();
             self.subject
                 .step(&escort, &robots, self.robot_radius, view.geometry, self.dt);
+            if in_zone(before) && !in_zone(self.subject.position) {
+                self.subject.position = before;
+            }
         }
         let subject = self.subject.position;
         let mut out = Vec::new();

@@ -282,14 +282,19 @@ pub enum GraphDoc {
 ///   the building, x to the right of someone walking out); elsewhere in
 ///   the map's frame.
 ///
-/// `$target` stands for the target building while it is unknown when the
-/// plan is written: the behavior is built once per target candidate and
-/// each agent runs the variant of the target it learned (see
-/// [`crate::behaviors::ByFact`]).
+/// - `{ north = …, south-west = … }`: a point per target candidate (each
+///   written as any of the above), for where the right place depends on
+///   which building turns out to be the target.
+///
+/// `$target` (and a per-target table) stands for the target building while
+/// it is unknown when the plan is written: the behavior is built once per
+/// target candidate and each agent runs the variant of the target it
+/// learned (see [`crate::behaviors::ByFact`]).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(untagged)]
 pub enum PointDoc {
     Xy([f64; 2]),
     Place(String),
     Offset { at: String, offset: [f64; 2] },
+    PerTarget(BTreeMap<String, PointDoc>),
 }

@@ -86,6 +86,38 @@ impl<'a> Places<'a> {
                 let d = finite(*offset, what)?;
                 Ok(origin + frame.0 * d.x + frame.1 * d.y)
             }
+            PointDoc::PerTarget(table) => {
+                let map = self.map(what)?;
+                let Some(target) = self.target else {
+                    self.wanted_target.set(true);
+                    return Err(format!(
+                        "{what} depends on the target, known only at run time"
+                    ));
+                };
+                let candidates = || {
+                    (map.target_candidates.iter())
+                        .map(|&i| map.buildings[i].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                if let Some(key) = table.keys().find(|k| {
+                    !map.target_candidates
+                        .iter()
+                        .any(|&i| &map.buildings[i].name == *k)
+                }) {
+                    return Err(format!(
+                        "{what}: `{key}` is not a target candidate of the map; candidates: {}",
+                        candidates()
+                    ));
+                }
+                match table.get(target) {
+                    Some(p) => self.point(p, what),
+                    None => Err(format!(
+                        "{what} gives no point for target `{target}`; give one per candidate: {}",
+                        candidates()
+                    )),
+                }
+            }
         }
     }
 

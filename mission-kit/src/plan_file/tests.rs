@@ -261,7 +261,7 @@ base_spacing = 0.2
 }
 
 #[test]
-fn the_draft_securing_a_building_plan_loads_with_a_variant_per_target() {
+fn the_securing_a_building_plan_loads_with_a_variant_per_target() {
     let file = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../missions/securing-a-building.toml"
