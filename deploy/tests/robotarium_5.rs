@@ -82,11 +82,13 @@ fn robotarium_5_is_safe_connected_and_assembles_the_formation_edges() {
 
 #[test]
 fn unknown_scenarios_are_refused_with_the_known_list() {
-    let err = scenarios::build("securing-a-building", 0)
+    let err = scenarios::build("securing-a-city", 0)
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("securing-a-building") && err.contains("robotarium-5"),
+        err.contains("securing-a-city")
+            && err.contains("robotarium-5")
+            && err.contains("securing-a-building"),
         "{err}"
     );
 }
