@@ -4,7 +4,10 @@
 //! phase if it says so; compute û from the behavior that runs in the phase;
 //! build the rows (connectivity over ℰₖ while executing bₖ, over
 //! ℰₖ₋₁ ∪ ℰₖ while assembling 𝒢ₖ; collision against every neighbour heard;
-//! walls and ellipses within the horizon; the input bound); filter.
+//! walls and ellipses within the horizon; the stage's extra constraints of
+//! Section IV-B ([`mission_kit::Keep`]: in range of a point as an FCBF like
+//! connectivity, off an area as wall rows), under the same rule as the
+//! graph; the input bound); filter.
 //!
 //! While assembling 𝒢ₖ the robots keep running bₖ₋₁ (the graph bₖ needs is
 //! not there yet), so the transition bends bₖ₋₁'s motion only as much as
@@ -18,8 +21,8 @@ use crate::constraints::{
 };
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, NeighborState, Plan, Polygon, Pose,
-    Segment, Vec2,
+    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, Plan, Polygon,
+    Pose, Segment, Vec2,
 };
 use std::sync::Arc;
 
@@ -60,6 +63,17 @@ impl BrainConfig {
     pub fn add_polygon_walls(&mut self, polygon: &Polygon) -> &mut Self {
         self.walls.extend(polygon.edges());
         self
+    }
+}
+
+/// The keeps in force in `phase` (see [`AgentBrain::keeps`]).
+fn keeps_in(plan: &Plan, phase: Phase) -> Vec<&Keep> {
+    let k = phase.k as usize;
+    let of = |i: usize| plan.behavior(i).map(|b| b.keeps()).unwrap_or(&[]);
+    match phase.mode {
+        Mode::Execute => of(k).iter().collect(),
+        Mode::Assemble if k == 0 => of(0).iter().collect(),
+        Mode::Assemble => of(k - 1).iter().chain(of(k)).collect(),
     }
 }
 
@@ -210,6 +224,13 @@ impl AgentBrain {
         }
     }
 
+    /// The extra constraints (Section IV-B) in force in `phase`: those of
+    /// bₖ while executing it, of bₖ₋₁ and bₖ while assembling 𝒢ₖ (the
+    /// same rule as [`AgentBrain::constrained_graph`]).
+    pub fn keeps(&self, phase: Phase) -> Vec<&Keep> {
+        keeps_in(&self.plan, phase)
+    }
+
     /// sᵢ for the phase: the behavior's test while executing; while
     /// assembling 𝒢ₖ, every required neighbour of 𝒢ₖ heard and within Δ.
     fn local_done(&self, phase: Phase, ctx: &BehaviorContext<'_>) -> bool {
@@ -311,6 +332,34 @@ impl AgentBrain {
             if wall.distance(x) <= p.obstacle_horizon {
                 self.rows
                     .push(wall_row(x, wall, index, p.wall_clearance, &p.obstacle));
+            }
+        }
+        let plan = self.plan.clone();
+        for (index, keep) in keeps_in(&plan, phase).into_iter().enumerate() {
+            match keep {
+                Keep::Near {
+                    agent,
+                    point,
+                    range,
+                } if *agent == me => {
+                    let mut row = connectivity_row(x, *point, me, *range, &p.connectivity);
+                    row.kind = RowKind::Near { index };
+                    self.rows.push(row);
+                }
+                Keep::Away {
+                    agents,
+                    area,
+                    distance,
+                } if agents.contains(&me) => {
+                    for edge in area.edges() {
+                        if edge.distance(x) <= p.obstacle_horizon + distance {
+                            let mut row = wall_row(x, &edge, index, *distance, &p.obstacle);
+                            row.kind = RowKind::Away { index };
+                            self.rows.push(row);
+                        }
+                    }
+                }
+                _ => {}
             }
         }
         for (index, e) in self.config.ellipses.iter().enumerate() {

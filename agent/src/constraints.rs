@@ -49,6 +49,11 @@ pub enum RowKind {
     Ellipse { index: usize },
     /// Stay `r` away from wall segment number `index` of the map.
     Wall { index: usize },
+    /// Keep number `index` of the running stage (Section IV-B): stay in
+    /// range of a point (FCBF, soft like connectivity) …
+    Near { index: usize },
+    /// … or off an area (one row per edge, hard like walls).
+    Away { index: usize },
     /// One side of the input-bound polygon.
     InputBound,
 }
@@ -57,7 +62,7 @@ impl RowKind {
     /// Soft rows may be relaxed with a penalised slack when the QP is
     /// infeasible; all others are hard.
     pub fn is_soft(&self) -> bool {
-        matches!(self, RowKind::Connectivity { .. })
+        matches!(self, RowKind::Connectivity { .. } | RowKind::Near { .. })
     }
 }
 

@@ -65,6 +65,8 @@ pub struct Tracker {
     collision_ticks: u64,
     violations: u64,
     max_edge: f64,
+    keep_violations: u64,
+    max_keep_excess: f64,
     /// The team's (relaxed, braked) filter totals after the last tick.
     filter_totals: (u64, u64),
     /// Per transition, the totals before its first tick.
@@ -103,6 +105,8 @@ impl Tracker {
             collision_ticks: 0,
             violations: 0,
             max_edge: 0.0,
+            keep_violations: 0,
+            max_keep_excess: f64::NEG_INFINITY,
             filter_totals: (0, 0),
             transition_baselines: Vec::new(),
             entered: vec![vec![(Phase::START, 0.0)]; n],
@@ -359,6 +363,26 @@ impl Tracker {
         if violated {
             self.violations += 1;
         }
+        // Extra constraints (Section IV-B) of each agent's executing stage.
+        let mut broken = false;
+        for (i, &phase) in self.phases.iter().enumerate() {
+            if phase.mode != Mode::Execute {
+                continue;
+            }
+            let Some(b) = self.plan.behavior(phase.k as usize) else {
+                continue;
+            };
+            for keep in b.keeps() {
+                let e = keep.excess(self.ids[i], positions[i]);
+                if e.is_finite() {
+                    self.max_keep_excess = self.max_keep_excess.max(e);
+                    broken |= e > CONNECTIVITY_TOLERANCE;
+                }
+            }
+        }
+        if broken {
+            self.keep_violations += 1;
+        }
         for k in 0..self.transitions.len() {
             let t = &self.transitions[k];
             if t.assembled_at.is_none()
@@ -463,6 +487,11 @@ impl Tracker {
             connectivity_violations: self.violations,
             connectivity_tolerance: CONNECTIVITY_TOLERANCE,
             max_required_edge: self.max_edge,
+            keep_violations: self.keep_violations,
+            max_keep_excess: self
+                .max_keep_excess
+                .is_finite()
+                .then_some(self.max_keep_excess),
             relaxed: agents.iter().map(|a| a.relaxed).sum(),
             braked: agents.iter().map(|a| a.braked).sum(),
             solver_faults: agents.iter().map(|a| a.solver_faults).sum(),

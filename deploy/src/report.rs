@@ -201,6 +201,12 @@ pub struct RunReport {
     pub connectivity_violations: u64,
     pub connectivity_tolerance: f64,
     pub max_required_edge: f64,
+    /// Ticks with an extra constraint (Section IV-B: a `keep` of an
+    /// executing stage) broken by more than `connectivity_tolerance`, and
+    /// the largest excess seen (m; negative: always kept with that margin;
+    /// `null` if the plan has none).
+    pub keep_violations: u64,
+    pub max_keep_excess: Option<f64>,
     pub relaxed: u64,
     pub braked: u64,
     pub solver_faults: u64,
@@ -319,6 +325,13 @@ impl RunReport {
             "connectivity violations while executing: {} ticks (longest required edge {:.5} m, Delta = {} m)",
             self.connectivity_violations, self.max_required_edge, self.delta
         );
+        if let Some(excess) = self.max_keep_excess {
+            let _ = writeln!(
+                s,
+                "extra constraints (keep) broken while executing: {} ticks (largest excess {excess:.5} m)",
+                self.keep_violations
+            );
+        }
         let total: f64 = self.timelines.iter().map(|a| a.control_effort).sum();
         if let Some(max) =
             (self.timelines.iter()).max_by(|a, b| a.control_effort.total_cmp(&b.control_effort))

@@ -7,7 +7,7 @@
 //! when to switch; a behavior only says what it would like to do.
 
 use crate::facts::Facts;
-use crate::geometry::Vec2;
+use crate::geometry::{Polygon, Vec2};
 use crate::graph::Graph;
 use crate::ids::AgentId;
 use std::fmt;
@@ -52,6 +52,60 @@ pub struct Parameter {
     pub meaning: &'static str,
 }
 
+/// An extra constraint a behavior asks the framework to keep while it runs
+/// (paper, Section IV-B, "initial constraints"), turned into barrier rows
+/// by the agent crate like the graph's own.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Keep {
+    /// Agent `agent` stays within `range` of `point` (e.g. the base
+    /// operator's radio): h = range² − ‖xᵢ − point‖², with the
+    /// finite-time ᾱ of the connectivity rows, so a robot that starts out
+    /// of range is brought in within the same bound.
+    Near {
+        agent: AgentId,
+        point: Vec2,
+        range: f64,
+    },
+    /// Every agent in `agents` stays at least `distance` from the edges of
+    /// `area` (an unsafe area), with the wall rows' linear α. Agents must
+    /// start outside it: a robot inside is kept from its edges, not pushed out.
+    Away {
+        agents: Vec<AgentId>,
+        area: Polygon,
+        distance: f64,
+    },
+}
+
+impl Keep {
+    /// Whether the constraint binds agent `id`.
+    pub fn binds(&self, id: AgentId) -> bool {
+        match self {
+            Keep::Near { agent, .. } => *agent == id,
+            Keep::Away { agents, .. } => agents.contains(&id),
+        }
+    }
+
+    /// How far agent `id` at `x` breaks the constraint (m; ≤ 0 when kept).
+    pub fn excess(&self, id: AgentId, x: Vec2) -> f64 {
+        if !self.binds(id) {
+            return f64::NEG_INFINITY;
+        }
+        match self {
+            Keep::Near { point, range, .. } => (x - point).norm() - range,
+            Keep::Away { area, distance, .. } => {
+                let d = (area.edges())
+                    .map(|e| e.distance(x))
+                    .fold(f64::INFINITY, f64::min);
+                if area.contains(x) {
+                    distance + d
+                } else {
+                    distance - d
+                }
+            }
+        }
+    }
+}
+
 /// One coordinated behavior of a mission (paper, Section II).
 pub trait Behavior: Send + Sync + fmt::Debug {
     /// A short name for logs and reports, e.g. `"cyclic-pursuit"`.
@@ -70,4 +124,10 @@ pub trait Behavior: Send + Sync + fmt::Debug {
 
     /// The behavior's parameters, with units and meaning.
     fn parameters(&self) -> Vec<Parameter>;
+
+    /// Extra constraints to keep while the behavior runs ([`Keep`]); none
+    /// by default.
+    fn keeps(&self) -> &[Keep] {
+        &[]
+    }
 }

@@ -48,7 +48,7 @@ pub mod source;
 pub mod voronoi;
 pub mod wire;
 
-pub use behavior::{Behavior, BehaviorContext, NeighborState, Parameter};
+pub use behavior::{Behavior, BehaviorContext, Keep, NeighborState, Parameter};
 pub use facts::{Fact, FactValue, Facts};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};

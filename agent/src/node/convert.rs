@@ -85,6 +85,8 @@ pub fn row_kind_name(kind: &RowKind) -> String {
         RowKind::Collision { peer } => format!("collision:{}", peer.0),
         RowKind::Ellipse { index } => format!("ellipse:{index}"),
         RowKind::Wall { index } => format!("wall:{index}"),
+        RowKind::Near { index } => format!("near:{index}"),
+        RowKind::Away { index } => format!("away:{index}"),
         RowKind::InputBound => "input_bound".to_owned(),
     }
 }

@@ -10,7 +10,7 @@
 //! own sensor or gossip), sᵢ = 1 and ûᵢ = 0, so "patrol the next building
 //! until the target is found" stops every team as the news spreads.
 
-use crate::behavior::{Behavior, BehaviorContext, Parameter};
+use crate::behavior::{Behavior, BehaviorContext, Keep, Parameter};
 use crate::geometry::Vec2;
 use crate::graph::Graph;
 use crate::ids::AgentId;
@@ -56,6 +56,7 @@ pub struct Stage {
     parts: Vec<TeamPart>,
     graph: Graph,
     until: Option<String>,
+    keeps: Vec<Keep>,
 }
 
 impl Stage {
@@ -100,7 +101,15 @@ impl Stage {
             parts,
             graph,
             until,
+            keeps: Vec::new(),
         })
+    }
+
+    /// The stage with extra constraints ([`Keep`], Section IV-B) that hold
+    /// while it runs.
+    pub fn with_keeps(mut self, keeps: Vec<Keep>) -> Stage {
+        self.keeps = keeps;
+        self
     }
 
     pub fn parts(&self) -> &[TeamPart] {
@@ -153,6 +162,10 @@ impl Behavior for Stage {
             .iter()
             .flat_map(|p| p.behavior.parameters())
             .collect()
+    }
+
+    fn keeps(&self) -> &[Keep] {
+        &self.keeps
     }
 }
 

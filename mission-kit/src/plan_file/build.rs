@@ -6,7 +6,7 @@ use super::behavior::{behavior_of, point};
 use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
 use super::places::Places;
 use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StartSpec};
-use crate::behavior::Behavior;
+use crate::behavior::{Behavior, Keep};
 use crate::behaviors::{ByFact, Stage, TeamPart};
 use crate::ids::AgentId;
 use crate::map::{FACT_TARGET, Map};
@@ -290,7 +290,96 @@ fn stage_of(
         });
     }
     let until = doc.until.as_ref().map(|u| u.get_ref().clone());
-    Stage::new(name.clone(), parts, until).map_err(|e| src.err(stage.span(), e.to_string()))
+    let members: Vec<AgentId> = parts
+        .iter()
+        .flat_map(|p| p.members.iter().copied())
+        .collect();
+    let mut keeps = Vec::new();
+    for k in &doc.keep {
+        let here = |m: String| src.err(k.span(), format!("stage `{name}`, keep: {m}"));
+        keeps.push(keep_of(k.get_ref(), &members, teams, map).map_err(here)?);
+    }
+    Ok(Stage::new(name.clone(), parts, until)
+        .map_err(|e| src.err(stage.span(), e.to_string()))?
+        .with_keeps(keeps))
+}
+
+/// `r`, unless it failed for naming `$target`: keeps are fixed at build time.
+fn no_target<T>(places: &Places<'_>, r: Result<T, String>) -> Result<T, String> {
+    if places.wanted_target() {
+        Err("a keep cannot depend on `$target` (it is built before anyone knows it)".into())
+    } else {
+        r
+    }
+}
+
+/// One `[[stage.keep]]` (Section IV-B's extra constraints).
+fn keep_of(
+    doc: &super::doc::KeepDoc,
+    members: &[AgentId],
+    teams: &Teams,
+    map: Option<&Map>,
+) -> Result<Keep, String> {
+    use super::doc::AreaDoc;
+    let places = Places::new(map, None);
+    let every: Vec<AgentId> = teams.values().flatten().copied().collect();
+    let agent = |id: u32| -> Result<AgentId, String> {
+        let id = AgentId(id);
+        if every.contains(&id) {
+            Ok(id)
+        } else {
+            Err(format!("{id} is not in the mission"))
+        }
+    };
+    let positive = |v: f64, what: &str| -> Result<f64, String> {
+        if v > 0.0 && v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("`{what}` must be a positive distance (m), got {v}"))
+        }
+    };
+    match doc {
+        super::doc::KeepDoc {
+            within: Some(range),
+            of: Some(point),
+            away: None,
+            from: None,
+            agent: Some(id),
+            agents: None,
+        } => Ok(Keep::Near {
+            agent: agent(*id)?,
+            point: no_target(&places, places.point(point, "`of`"))?,
+            range: positive(*range, "within")?,
+        }),
+        super::doc::KeepDoc {
+            within: None,
+            of: None,
+            away: Some(distance),
+            from: Some(area),
+            agent: None,
+            agents,
+        } => {
+            let agents = match agents {
+                Some(list) => list.iter().map(|&i| agent(i)).collect::<Result<_, _>>()?,
+                None => members.to_vec(),
+            };
+            let area = match area {
+                AreaDoc::Building(name) => no_target(&places, places.building(name, "`from`"))?
+                    .outline
+                    .clone(),
+                AreaDoc::Polygon(points) => super::behavior::polygon(points, "`from`")?,
+            };
+            Ok(Keep::Away {
+                agents,
+                area,
+                distance: positive(*distance, "away")?,
+            })
+        }
+        _ => Err(
+            "give `agent`, `within` and `of` (stay in range of a point), or `away`, `from` and optionally `agents` (keep off an area)"
+                .into(),
+        ),
+    }
 }
 
 /// A behavior that names `$target`, once per target candidate of the map,

@@ -123,6 +123,34 @@ pub struct StageDoc {
     pub phase: Option<Spanned<String>>,
     /// Team name → its behavior in this stage.
     pub teams: BTreeMap<Spanned<String>, Spanned<BehaviorDoc>>,
+    /// Extra constraints while the stage runs (Section IV-B): `[[stage.keep]]`.
+    #[serde(default)]
+    pub keep: Vec<Spanned<KeepDoc>>,
+}
+
+/// One extra constraint of a stage: `{ agent = 8, within = 0.5, of = "base" }`
+/// (a robot stays in range of a point) or `{ agents = [1, 2], away = 0.3,
+/// from = "north" }` (robots keep off an area: a building's name or a
+/// polygon; `agents` defaults to every agent of the stage's teams).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepDoc {
+    #[serde(default)]
+    pub agent: Option<u32>,
+    #[serde(default)]
+    pub agents: Option<Vec<u32>>,
+    pub within: Option<f64>,
+    pub of: Option<PointDoc>,
+    pub away: Option<f64>,
+    pub from: Option<AreaDoc>,
+}
+
+/// An area: a building of the map, or a polygon.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum AreaDoc {
+    Building(String),
+    Polygon(Vec<[f64; 2]>),
 }
 
 /// A behavior with its parameters; `behavior = "<name>"` picks the kind.

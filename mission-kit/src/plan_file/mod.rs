@@ -31,7 +31,29 @@
 //!
 //! A stage gives each named team a behavior; its required graph is the
 //! union of the teams' (see [`crate::behaviors::Stage`]). `until = "fact"`
-//! ends a stage early once an agent knows the fact.
+//! ends a stage early once an agent knows the fact; `phase = "FIND"` names
+//! the mission phase it belongs to (reports time each phase).
+//!
+//! With `mission.map = "maps/x.toml"` (relative to the plan file) stages
+//! may name the map's places instead of coordinates ([`doc::PointDoc`]):
+//! `"base"`, `"safe-zone"`, `"north"` (a building's centroid),
+//! `"north.entrance"`, `{ at = "north.entrance", offset = [x, y] }` (in the
+//! door's frame), `building = "north"` for outlines, and `$target` for the
+//! building found at run time (one variant per candidate, chosen by the
+//! gossiped `target` fact), or a point per candidate `{ north = […], … }`.
+//! `[start] base_spacing = 0.2` starts the robots in the map's base.
+//!
+//! Extra constraints (the paper's Section IV-B) hold while a stage runs:
+//!
+//! ```toml
+//! [[stage.keep]]          # robot 8 stays within 0.5 m of the base
+//! agent = 8
+//! within = 0.5
+//! of = "base"
+//! [[stage.keep]]          # the stage's robots keep 0.3 m off a building
+//! away = 0.3
+//! from = "north"          # or a polygon [[x, y], …]; `agents = […]` to choose
+//! ```
 //!
 //! Every error is `file:line:column: message` ([`SourceError`]): TOML
 //! syntax, unknown fields, a missing field, an unknown behavior (the

@@ -382,3 +382,49 @@ teams.all = { behavior = "hold" }
     );
     assert_eq!(line, 4);
 }
+
+#[test]
+fn stage_keeps_are_built_and_checked() {
+    let plan = on_map(
+        r#"[[stage]]
+name = "go"
+teams.all = { behavior = "hold" }
+[[stage.keep]]
+agent = 1
+within = 0.5
+of = "base"
+[[stage.keep]]
+away = 0.3
+from = "north"
+"#,
+    )
+    .unwrap();
+    let keeps = plan.plan.behavior(0).unwrap().keeps();
+    assert_eq!(keeps.len(), 2);
+    let base = plan.map.as_ref().unwrap().base.center();
+    assert!(
+        matches!(&keeps[0], crate::Keep::Near { agent, point, range }
+        if *agent == AgentId(1) && *point == base && *range == 0.5)
+    );
+    // `away` binds every agent of the stage by default.
+    assert!(
+        matches!(&keeps[1], crate::Keep::Away { agents, distance, .. }
+        if agents.len() == 3 && *distance == 0.3)
+    );
+    let bad = |keep: &str| {
+        on_map(&format!(
+            "[[stage]]\nname = \"go\"\nteams.all = {{ behavior = \"hold\" }}\n[[stage.keep]]\n{keep}\n"
+        ))
+        .unwrap_err()
+        .to_string()
+    };
+    let e = bad("agent = 1\nwithin = 0.5\nof = \"base\"\naway = 0.2");
+    assert!(e.contains("keep: give `agent`, `within` and `of`"), "{e}");
+    assert!(e.contains("on-map.toml:"), "{e}");
+    let e = bad("agent = 9\nwithin = 0.5\nof = \"base\"");
+    assert!(e.contains("agent 9 is not in the mission"), "{e}");
+    let e = bad("agent = 1\nwithin = -1.0\nof = \"base\"");
+    assert!(e.contains("`within` must be a positive distance"), "{e}");
+    let e = bad("away = 0.2\nfrom = \"$target\"");
+    assert!(e.contains("cannot depend on `$target`"), "{e}");
+}
