@@ -40,19 +40,7 @@ pub fn scene_of(scenario: &Scenario) -> Scene {
         name: name.to_string(),
         outline: z.polygon().vertices,
     };
-    let teams = if scenario.teams.len() > 1 {
-        (scenario.teams.iter())
-            .map(|(name, members)| Team {
-                name: name.clone(),
-                members: members.clone(),
-            })
-            .collect()
-    } else {
-        vec![Team {
-            name: "team".into(),
-            members: robots.clone(),
-        }]
-    };
+    let teams = colour_teams(scenario, &robots);
     let plan = &scenario.plan;
     let stages = (0..plan.len())
         .map(|k| Stage {
@@ -72,6 +60,35 @@ pub fn scene_of(scenario: &Scenario) -> Scene {
         safe_zone: map.map(|m| zone("safe zone", &m.safe_zone)),
         stages,
     }
+}
+
+/// The teams robots are coloured by: a plan's teams may overlap (a team of
+/// everyone, sub-teams for one stage), so the largest teams that share no
+/// robot, biggest first (ties by name), leaving out a team of every robot
+/// unless it is the only one.
+fn colour_teams(scenario: &Scenario, robots: &[mission_kit::AgentId]) -> Vec<Team> {
+    let mut by_size: Vec<(&String, &Vec<mission_kit::AgentId>)> = (scenario.teams.iter())
+        .filter(|(_, m)| m.len() < robots.len())
+        .collect();
+    by_size.sort_by(|a, b| b.1.len().cmp(&a.1.len()).then(a.0.cmp(b.0)));
+    let mut taken = std::collections::BTreeSet::new();
+    let mut teams = Vec::new();
+    for (name, members) in by_size {
+        if members.iter().all(|m| !taken.contains(m)) {
+            taken.extend(members.iter().copied());
+            teams.push(Team {
+                name: name.clone(),
+                members: members.clone(),
+            });
+        }
+    }
+    if teams.is_empty() {
+        teams.push(Team {
+            name: "team".into(),
+            members: robots.to_vec(),
+        });
+    }
+    teams
 }
 
 /// Where `baton run` records (one of these, or the default file).

@@ -70,8 +70,15 @@ pub struct Painter {
     pub counters: PaintCounters,
 }
 
+/// A world point in the 2-D view's frame.
+///
+/// Rerun's 2-D views draw y downwards (the image convention) and 0.36.3
+/// has no y-up setting for them, while the world's y points up (north);
+/// so y is negated here, the one place a world point becomes a view point,
+/// or the map shows upside down (seen in the securing-a-building
+/// screenshot: the north row drawn at the bottom). Distances are kept.
 fn xy(p: Vec2) -> [f32; 2] {
-    [p.x as f32, p.y as f32]
+    [p.x as f32, -p.y as f32]
 }
 
 fn closed(poly: &[Vec2]) -> Vec<[f32; 2]> {

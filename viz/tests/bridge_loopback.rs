@@ -130,11 +130,12 @@ async fn everything_sent_is_logged_and_reads_back() {
     for (tick, frame) in ticks {
         let robots = points(&frame["robots"]);
         assert_eq!(robots.len(), N, "tick {tick}");
-        // Positions are what the fake world sent (f32 in the recording).
+        // Positions are what the fake world sent (f32 in the recording),
+        // y negated: Rerun's 2-D views draw y downwards, the world's y is up.
         let t: u64 = tick.parse().unwrap();
         for (i, p) in robots.iter().enumerate() {
             let want = common::position(i, N, t);
-            assert!((p[0] - want.x).abs() < 1e-5 && (p[1] - want.y).abs() < 1e-5);
+            assert!((p[0] - want.x).abs() < 1e-5 && (p[1] + want.y).abs() < 1e-5);
         }
         for strip in frame["available"].as_array().unwrap() {
             let ends = points(strip);
