@@ -26,7 +26,7 @@ use crate::scenarios::Scenario;
 use crate::sim::{SimError, SimOptions, describe_phases};
 use crate::swarm::world_of;
 use agent::AgentBrain;
-use agent::node::HostedAgent;
+use agent::node::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent};
 use agent::radio::RadioConfig;
 use mission_kit::AgentId;
 use mission_kit::wire::WireMessage;
@@ -35,11 +35,6 @@ use std::time::Instant;
 use world::World;
 use world::node::inbox::world_command;
 use world::node::publish::world_tick;
-
-/// How long relayed estimates are kept and extrapolated (s): the agent
-/// host's defaults ([`agent::node::HostConfig`]).
-const ESTIMATE_MAX_AGE: f64 = 5.0;
-const ESTIMATE_MAX_EXTRAPOLATION: f64 = 1.0;
 
 /// Runs `scenario` to the end of its plan (or `options.max_time`).
 pub fn run(
@@ -90,13 +85,6 @@ pub fn run(
             break;
         }
         report = world.step(&commands);
-    }
-    // The books count tick t once the report of t + 1 is in.
-    if books.end().is_none() {
-        books.tick(world.snapshot());
-        for e in books.advance() {
-            on_event(&e);
-        }
     }
     let solver_faults: BTreeMap<AgentId, u64> = (agents.iter())
         .map(|(&id, a)| (id, a.brain().counters().solver_faults))

@@ -41,6 +41,11 @@ use crate::radio::RadioConfig;
 use mission_kit::wire::Keys;
 use std::time::Duration;
 
+/// Relayed estimates are forgotten after this long by default (s, sim time).
+pub const ESTIMATE_MAX_AGE: f64 = 5.0;
+/// Estimates are extrapolated at most this long by default (s).
+pub const ESTIMATE_MAX_EXTRAPOLATION: f64 = 1.0;
+
 /// How a host runs.
 #[derive(Clone, Debug)]
 pub struct HostConfig {
@@ -67,8 +72,8 @@ impl HostConfig {
             keys,
             wait_deadline: Duration::from_millis(500),
             radio: RadioConfig::default(),
-            estimate_max_age: 5.0,
-            estimate_max_extrapolation: 1.0,
+            estimate_max_age: ESTIMATE_MAX_AGE,
+            estimate_max_extrapolation: ESTIMATE_MAX_EXTRAPOLATION,
             world_silence: Duration::from_secs(5),
         }
     }
