@@ -1,5 +1,4 @@
-//! Criterion benchmarks of the QP solvers (composition-core issue,
-//! done-when 6).
+//! Criterion benchmarks of the QP solvers.
 //!
 //! - `per_robot/{exact,clarabel}/<m>`: the per-robot QP with m = 4, 8, 12,
 //!   16, 32 rows, both solvers on the same 64 problems per size (time per
@@ -25,13 +24,13 @@ use agent::constraints::input_bound_rows;
 use agent::qp::{ClarabelSolver, ExactSolver, Qp2Solver};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use mission_kit::Vec2;
-use rand::rngs::StdRng;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use std::hint::black_box;
+use test_support::rng::{ChaCha8Rng, seeded};
 
 const PROBLEMS: usize = 64;
 
-fn robot_problem(rng: &mut StdRng, m: usize) -> (Vec2, Vec<HalfPlane>) {
+fn robot_problem(rng: &mut ChaCha8Rng, m: usize) -> (Vec2, Vec<HalfPlane>) {
     // Input polygon with min(m, 8) sides (at least 3), the rest neighbours.
     let sides = m.clamp(3, 8).min(m);
     let mut rows: Vec<HalfPlane> = if m >= 3 {
@@ -53,7 +52,7 @@ fn robot_problem(rng: &mut StdRng, m: usize) -> (Vec2, Vec<HalfPlane>) {
 fn per_robot(c: &mut Criterion) {
     let mut group = c.benchmark_group("per_robot");
     for m in [4usize, 8, 12, 16, 32] {
-        let mut rng = StdRng::seed_from_u64(m as u64);
+        let mut rng = seeded(m as u64);
         let problems: Vec<(Vec2, Vec<HalfPlane>)> =
             (0..PROBLEMS).map(|_| robot_problem(&mut rng, m)).collect();
         group.throughput(Throughput::Elements(PROBLEMS as u64));
@@ -77,7 +76,7 @@ fn per_robot(c: &mut Criterion) {
     group.finish();
 }
 
-fn scatter(rng: &mut StdRng, n: usize) -> Vec<Vec2> {
+fn scatter(rng: &mut ChaCha8Rng, n: usize) -> Vec<Vec2> {
     let half = (n as f64 * 0.15).sqrt() / 2.0;
     let mut pts: Vec<Vec2> = Vec::with_capacity(n);
     while pts.len() < n {
@@ -90,7 +89,7 @@ fn scatter(rng: &mut StdRng, n: usize) -> Vec<Vec2> {
 }
 
 fn team(n: usize) -> (Vec<Vec2>, Vec<Vec2>) {
-    let mut rng = StdRng::seed_from_u64(1000 + n as u64);
+    let mut rng = seeded(1000 + n as u64);
     let x = scatter(&mut rng, n);
     let goals = scatter(&mut rng, n);
     let nominal = x.iter().zip(&goals).map(|(p, g)| g - p).collect();

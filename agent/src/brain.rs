@@ -1,6 +1,6 @@
 //! [`AgentBrain`]: one agent's step, inputs in, command out, no I/O.
 //!
-//! Per tick (DESIGN §5): update σ/η with the consensus sequencer and switch
+//! Per tick (docs/design.md §4): update σ/η with the consensus sequencer and switch
 //! phase if it says so; compute û from the behavior that runs in the phase;
 //! build the rows (connectivity over ℰₖ while executing bₖ, over
 //! ℰₖ₋₁ ∪ ℰₖ while assembling 𝒢ₖ; collision against every neighbour heard;
@@ -66,17 +66,6 @@ impl BrainConfig {
     }
 }
 
-/// The keeps in force in `phase` (see [`AgentBrain::keeps`]).
-fn keeps_in(plan: &Plan, phase: Phase) -> Vec<&Keep> {
-    let k = phase.k as usize;
-    let of = |i: usize| plan.behavior(i).map(|b| b.keeps()).unwrap_or(&[]);
-    match phase.mode {
-        Mode::Execute => of(k).iter().collect(),
-        Mode::Assemble if k == 0 => of(0).iter().collect(),
-        Mode::Assemble => of(k - 1).iter().chain(of(k)).collect(),
-    }
-}
-
 /// What agent i hears from neighbour j this tick.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NeighborReport {
@@ -86,7 +75,7 @@ pub struct NeighborReport {
 }
 
 /// A position of an agent out of range, relayed over several hops
-/// (DESIGN §5): used only to build connectivity rows towards future
+/// (docs/design.md §4): used only to build connectivity rows towards future
 /// neighbours, never for consensus or collision avoidance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PositionEstimate {
@@ -198,37 +187,21 @@ impl AgentBrain {
         &self.plan
     }
 
-    /// The behavior whose controller runs in `phase`: bₖ while executing
-    /// it, bₖ₋₁ while assembling 𝒢ₖ, none before the first or after the last.
+    /// The behavior whose controller runs in `phase` ([`Plan::running_behavior`]).
     fn running_behavior(&self, phase: Phase) -> Option<&Arc<dyn Behavior>> {
-        match phase.mode {
-            Mode::Execute => self.plan.behavior(phase.k as usize),
-            Mode::Assemble if phase.k > 0 && (phase.k as usize) < self.plan.len() => {
-                self.plan.behavior(phase.k as usize - 1)
-            }
-            Mode::Assemble => None,
-        }
+        self.plan.running_behavior(phase)
     }
 
-    /// The graph whose edges get connectivity rows in `phase`.
+    /// The graph whose edges get connectivity rows in `phase`
+    /// ([`Plan::constrained_graph`]).
     pub fn constrained_graph(&self, phase: Phase) -> Graph {
-        let k = phase.k as usize;
-        match phase.mode {
-            Mode::Execute => self.plan.required_graph(k),
-            Mode::Assemble if k == 0 => self.plan.required_graph(0),
-            Mode::Assemble if k >= self.plan.len() => self.plan.required_graph(k - 1),
-            Mode::Assemble => self
-                .plan
-                .required_graph(k - 1)
-                .union(&self.plan.required_graph(k)),
-        }
+        self.plan.constrained_graph(phase)
     }
 
-    /// The extra constraints (Section IV-B) in force in `phase`: those of
-    /// bₖ while executing it, of bₖ₋₁ and bₖ while assembling 𝒢ₖ (the
-    /// same rule as [`AgentBrain::constrained_graph`]).
+    /// The extra constraints (Section IV-B) in force in `phase`
+    /// ([`Plan::keeps_in`]).
     pub fn keeps(&self, phase: Phase) -> Vec<&Keep> {
-        keeps_in(&self.plan, phase)
+        self.plan.keeps_in(phase)
     }
 
     /// sᵢ for the phase: the behavior's test while executing; while
@@ -335,7 +308,7 @@ impl AgentBrain {
             }
         }
         let plan = self.plan.clone();
-        for (index, keep) in keeps_in(&plan, phase).into_iter().enumerate() {
+        for (index, keep) in plan.keeps_in(phase).into_iter().enumerate() {
             match keep {
                 Keep::Near {
                     agent,

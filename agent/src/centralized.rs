@@ -8,7 +8,7 @@
 //! e = xᵢ − xⱼ, h = ‖e‖² − r², row −2eᵀvᵢ + 2eᵀvⱼ ≤ γh³, with v̂ columns
 //! above the magnitude limit rescaled first, and its `_with_boundary`
 //! variant's box rows ±vᵧ ≤ 0.4γ(…)³, ±vₓ ≤ 0.4γ(…)³. The fixtures in
-//! `shared/fixtures/` check this assembly and the solve.
+//! `tests/fixtures/` check this assembly and the solve.
 
 use crate::class_k::{ClassK, FiniteTimeAlpha};
 use crate::qp::{QpError, SparseQp, solve_sparse_qp_robust};

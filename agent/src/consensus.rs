@@ -9,7 +9,7 @@
 //!
 //! - [`ConsensusRule::Averaging`], the paper's update:
 //!   vᵢ⁺ = sᵢ·(Σⱼ∈𝒩ᵢ vⱼ + 1)/(|𝒩ᵢ| + 1); switch when vᵢ > v̄ (σ̄ or η̄).
-//! - [`ConsensusRule::MinPlus`], an exact variant (DESIGN §2):
+//! - [`ConsensusRule::MinPlus`], an exact variant (docs/design.md §3):
 //!   cᵢ⁺ = sᵢ·(1 + min over j ∈ 𝒩ᵢ ∪ {i} of cⱼ); switch when cᵢ ≥ n.
 //!
 //! Phase tags: a neighbour in a later phase counts as done (1, or n), one in
@@ -29,43 +29,9 @@
 use mission_kit::{AgentId, Graph};
 use serde::{Deserialize, Serialize};
 
-/// Whether the agent is assembling a graph or executing a behavior. The
-/// order is the order of Algorithm 1: assemble 𝒢ₖ, then execute bₖ.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    Assemble,
-    Execute,
-}
-
-/// Where an agent is in the plan: (k, mode), ordered as time goes on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-pub struct Phase {
-    pub k: u32,
-    pub mode: Mode,
-}
-
-impl Phase {
-    /// The first phase: assemble the first behavior's graph.
-    pub const START: Phase = Phase {
-        k: 0,
-        mode: Mode::Assemble,
-    };
-
-    /// The phase after this one.
-    pub fn next(self) -> Phase {
-        match self.mode {
-            Mode::Assemble => Phase {
-                k: self.k,
-                mode: Mode::Execute,
-            },
-            Mode::Execute => Phase {
-                k: self.k + 1,
-                mode: Mode::Assemble,
-            },
-        }
-    }
-}
+/// The phase types live in the vocabulary (one type for the sequencer,
+/// the wire and the books); re-exported here where Algorithm 1 uses them.
+pub use mission_kit::phase::{Mode, Phase};
 
 /// What an agent shares for consensus: its value, tagged with its phase.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -273,7 +239,7 @@ mod tests {
     #[test]
     fn fixed_point_of_the_threshold_trap() {
         let ids: Vec<AgentId> = (0..8).map(AgentId).collect();
-        // DESIGN §2 measured 0.9984 (path), 0.957 (cycle), 0.5 (complete).
+        // docs/design.md §3 measured 0.9984 (path), 0.957 (cycle), 0.5 (complete).
         let path = stuck_agent_fixed_point(&Graph::line(&ids));
         assert!((path - 0.9984).abs() < 5e-4, "{path}");
         let cycle = stuck_agent_fixed_point(&Graph::cycle(&ids));

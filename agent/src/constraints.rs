@@ -1,5 +1,5 @@
 //! The barrier rows of agent i's QP, each a half-plane aᵀuᵢ ≤ b in the
-//! agent's own velocity (paper, Section III; DESIGN §2).
+//! agent's own velocity (paper, Section III; docs/design.md §3).
 //!
 //! | row | barrier h | row |
 //! |---|---|---|

@@ -27,15 +27,25 @@
 //!   multi-hop estimate table for future neighbours.
 //! - [`brain`]: [`AgentBrain`], one agent's step: behaviors, sequencer,
 //!   rows and filter put together.
-//! - [`node`]: the agent node on Zenoh: [`node::AgentHost`], one session
-//!   hosting one or many agents in lockstep with the world (the only
-//!   module here that does I/O).
+//! - [`hosted`]: [`HostedAgent`], the brain with its radio and estimate
+//!   table, turning one `WorldTick` into the messages it publishes; pure,
+//!   stepped by the Zenoh node and by the engine's in-process transport.
+//! - [`convert`]: the brain's types as wire messages (telemetry, relayed
+//!   estimates).
+//! - [`node`] (feature `node`, on by default): the agent node on Zenoh:
+//!   [`node::AgentHost`], one session hosting one or many agents in
+//!   lockstep with the world (the only module here that does I/O). Without
+//!   the feature the crate has no Zenoh and no tokio in its tree:
+//!   `cargo build -p baton-agent --no-default-features`.
 
 pub mod brain;
 pub mod centralized;
 pub mod class_k;
 pub mod consensus;
 pub mod constraints;
+pub mod convert;
+pub mod hosted;
+#[cfg(feature = "node")]
 pub mod node;
 pub mod qp;
 pub mod radio;
@@ -47,3 +57,4 @@ pub use brain::{
 };
 pub use class_k::{ClassK, FiniteTimeAlpha};
 pub use constraints::{BarrierParams, HalfPlane, Row, RowKind};
+pub use hosted::HostedAgent;

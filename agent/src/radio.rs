@@ -1,4 +1,4 @@
-//! The radio layer of an agent, transport-free (DESIGN §4–§5).
+//! The radio layer of an agent, transport-free (docs/design.md §4, §6).
 //!
 //! Two jobs, both pure logic so they are testable without a network:
 //!
@@ -18,7 +18,9 @@
 
 use crate::brain::PositionEstimate;
 use mission_kit::{AgentId, Graph, Vec2};
-use rand::rngs::StdRng;
+// ChaCha8: rand documents its stream as portable (StdRng's may change
+// between rand versions, and a seeded `--loss` run must not).
+use rand::rngs::ChaCha8Rng;
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::cmp::Ordering;
@@ -107,7 +109,7 @@ impl<M> Ord for InFlight<M> {
 pub struct Radio<M> {
     me: AgentId,
     config: RadioConfig,
-    rng: StdRng,
+    rng: ChaCha8Rng,
     queue: BinaryHeap<InFlight<M>>,
     order: u64,
     pub counters: RadioCounters,
@@ -133,7 +135,7 @@ impl<M> Radio<M> {
         Ok(Radio {
             me,
             config,
-            rng: StdRng::seed_from_u64(seed),
+            rng: ChaCha8Rng::seed_from_u64(seed),
             queue: BinaryHeap::new(),
             order: 0,
             counters: RadioCounters::default(),

@@ -1,5 +1,5 @@
 //! Unicycle robots driven by single-integrator commands: the near-identity
-//! diffeomorphism (DESIGN §2; the Robotarium's `si_to_uni` mapping).
+//! diffeomorphism (docs/design.md §3; the Robotarium's `si_to_uni` mapping).
 //!
 //! A point at distance d ahead of the wheel axle, p = x + d·(cosθ, sinθ),
 //! moves as a single integrator under v = cosθ·ṗₓ + sinθ·ṗᵧ,

@@ -1,5 +1,5 @@
 //! Facts: what the team has learned about the world while the mission runs
-//! (DESIGN §6): the target building, its entrance, the subject's position.
+//! (docs/design.md §7): the target building, its entrance, the subject's position.
 //!
 //! A robot's sensor learns a fact; the fact then spreads through the team by
 //! gossip, each robot merging what its neighbours share. Plans loop and

@@ -3,7 +3,7 @@
 //! Vectors are nalgebra's `Vector2<f64>` (the same type rapier2d uses, so
 //! no conversions at the crate borders). Shapes are plain data with the
 //! queries the framework needs: closest points (for wall barriers
-//! h = d(x, S)² − r², DESIGN §2), containment, area, simplicity.
+//! h = d(x, S)² − r², docs/design.md §3), containment, area, simplicity.
 
 use serde::{Deserialize, Serialize};
 

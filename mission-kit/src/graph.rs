@@ -267,7 +267,7 @@ impl Graph {
     }
 
     /// The largest hop distance between two nodes, or `None` if the graph
-    /// is disconnected. The consensus thresholds depend on it (DESIGN §2).
+    /// is disconnected. The consensus thresholds depend on it (docs/design.md §3).
     pub fn diameter(&self) -> Option<usize> {
         let n = self.nodes.len();
         let mut best = 0;

@@ -5,9 +5,10 @@
 //! stages, loops and branches build on it. A plan is checked when it is
 //! made, so nothing runs with an edge to a robot that is not in the team.
 
-use crate::behavior::Behavior;
+use crate::behavior::{Behavior, Keep};
 use crate::graph::Graph;
 use crate::ids::AgentId;
+use crate::phase::{Mode, Phase};
 use std::collections::BTreeSet;
 use std::sync::Arc;
 use thiserror::Error;
@@ -87,23 +88,71 @@ impl Plan {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::behaviors::Hold;
+/// What runs in each phase (Algorithm 1): the one place that answers it for
+/// the agent's brain and for the books of a run.
+impl Plan {
+    /// The behavior whose controller runs in `phase`: bₖ while executing
+    /// it, bₖ₋₁ while assembling 𝒢ₖ (the previous behavior keeps running
+    /// while the next graph is built), none before the first or after the
+    /// last.
+    pub fn running_behavior(&self, phase: Phase) -> Option<&Arc<dyn Behavior>> {
+        let k = phase.k as usize;
+        match phase.mode {
+            Mode::Execute => self.behavior(k),
+            Mode::Assemble if k > 0 && k < self.len() => self.behavior(k - 1),
+            Mode::Assemble => None,
+        }
+    }
 
-    #[test]
-    fn refuses_edges_to_agents_outside_the_team() {
-        let b: Arc<dyn Behavior> = Arc::new(Hold::new(Graph::from_pairs([(1, 9)]), 1.0));
-        let err = Plan::new([1, 2, 3].map(AgentId), vec![b]).unwrap_err();
-        assert_eq!(
-            err.to_string(),
-            "behavior 0 (hold) requires an edge to agent 9, which is not in the team"
-        );
-        assert_eq!(Plan::new([], vec![]).unwrap_err(), PlanError::EmptyTeam);
-        assert_eq!(
-            Plan::new([AgentId(1)], vec![]).unwrap_err(),
-            PlanError::NoBehaviors
-        );
+    /// The graph the running behavior needs in `phase` (see
+    /// [`Plan::running_behavior`]); `None` when nothing runs.
+    pub fn running_graph(&self, phase: Phase) -> Option<Graph> {
+        self.running_behavior(phase)
+            .map(|b| b.required_graph().clone())
+    }
+
+    /// The graph whose edges get connectivity rows in `phase`: 𝒢ₖ while
+    /// executing bₖ; 𝒢ₖ₋₁ ∪ 𝒢ₖ while assembling 𝒢ₖ (𝒢₀ at the start, the
+    /// last graph once finished).
+    pub fn constrained_graph(&self, phase: Phase) -> Graph {
+        let k = phase.k as usize;
+        match phase.mode {
+            Mode::Execute => self.required_graph(k),
+            Mode::Assemble if k == 0 => self.required_graph(0),
+            Mode::Assemble if k >= self.len() => self.required_graph(k - 1),
+            Mode::Assemble => self.required_graph(k - 1).union(&self.required_graph(k)),
+        }
+    }
+
+    /// The extra constraints (Section IV-B) in force in `phase`: those of
+    /// bₖ while executing it, of bₖ₋₁ and bₖ while assembling 𝒢ₖ (the same
+    /// rule as [`Plan::constrained_graph`]).
+    pub fn keeps_in(&self, phase: Phase) -> Vec<&Keep> {
+        let k = phase.k as usize;
+        let of = |i: usize| self.behavior(i).map(|b| b.keeps()).unwrap_or(&[]);
+        match phase.mode {
+            Mode::Execute => of(k).iter().collect(),
+            Mode::Assemble if k == 0 => of(0).iter().collect(),
+            Mode::Assemble => of(k - 1).iter().chain(of(k)).collect(),
+        }
+    }
+
+    /// How a phase reads in reports: `("assemble", "assemble graph of 1
+    /// (formation-with-leader)")`, `("execute", "execute 0 (cyclic-pursuit)")`
+    /// or `("finished", "finished")` past the last behavior. Behaviors are
+    /// numbered from 0, as `Phase::k`.
+    pub fn phase_label(&self, phase: Phase) -> (String, String) {
+        let k = phase.k as usize;
+        let name = |k: usize| self.behavior(k).map_or("?", |b| b.name()).to_string();
+        if k >= self.len() {
+            return ("finished".into(), "finished".into());
+        }
+        match phase.mode {
+            Mode::Assemble => (
+                "assemble".into(),
+                format!("assemble graph of {k} ({})", name(k)),
+            ),
+            Mode::Execute => ("execute".into(), format!("execute {k} ({})", name(k))),
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Wire messages on Zenoh: typed put, and decode that drops and counts.
 
-use mission_kit::wire::{DecodeCounters, WireMessage};
+use wire::{DecodeCounters, WireMessage};
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
 
@@ -13,8 +13,8 @@ pub fn encoding_of<M: WireMessage>() -> Encoding {
 ///
 /// Congestion control is `Block`: Zenoh's default for data (`Drop`)
 /// silently discards a put when the session's transmit queue is full,
-/// which under load lost whole frames for the Rerun bridge (issue 5's
-/// 64-agent test) and, in lockstep, would stall a tick waiting for a state
+/// which under load lost whole frames for the Rerun bridge (the 64-agent
+/// throughput test) and, in lockstep, would stall a tick waiting for a state
 /// that was never sent. Blocking pushes back on the publisher instead; a
 /// dead link is still closed by Zenoh's own timeout.
 pub async fn put_message<M: WireMessage>(

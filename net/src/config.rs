@@ -21,9 +21,36 @@ pub enum NetError {
     NoPort(String),
 }
 
+/// What a session is in the Zenoh network.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SessionMode {
+    /// A peer: connects to the endpoints it is given and, through gossip,
+    /// to the peers they know (the default of every Baton part).
+    #[default]
+    Peer,
+    /// A client: talks to the network only through the router (or peer)
+    /// it connects to.
+    Client,
+    /// A router: forwards for its clients and peers (`baton router`).
+    Router,
+}
+
+impl SessionMode {
+    /// Zenoh's name for the mode.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SessionMode::Peer => "peer",
+            SessionMode::Client => "client",
+            SessionMode::Router => "router",
+        }
+    }
+}
+
 /// Where a session listens and whom it connects to.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct NetConfig {
+    /// Peer (default), client or router; a config file's own `mode` wins.
+    pub mode: SessionMode,
     /// Endpoints to listen on, e.g. `tcp/127.0.0.1:7447`.
     pub listen: Vec<String>,
     /// Endpoints to connect to.
@@ -39,8 +66,16 @@ impl NetConfig {
     pub fn loopback() -> Self {
         NetConfig {
             listen: vec!["tcp/127.0.0.1:0".into()],
-            connect: Vec::new(),
-            config_file: None,
+            ..NetConfig::default()
+        }
+    }
+
+    /// A router listening on `listen` (multicast scouting off, gossip on).
+    pub fn router(listen: Vec<String>) -> Self {
+        NetConfig {
+            mode: SessionMode::Router,
+            listen,
+            ..NetConfig::default()
         }
     }
 
@@ -78,7 +113,7 @@ impl NetConfig {
             }
             None => {
                 let mut c = zenoh::Config::default();
-                set(&mut c, "mode", "\"peer\"")?;
+                set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
                 set(&mut c, "scouting/multicast/enabled", "false")?;
                 set(&mut c, "scouting/gossip/enabled", "true")?;
                 c

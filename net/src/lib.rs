@@ -1,7 +1,9 @@
 //! # net: Baton's Zenoh plumbing
 //!
-//! Every Baton process (world, agent host, viewer bridge, CLI) talks over
-//! Zenoh with the same rules, kept here in one place (DESIGN §3):
+//! Every Baton process (world, agent host, viewer bridge, router, CLI)
+//! talks over Zenoh with the same rules, kept here in one place: this is
+//! the only crate that knows Zenoh's configuration keys and put options
+//! (the wire itself is `wire`, which knows no Zenoh):
 //!
 //! - sessions are peers with explicit endpoints: each listens (in tests on
 //!   `tcp/127.0.0.1:0`, a port picked by the system) and connects to the
@@ -9,9 +11,11 @@
 //!   through the first one they reach (Zenoh 1.10 peers do not relay for
 //!   each other, so they must connect directly); multicast scouting is off
 //!   unless a config file turns it on;
-//! - payloads are [`mission_kit::wire`] messages, CBOR-encoded, sent with
+//! - payloads are [`wire`] messages, CBOR-encoded, sent with
 //!   `Encoding::APPLICATION_CBOR.with_schema("baton.<Type>/v<N>")`;
-//! - a payload that does not decode is dropped and counted, never a panic.
+//! - a payload that does not decode is dropped and counted, never a panic;
+//! - every put uses one policy, [`put_message`]'s (congestion control
+//!   `Block`).
 //!
 //! # Layout
 //! - [`config`]: [`NetConfig`] (listen, connect, optional Zenoh config
@@ -22,4 +26,4 @@ pub mod codec;
 pub mod config;
 
 pub use codec::{decode_sample, encoding_of, put_message};
-pub use config::{NetConfig, NetError, free_loopback_endpoint, open_session};
+pub use config::{NetConfig, NetError, SessionMode, free_loopback_endpoint, open_session};

@@ -3,12 +3,12 @@
 //! payload on the same key is dropped and counted. A third peer that only
 //! knows the first one's address hears the second one directly (gossip).
 
-use mission_kit::wire::{AgentState, DecodeCounters, Keys, Role, WireMessage};
 use mission_kit::{AgentId, Pose};
 use net::{
     NetConfig, decode_sample, encoding_of, free_loopback_endpoint, open_session, put_message,
 };
 use std::time::Duration;
+use wire::{AgentState, DecodeCounters, Keys, Role, WireMessage};
 
 fn state(id: u32, seq: u64) -> AgentState {
     AgentState {

@@ -1,4 +1,4 @@
-//! The lockstep loop over Zenoh, measured (issue 3, done-when 5): a real
+//! The lockstep loop over Zenoh, measured: a real
 //! world node and agent hosts on 127.0.0.1, each host with its own session.
 //! One loop = the world publishes tick t → every agent hears it and its
 //! linked neighbours' states of t−1, steps its brain (QP and consensus) and
@@ -16,12 +16,12 @@
 use agent::consensus::ConsensusRule;
 use agent::node::{AgentHost, HostConfig};
 use agent::{BarrierParams, BrainConfig};
-use mission_kit::behaviors::Hold;
-use mission_kit::wire::Keys;
+use behaviors::Hold;
 use mission_kit::{AgentId, Behavior, Graph, Plan, Pose};
 use net::{NetConfig, free_loopback_endpoint, open_session};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
+use wire::Keys;
 use world::node::{NodeOptions, WorldNode};
 use world::{Arena, World, WorldConfig};
 
@@ -95,12 +95,7 @@ async fn measure(n: usize, per_host: usize) -> Vec<f64> {
     for h in &hosts {
         assert!(h.wait_for_peers(&ids, Duration::from_secs(30)).await);
     }
-    let mut node = WorldNode::new(
-        world,
-        keys,
-        world_session,
-        NodeOptions::lockstep().with_log(false),
-    );
+    let mut node = WorldNode::new(world, keys, world_session, NodeOptions::lockstep());
     let stamps = Arc::new(Mutex::new(Vec::with_capacity(TICKS as usize + 1)));
     let sink = stamps.clone();
     node.on_tick(move |_| sink.lock().unwrap().push(Instant::now()));

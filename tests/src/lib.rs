@@ -1,11 +1,7 @@
-//! # baton-tests: workspace integration tests
+//! # baton-tests: tests across crates
 //!
-//! Tests that cross crates and processes live in `tests/tests/`: loopback
-//! Zenoh peers, separate OS processes, third-party clients. This library
-//! holds what they share.
-//!
-//! # Layout
-//! - [`python`]: a Python 3 virtual environment with the real third-party
-//!   clients (`eclipse-zenoh` 1.10, `cbor2`), made on first use.
-
-pub mod python;
+//! Tests that cross crates and processes and fit no single crate live in
+//! `tests/tests/` (a third-party Python client reading a real swarm) and
+//! `tests/benches/` (the lockstep loop over Zenoh, measured). What every
+//! crate's tests share is the `test-support` crate in `tests/support/`;
+//! the recorded fixtures are in `tests/fixtures/`.

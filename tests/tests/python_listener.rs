@@ -1,4 +1,4 @@
-//! Issue 3, done-when 4: the Python example `deploy/examples/listen_states.py`
+//! The Python example `deploy/examples/listen_states.py`
 //! (the official `eclipse-zenoh` client plus `cbor2`, no Baton code) decodes
 //! the states of all 5 agents of a live run: a real world node and five
 //! agent hosts, each with its own Zenoh session on 127.0.0.1.
@@ -13,15 +13,15 @@
 use agent::consensus::ConsensusRule;
 use agent::node::{AgentHost, HostConfig};
 use agent::{BarrierParams, BrainConfig};
-use baton_tests::python::python_with_zenoh;
-use mission_kit::behaviors::Hold;
-use mission_kit::wire::{Keys, Role};
+use behaviors::Hold;
 use mission_kit::{AgentId, Behavior, Graph, Plan, Pose};
 use net::{NetConfig, free_loopback_endpoint, open_session};
 use std::io::{BufRead, BufReader};
 use std::process::{Command, Stdio};
 use std::sync::Arc;
 use std::time::Duration;
+use test_support::python::python_with_zenoh;
+use wire::{Keys, Role};
 use world::node::{NodeOptions, WorldNode};
 use world::{Arena, World, WorldConfig};
 
@@ -122,12 +122,7 @@ async fn the_python_client_decodes_every_agents_state() {
     for h in &hosts {
         assert!(h.wait_for_peers(&ids, WAIT).await, "agents see each other");
     }
-    let node = WorldNode::new(
-        world,
-        keys.clone(),
-        world_session,
-        NodeOptions::lockstep().with_log(false),
-    );
+    let node = WorldNode::new(world, keys.clone(), world_session, NodeOptions::lockstep());
     let stop = node.stop_handle();
     let world_task = tokio::spawn(async move { node.run(Some(400)).await });
     for h in &hosts {

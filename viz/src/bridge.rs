@@ -1,7 +1,7 @@
 //! [`Bridge`]: the Zenoh subscriber that feeds the [`Painter`].
 //!
 //! [`Bridge::start`] declares subscribers on the swarm's world ticks,
-//! agent states, telemetry and events (DESIGN §3) on a session it is
+//! agent states, telemetry and events (docs/design.md §5) on a session it is
 //! given — the world's own session in `baton run`, a session of its own in
 //! `baton viz` — and then a liveliness token `baton/S/alive/viz/<id>`
 //! (declarations travel in order on a link, so a peer that sees the token
@@ -16,13 +16,13 @@
 use crate::frame::{Assembler, AssemblyCounters};
 use crate::paint::{PaintCounters, Painter};
 use crate::scene::Scene;
-use mission_kit::wire::{AgentState, DecodeCounters, Event, Keys, Role, Telemetry, WorldTick};
 use rerun::RecordingStream;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
+use wire::{AgentState, DecodeCounters, Event, Keys, Role, Telemetry, WorldTick};
 
 /// How long [`Bridge::finish`] waits for the recording's sink to flush.
 pub const FLUSH_TIMEOUT: Duration = Duration::from_secs(30);

@@ -12,8 +12,8 @@
 //! handed out are counted as late and not shown.
 
 use mission_kit::AgentId;
-use mission_kit::wire::{AgentState, Telemetry, WorldTick};
 use std::collections::{BTreeMap, BTreeSet};
+use wire::{AgentState, Telemetry, WorldTick};
 
 /// How many ticks the assembler waits for a frame's missing messages.
 pub const LATE_TICKS: u64 = 30;

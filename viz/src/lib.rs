@@ -1,7 +1,7 @@
 //! # viz: the Rerun bridge
 //!
-//! A Zenoh subscriber that turns what a swarm says on the wire (DESIGN §3)
-//! into a Rerun recording (DESIGN §7): live in a viewer it spawns or
+//! A Zenoh subscriber that turns what a swarm says on the wire (docs/design.md §5)
+//! into a Rerun recording (docs/design.md §8): live in a viewer it spawns or
 //! connects to, or saved as an `.rrd` file. It works the same whether the
 //! swarm runs in one process (`baton run` hands it the world's session) or
 //! across hosts (`baton viz` opens its own session and joins). This is the
@@ -10,7 +10,7 @@
 //! # The recording
 //! Timelines `tick` (the world's tick) and `sim_time` (seconds). Entities
 //! ([`style`] has the paths), each layer one entity with N instances —
-//! DESIGN §7's per-robot paths (`swarm/trails/<i>`, `consensus/sigma/<i>`,
+//! docs/design.md §8's per-robot paths (`swarm/trails/<i>`, `consensus/sigma/<i>`,
 //! …) are batched, since the viewer slows with hundreds of entities:
 //!
 //! | path | archetype | what |

@@ -1,5 +1,5 @@
 //! [`Painter`]: the scene, frames and events as Rerun entities
-//! (DESIGN §7; entity paths in [`crate::style`]).
+//! (docs/design.md §8; entity paths in [`crate::style`]).
 //!
 //! Every layer is one entity with one instance per robot, link or cell
 //! (the viewer slows with hundreds of entities). Each frame is logged on
@@ -10,13 +10,13 @@
 use crate::frame::Frame;
 use crate::scene::{PhaseView, Polygon, Scene, ordered};
 use crate::style::*;
-use mission_kit::wire::{Event, EventKind, WireMode};
 use mission_kit::{AgentId, Vec2};
 use rerun::{
     Color, GraphEdges, GraphNodes, LineStrips2D, Points2D, RecordingStream, Scalars, SeriesLines,
     TextLog,
 };
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use wire::{Event, EventKind, Mode};
 
 /// A trail point is added every this much sim time (s) ...
 pub const TRAIL_PERIOD: f64 = 0.1;
@@ -116,8 +116,9 @@ impl Painter {
     fn check<E: std::fmt::Display>(&mut self, r: Result<(), E>) {
         if let Err(e) = r {
             if self.counters.log_errors == 0 {
-                eprintln!(
-                    "baton viz: logging to Rerun failed: {e} (further failures only counted)"
+                tracing::warn!(
+                    target: "baton::viz",
+                    "logging to Rerun failed: {e} (further failures only counted)"
                 );
             }
             self.counters.log_errors += 1;
@@ -216,7 +217,7 @@ impl Painter {
                 s.id,
                 PhaseView {
                     k: s.phase.k,
-                    assembling: s.phase.mode == WireMode::Assemble,
+                    assembling: s.phase.mode == Mode::Assemble,
                 },
             );
         }
@@ -367,8 +368,8 @@ impl Painter {
                 self.counters.transitions += 1;
                 let label = match (mode, self.scene.stages.len() as u32 <= *k) {
                     (_, true) => "finished the plan".to_string(),
-                    (WireMode::Assemble, _) => format!("assembles the graph of {k} ({behavior})"),
-                    (WireMode::Execute, _) => format!("executes {k} ({behavior})"),
+                    (Mode::Assemble, _) => format!("assembles the graph of {k} ({behavior})"),
+                    (Mode::Execute, _) => format!("executes {k} ({behavior})"),
                 };
                 (
                     TRANSITIONS,

@@ -1,6 +1,6 @@
 //! [`Scene`]: what the bridge knows before the first message arrives.
 //!
-//! The wire (DESIGN §3) carries what changes: poses, links, phases,
+//! The wire (docs/design.md §5) carries what changes: poses, links, phases,
 //! telemetry, events. What does not change — the walls, the buildings, the
 //! base and safe zone, Δ, the teams, and each behavior's required graph —
 //! comes from the scenario, which every part of a swarm builds from its
@@ -61,7 +61,7 @@ pub struct Scene {
 }
 
 /// Where an agent is in its plan: behavior index and whether it is
-/// assembling that behavior's graph (mirrors `WirePhase`).
+/// assembling that behavior's graph (mirrors `Phase`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PhaseView {
     pub k: u32,
@@ -96,7 +96,7 @@ impl Scene {
             .unwrap_or(0)
     }
 
-    /// The edges the running behaviors need in `phase` (DESIGN §2):
+    /// The edges the running behaviors need in `phase` (docs/design.md §3):
     /// executing k, 𝒢ₖ; assembling k, 𝒢ₖ₋₁ ∪ 𝒢ₖ (the old behavior still
     /// runs while the new graph is built); past the plan, none.
     pub fn required_in(&self, phase: PhaseView) -> BTreeSet<(AgentId, AgentId)> {

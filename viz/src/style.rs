@@ -1,4 +1,4 @@
-//! Colours, sizes and the entity paths of the recording (DESIGN §7, with
+//! Colours, sizes and the entity paths of the recording (docs/design.md §8, with
 //! the per-agent paths batched: see the crate docs).
 
 use rerun::Color;

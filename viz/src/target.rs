@@ -1,4 +1,4 @@
-//! [`Target`]: where a recording goes (DESIGN §7: spawn a viewer, connect
+//! [`Target`]: where a recording goes (docs/design.md §8: spawn a viewer, connect
 //! to one, or save an `.rrd`), and [`open`], which makes the Rerun
 //! recording stream with Baton's blueprint.
 

@@ -5,7 +5,7 @@
 //! [`WorldConfig::robotarium`] gives the Robotarium testbed's numbers as a
 //! starting point.
 //!
-//! Dynamics (DESIGN §2): a single integrator ẋ = u with ‖u‖ ≤ u_max, or a
+//! Dynamics (docs/design.md §3): a single integrator ẋ = u with ‖u‖ ≤ u_max, or a
 //! unicycle (ẋ = v cosθ, ẏ = v sinθ, θ̇ = ω) with |v| ≤ v_max, |ω| ≤ ω_max
 //! and, optionally, differential-drive wheel limits. For the wheel limit
 //! Baton scales (v, ω) down together until the faster wheel is at its limit,
@@ -14,7 +14,7 @@
 //! difference (the agent's QP assumed the curvature it sent).
 
 use crate::error::WorldError;
-use crate::statics::Opening;
+use crate::obstacle::Opening;
 use mission_kit::{AgentId, Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -6,7 +6,7 @@
 //! fault and the numbers that break the rule, because the person reading it
 //! is fixing a scenario file and needs to know which line.
 
-use crate::statics::Obstacle;
+use crate::obstacle::Obstacle;
 use mission_kit::{AgentId, Pose, Vec2};
 
 /// Why a world could not be built.

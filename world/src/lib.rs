@@ -1,6 +1,6 @@
 //! # world: Baton's physical truth, without the network
 //!
-//! The simulated world of a Baton mission (DESIGN §4): robot bodies and
+//! The simulated world of a Baton mission (docs/design.md §6): robot bodies and
 //! static walls in rapier2d, per-robot dynamics (single integrator or
 //! unicycle) with command limits, the radio link graph (range Δ plus
 //! occlusion by walls), contact and collision counting, simulated sensors,
@@ -32,6 +32,8 @@
 //!   [`Dynamics`] per robot, radio range Δ, occlusion, dt.
 //! - [`command`]: [`Command`] and the limits applied to it (clipping,
 //!   non-finite commands, exact unicycle motion over a tick).
+//! - [`obstacle`]: [`Obstacle`] and [`Opening`], the named pieces of the
+//!   static world.
 //! - [`statics`]: [`StaticGeometry`], the walls, building edges (minus
 //!   their entrance [`Opening`]s) and arena boundary as labelled segments
 //!   ([`Obstacle`]), with the pure-geometry line-of-sight test.
@@ -68,6 +70,7 @@ pub mod links;
 pub mod map_load;
 pub mod mission_sensor;
 pub mod node;
+pub mod obstacle;
 mod physics;
 pub mod sensor;
 mod start;

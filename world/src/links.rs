@@ -1,7 +1,7 @@
 //! The link graph: who can talk to whom this tick.
 //!
 //! (i, j) is linked iff ‖xᵢ − xⱼ‖ ≤ Δ and, with occlusion on, nothing
-//! static cuts the segment between them (DESIGN §4). The rule lives in one
+//! static cuts the segment between them (docs/design.md §6). The rule lives in one
 //! function, [`link_graph_with`], that takes the line-of-sight test as a
 //! closure: the world passes its rapier ray cast, and
 //! [`geometric_link_graph`] passes the exact f64 segment test, so the two

@@ -22,14 +22,14 @@
 //!
 //! Every tick in sight gives a detection (so the subject's position is
 //! tracked); the world node turns the facts into the tick's
-//! [`mission_kit::wire::Sensed`] list for the agents and the start of each
+//! [`wire::Sensed`] list for the agents and the start of each
 //! sighting into an event.
 
 use crate::sensor::{Detection, Sensor, WorldView};
 use crate::subject::Subject;
 use mission_kit::map::{FACT_SUBJECT_POSITION, FACT_TARGET, FACT_TARGET_ENTRANCE};
-use mission_kit::wire::SensedFact;
 use mission_kit::{FactValue, Vec2};
+use wire::SensedFact;
 
 /// The sensor of one run: one target building, its markers and entrance,
 /// one subject (module docs).

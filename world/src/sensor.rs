@@ -9,7 +9,7 @@
 //!
 //! A detection may also carry the [`SensedFact`] it teaches its robot
 //! (e.g. `target` = the building's name); the world node sends those to
-//! the robot in its tick ([`mission_kit::wire::Sensed`]).
+//! the robot in its tick ([`wire::Sensed`]).
 //!
 //! [`MarkerSensor`] is the generic one: fixed markers, seen by a robot
 //! within a sensing radius and with a clear line of sight.
@@ -17,10 +17,10 @@
 //! marker, entrance, subject), built from a map by [`crate::map_load`].
 
 use crate::statics::StaticGeometry;
-use mission_kit::wire::SensedFact;
 use mission_kit::{AgentId, Pose, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
+use wire::SensedFact;
 
 /// One robot noticing one thing this tick.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

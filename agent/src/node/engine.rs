@@ -8,13 +8,13 @@
 //! Timers are deadlines on the loop's `select!`, never sleeps.
 
 use super::HostConfig;
-use super::hosted::{HostedAgent, Outbox};
 use super::report::{AgentReport, HostReport};
-use mission_kit::wire::{AgentState, Event, EventKind, Role, Topic, WorldTick};
+use crate::hosted::{HostedAgent, Outbox};
 use mission_kit::{AgentId, Graph};
 use std::collections::{BTreeMap, BTreeSet};
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::Instant;
+use wire::{AgentState, Event, EventKind, Role, Topic, WorldTick};
 
 /// What the subscriptions forward to the loop.
 #[derive(Debug)]

@@ -7,16 +7,16 @@
 
 use super::HostConfig;
 use super::engine::{Engine, Input};
-use super::hosted::HostedAgent;
 use super::report::{HostReport, RunOutcome};
 use crate::brain::{AgentBrain, BrainConfig};
-use mission_kit::wire::Role;
+use crate::hosted::HostedAgent;
 use mission_kit::{AgentId, Plan};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::task::JoinHandle;
+use wire::Role;
 use zenoh::liveliness::LivelinessToken;
 use zenoh::pubsub::Subscriber;
 use zenoh::sample::{Sample, SampleKind};

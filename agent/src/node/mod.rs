@@ -1,4 +1,4 @@
-//! The agent node: [`AgentBrain`](crate::AgentBrain)s on Zenoh (DESIGN §3, §5).
+//! The agent node: [`AgentBrain`](crate::AgentBrain)s on Zenoh (docs/design.md §5, §4).
 //!
 //! An [`AgentHost`] is one Zenoh session hosting one or many agents. It
 //! declares a liveliness token `alive/agent/<id>` per hosted agent and
@@ -20,31 +20,23 @@
 //! Malformed payloads are dropped and counted, never a panic.
 //!
 //! # Layout
-//! - [`convert`]: `Phase`/`Mode` ⇄ `WirePhase`/`WireMode`, sightings ⇄
-//!   relayed estimates, step telemetry → `Telemetry`.
-//! - [`hosted`]: [`HostedAgent`], one agent's tick without I/O.
+//! - [`HostedAgent`] (crate::hosted): one agent's tick without I/O, which
+//!   this node and the engine's in-process transport both step.
 //! - `engine`: the host's loop (waiting, deadlines, publishing).
 //! - [`host`]: [`AgentHost`], the session, its subscriptions and tokens.
 //! - [`report`]: [`HostReport`], [`AgentReport`], [`RunOutcome`].
 
-pub mod convert;
 mod engine;
 pub mod host;
-pub mod hosted;
 pub mod report;
 
+pub use crate::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent, Outbox};
 pub use host::{AgentHost, HostError};
-pub use hosted::{HostedAgent, Outbox};
 pub use report::{AgentReport, HostReport, RunOutcome};
 
 use crate::radio::RadioConfig;
-use mission_kit::wire::Keys;
 use std::time::Duration;
-
-/// Relayed estimates are forgotten after this long by default (s, sim time).
-pub const ESTIMATE_MAX_AGE: f64 = 5.0;
-/// Estimates are extrapolated at most this long by default (s).
-pub const ESTIMATE_MAX_EXTRAPOLATION: f64 = 1.0;
+use wire::Keys;
 
 /// How a host runs.
 #[derive(Clone, Debug)]

@@ -4,8 +4,8 @@ use crate::consensus::Phase;
 use crate::radio::RadioCounters;
 use crate::safety::FilterCounters;
 use mission_kit::AgentId;
-use mission_kit::wire::DecodeCounters;
 use std::collections::{BTreeMap, BTreeSet};
+use wire::DecodeCounters;
 
 /// One hosted agent's progress and counters.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,7 +2,7 @@
 //!
 //! Form: min ½xᵀPx + qᵀx s.t. Ax + s = b, s ∈ ℝ₊ᵐ (NonnegativeCone), i.e.
 //! Ax ≤ b. For the per-robot QP, P = 2I and q = −2û, which is
-//! min ‖u − û‖² up to a constant (DESIGN §2). Clarabel's default
+//! min ‖u − û‖² up to a constant (docs/design.md §3). Clarabel's default
 //! tolerances (1e-8) leave u up to ~1e-5 off the exact optimum; the
 //! [`tight_settings`] (gap and feasibility at 1e-11) bring it within ~1e-8,
 //! which the 1e-6 agreement tests need.

@@ -1,5 +1,5 @@
 //! Maps: the arena, buildings, base, safe zone and hidden target of a
-//! mission such as "Securing a Building" (DESIGN §6), read from TOML.
+//! mission such as "Securing a Building" (docs/design.md §7), read from TOML.
 //!
 //! A [`Map`] is checked data: every polygon simple, every building inside
 //! the arena and clear of the others, every name resolved, the subject's
@@ -81,6 +81,7 @@ mod tests;
 mod validate;
 
 use crate::geometry::{Polygon, Segment, Vec2};
+use crate::rng::SplitMix64;
 use crate::source::SourceError;
 use std::path::Path;
 
@@ -369,11 +370,11 @@ impl Map {
     /// and every spot of it comes up (splitmix64 of the seed picks the
     /// building, of the next state the spot).
     pub fn choose_target(&self, seed: u64) -> TargetChoice {
-        let mut state = seed;
-        let pick = splitmix64(&mut state) % self.target_candidates.len() as u64;
+        let mut rng = SplitMix64::new(seed);
+        let pick = rng.next_u64() % self.target_candidates.len() as u64;
         let building = self.target_candidates[pick as usize];
         let spots = self.spots_in(building);
-        let spot = spots[(splitmix64(&mut state) % spots.len() as u64) as usize];
+        let spot = spots[(rng.next_u64() % spots.len() as u64) as usize];
         TargetChoice {
             seed,
             building,
@@ -382,13 +383,4 @@ impl Map {
             subject: self.subject_spots[spot].position,
         }
     }
-}
-
-/// One step of splitmix64 (Steele, Lea, Flood), a fixed, portable mixer.
-fn splitmix64(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }

@@ -1,4 +1,4 @@
-//! When to step: the world's two clocks (DESIGN §4).
+//! When to step: the world's two clocks (docs/design.md §6).
 //!
 //! Both only *decide*; they never sleep, spawn or read the system clock.
 //! The caller (the world's network node) hands them `Instant`s and acts on

@@ -11,9 +11,9 @@
 use crate::clock::Answer;
 use crate::command::Command;
 use mission_kit::AgentId;
-use mission_kit::wire::{self, Control, DecodeCounters, Keys, Role, Topic, WireMessage};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
+use wire::{self, Control, DecodeCounters, Keys, Role, Topic, WireMessage};
 
 /// What became of the commands that decoded, by outcome.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,4 +1,4 @@
-//! The world node: [`World`] on Zenoh (DESIGN §3, §4).
+//! The world node: [`World`] on Zenoh (docs/design.md §5, §6).
 //!
 //! [`WorldNode`] owns a [`World`] and a zenoh session and runs the protocol
 //! the agent nodes follow, under swarm keys [`Keys`]:
@@ -10,7 +10,7 @@
 //!    token of every robot in the world. A robot whose token never showed
 //!    is marked dead (not waited for), logged, and announced on `events`
 //!    with a note naming it and an `AgentLost` event.
-//! 3. It publishes [`WorldTick`](mission_kit::wire::WorldTick) 0 (the
+//! 3. It publishes [`WorldTick`](wire::WorldTick) 0 (the
 //!    starting poses and link graph) on `world/tick`, then steps:
 //!    - lockstep ([`ClockMode::Lockstep`]): it collects `Command{tick}`
 //!      for the published tick from every live agent and steps as soon as
@@ -54,11 +54,11 @@ pub use publish::WORLD_REPORTER;
 
 use crate::world::{TickReport, World, WorldCounters};
 use mission_kit::AgentId;
-use mission_kit::wire::{DecodeCounters, Keys};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 use std::time::Duration;
 use tokio::sync::watch;
+use wire::{DecodeCounters, Keys};
 
 /// When the world steps.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -81,19 +81,16 @@ pub struct NodeOptions {
     pub clock: ClockMode,
     /// How long to wait for every robot's liveliness token before tick 0.
     pub startup_timeout: Duration,
-    /// Whether to log to stderr (agents lost, never seen, put failures).
-    pub log: bool,
 }
 
 impl NodeOptions {
-    /// Lockstep with a 1 s deadline, 10 s startup timeout, logging on.
+    /// Lockstep with a 1 s deadline, 10 s startup timeout.
     pub fn lockstep() -> Self {
         NodeOptions {
             clock: ClockMode::Lockstep {
                 deadline: Duration::from_secs(1),
             },
             startup_timeout: Duration::from_secs(10),
-            log: true,
         }
     }
 
@@ -116,11 +113,6 @@ impl NodeOptions {
 
     pub fn with_startup_timeout(mut self, timeout: Duration) -> Self {
         self.startup_timeout = timeout;
-        self
-    }
-
-    pub fn with_log(mut self, on: bool) -> Self {
-        self.log = on;
         self
     }
 }

@@ -11,10 +11,7 @@ use crate::contacts::ContactCounters;
 use crate::sensor::Detection;
 use crate::world::TickReport;
 use mission_kit::AgentId;
-use mission_kit::wire::{
-    AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick,
-};
-use zenoh::qos::CongestionControl;
+use wire::{AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick};
 
 /// The `agent` (reporter) of the events the world itself publishes
 /// (agent lost, notes): an id no scenario gives a robot.
@@ -99,17 +96,15 @@ pub struct Outbox {
     events_key: String,
     /// Puts that failed.
     pub failures: u64,
-    log: bool,
 }
 
 impl Outbox {
-    pub fn new(session: zenoh::Session, keys: &Keys, log: bool) -> Self {
+    pub fn new(session: zenoh::Session, keys: &Keys) -> Self {
         Outbox {
             session,
             tick_key: keys.world_tick(),
             events_key: keys.events(),
             failures: 0,
-            log,
         }
     }
 
@@ -124,15 +119,11 @@ impl Outbox {
     }
 
     async fn put<M: WireMessage>(&mut self, key: &str, message: &M) {
-        let result = self
-            .session
-            .put(key, message.encode())
-            .encoding(net::encoding_of::<M>())
-            .congestion_control(CongestionControl::Block)
-            .await;
-        if let Err(e) = result {
-            if self.failures == 0 && self.log {
-                eprintln!("baton world: put on {key} failed: {e} (further failures only counted)");
+        if let Err(e) = net::put_message(&self.session, key, message).await {
+            if self.failures == 0 {
+                tracing::warn!(target: "baton::world", "{e} (further failures only counted)");
+            } else {
+                tracing::debug!(target: "baton::world", "{e}");
             }
             self.failures += 1;
         }
@@ -191,7 +182,7 @@ mod tests {
     #[test]
     fn facts_ride_in_the_tick_and_only_new_sightings_become_events() {
         use mission_kit::FactValue;
-        use mission_kit::wire::SensedFact;
+        use wire::SensedFact;
         let world = World::new(
             WorldConfig::robotarium(),
             &[(AgentId(1), Pose::new(0.0, 0.0, 0.0))],

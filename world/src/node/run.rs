@@ -12,10 +12,10 @@ use crate::clock::{Answer, LatestCommands, LockstepClock, RealtimeClock};
 use crate::command::Command;
 use crate::world::{TickReport, World};
 use mission_kit::AgentId;
-use mission_kit::wire::{EventKind, Role};
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 use tokio::sync::watch;
+use wire::{EventKind, Role};
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::Subscriber;
 use zenoh::sample::{Sample, SampleKind};
@@ -60,7 +60,6 @@ struct Runner {
     alive: Sub,
     stop: watch::Receiver<bool>,
     hook: Option<TickHook>,
-    log: bool,
     dead: BTreeSet<AgentId>,
     lost: Vec<LostAgent>,
     never_seen: Vec<AgentId>,
@@ -112,12 +111,11 @@ pub(super) async fn run(
         robots: world.agents().collect(),
         world,
         inbox: Inbox::new(keys.clone()),
-        outbox: Outbox::new(session, &keys, options.log),
+        outbox: Outbox::new(session, &keys),
         cmds,
         alive,
         stop: stop.0.subscribe(),
         hook,
-        log: options.log,
         dead: BTreeSet::new(),
         lost: Vec::new(),
         never_seen: Vec::new(),
@@ -215,7 +213,7 @@ impl Runner {
                 id.0,
                 timeout.as_secs_f64()
             );
-            self.say(&text);
+            tracing::warn!(target: "baton::world", agent = id.0, "{text}");
             let time = self.world.time();
             self.outbox
                 .event(&world_event(time, EventKind::Note { text }))
@@ -319,7 +317,7 @@ impl Runner {
         let appeared = s.kind() == SampleKind::Put;
         match self.inbox.liveliness(s.key_expr().as_str(), appeared) {
             Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
-                self.say(&format!("agent {} is alive again", id.0));
+                tracing::info!(target: "baton::world", agent = id.0, "agent {} is alive again", id.0);
                 if let ModeRef::Lockstep(clock) = mode {
                     clock.mark_alive(id);
                 }
@@ -327,11 +325,14 @@ impl Runner {
             Some(Liveness::Vanished(id))
                 if self.robots.contains(&id) && !self.dead.contains(&id) =>
             {
-                self.say(&format!(
+                tracing::warn!(
+                    target: "baton::world",
+                    agent = id.0,
+                    tick = self.world.tick(),
                     "agent {} lost (liveliness token gone) at tick {}",
                     id.0,
                     self.world.tick()
-                ));
+                );
                 self.lost.push(LostAgent {
                     id,
                     tick: self.world.tick(),
@@ -366,12 +367,6 @@ impl Runner {
             hook(report);
         }
         self.last = Some(report.clone());
-    }
-
-    fn say(&self, text: &str) {
-        if self.log {
-            eprintln!("baton world: {text}");
-        }
     }
 
     fn summary(self, end: RunEnd, mode: &Mode) -> WorldRunSummary {

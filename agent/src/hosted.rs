@@ -1,0 +1,318 @@
+//! [`HostedAgent`]: one agent of a host, transport-free.
+//!
+//! It holds the agent's [`AgentBrain`], its [`Radio`] and its
+//! [`EstimateTable`], takes in the shared states the host hears, and turns
+//! one [`WorldTick`] into the messages the agent publishes ([`Outbox`]).
+//! The host does the waiting and the I/O; everything here is synchronous
+//! and deterministic, so it is tested without a network.
+//!
+//! States are fed to the radio only once the tick after theirs is stepped:
+//! a state with `seq ≥ t` (a neighbour that already stepped tick t) waits,
+//! so the agent at tick t sees exactly the team at tick t − 1, as in the
+//! lockstep simulation. The radio receives a state at the sender's sim time
+//! and delivers at the tick's time against the tick's link graph, so range,
+//! delay and loss act in sim time.
+//!
+//! A neighbour that is still linked but whose state was lost or is late
+//! this tick is taken from its last delivered state, extrapolated along its
+//! velocity, for up to [`NEIGHBOR_HOLD`] seconds: one lost packet must not
+//! read as "neighbour gone" (that would reset the consensus of Algorithm 1
+//! and, with the paper's 10 % losses, stall every switch). With a perfect
+//! radio every linked neighbour's state of t − 1 arrives, so the hold never
+//! acts and lockstep runs stay exactly as before.
+
+use crate::brain::{AgentBrain, NeighborReport, Percept, PositionEstimate};
+use crate::convert::{consensus_of, telemetry_of};
+use crate::radio::{EstimateTable, Radio, RadioConfig, RadioCounters, Sighting};
+use mission_kit::{AgentId, Graph};
+use std::collections::BTreeMap;
+use wire::{AgentState, Command, Control, Event, EventKind, Telemetry, WorldTick};
+
+/// Relayed estimates are forgotten after this long by default (s, sim time).
+pub const ESTIMATE_MAX_AGE: f64 = 5.0;
+/// Estimates are extrapolated at most this long by default (s).
+pub const ESTIMATE_MAX_EXTRAPOLATION: f64 = 1.0;
+
+/// How long (s of sim time) a linked neighbour's last state stands in for
+/// a lost or late one.
+pub const NEIGHBOR_HOLD: f64 = 0.3;
+
+/// What one agent publishes after one tick, in publishing order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outbox {
+    pub state: AgentState,
+    pub telemetry: Telemetry,
+    /// A phase switch, if this tick made one.
+    pub event: Option<Event>,
+    pub command: Command,
+    pub finished: bool,
+}
+
+/// One agent of a host: brain, radio, estimate table and held states.
+#[derive(Debug)]
+pub struct HostedAgent {
+    brain: AgentBrain,
+    radio: Radio<AgentState>,
+    table: EstimateTable,
+    held: Vec<AgentState>,
+    /// The last state delivered from each neighbour.
+    recent: BTreeMap<AgentId, AgentState>,
+    finished: bool,
+    last_tick: Option<u64>,
+}
+
+impl HostedAgent {
+    /// An agent around `brain`; estimates are kept `max_age` seconds and
+    /// extrapolated at most `max_extrapolation` seconds.
+    pub fn new(
+        brain: AgentBrain,
+        radio: RadioConfig,
+        max_age: f64,
+        max_extrapolation: f64,
+    ) -> Result<Self, String> {
+        let id = brain.id();
+        Ok(HostedAgent {
+            radio: Radio::new(id, radio)?,
+            table: EstimateTable::new(id, max_age, max_extrapolation),
+            brain,
+            held: Vec::new(),
+            recent: BTreeMap::new(),
+            finished: false,
+            last_tick: None,
+        })
+    }
+
+    pub fn id(&self) -> AgentId {
+        self.brain.id()
+    }
+
+    pub fn brain(&self) -> &AgentBrain {
+        &self.brain
+    }
+
+    pub fn radio_counters(&self) -> RadioCounters {
+        self.radio.counters
+    }
+
+    /// Whether the last step reported the plan done.
+    pub fn is_finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The last tick stepped.
+    pub fn last_tick(&self) -> Option<u64> {
+        self.last_tick
+    }
+
+    /// A shared state heard on the network (one's own is ignored).
+    pub fn hear(&mut self, state: AgentState) {
+        if state.id != self.id() {
+            self.held.push(state);
+        }
+    }
+
+    /// Steps tick `tick` with `links` (its link graph); `None` if this
+    /// agent is not in the tick.
+    pub fn step(&mut self, tick: &WorldTick, links: &Graph) -> Option<Outbox> {
+        let me = self.id();
+        let pose = tick.pose_of(me)?;
+        let (t, now) = (tick.tick, tick.time);
+        let (due, later): (Vec<_>, Vec<_>) = self.held.drain(..).partition(|s| s.seq < t);
+        self.held = later;
+        for s in due {
+            self.radio.receive(s.time, s.id, s);
+        }
+        // Facts: what this agent's sensors saw this tick, then what the
+        // neighbours it hears know (mission_kit::facts merges
+        // deterministically, so the order does not matter).
+        let mut sensed = mission_kit::Facts::new();
+        for (name, fact) in tick.facts_for(me) {
+            sensed.learn(name, fact);
+        }
+        self.brain.learn(&sensed);
+        let mut latest: BTreeMap<AgentId, AgentState> = BTreeMap::new();
+        for (from, state) in self.radio.deliver(now, links) {
+            self.brain.learn(&state.facts);
+            for r in &state.relayed {
+                self.table.merge(&Sighting::from(*r));
+            }
+            if latest.get(&from).is_none_or(|s| s.seq <= state.seq) {
+                latest.insert(from, state);
+            }
+        }
+        self.table.expire(now);
+        for (id, s) in &latest {
+            self.recent.insert(*id, s.clone());
+        }
+        let mut neighbors: Vec<NeighborReport> = latest
+            .values()
+            .map(|s| NeighborReport {
+                id: s.id,
+                position: s.pose.position,
+                consensus: consensus_of(s),
+            })
+            .collect();
+        for (id, s) in &self.recent {
+            let age = now - s.time;
+            if !latest.contains_key(id)
+                && age <= NEIGHBOR_HOLD
+                && links.neighbors(me).any(|j| j == *id)
+            {
+                neighbors.push(NeighborReport {
+                    id: *id,
+                    position: s.pose.position + age.max(0.0) * s.velocity,
+                    consensus: consensus_of(s),
+                });
+            }
+        }
+        self.recent.retain(|_, s| now - s.time <= NEIGHBOR_HOLD);
+        let estimates: Vec<PositionEstimate> = self
+            .table
+            .estimates(now)
+            .into_iter()
+            .filter(|e| e.id != me && neighbors.iter().all(|n| n.id != e.id))
+            .collect();
+        let out = self.brain.step(&Percept {
+            time: now,
+            pose,
+            neighbors: &neighbors,
+            estimates: &estimates,
+        });
+        self.finished = out.finished;
+        self.last_tick = Some(t);
+
+        let own = Sighting {
+            id: me,
+            position: pose.position,
+            velocity: out.command,
+            measured_at: now,
+            hops: 0,
+        };
+        let state = AgentState {
+            id: me,
+            seq: t,
+            time: now,
+            pose,
+            velocity: out.command,
+            phase: out.phase,
+            consensus: out.shared.value,
+            facts: self.brain.facts().clone(),
+            relayed: self
+                .table
+                .to_share(own)
+                .into_iter()
+                .map(Into::into)
+                .collect(),
+            ..AgentState::default()
+        };
+        let telemetry = telemetry_of(me, t, &out.telemetry, &self.brain.counters());
+        let event = out.switched.map(|sw| Event {
+            time: now,
+            agent: me,
+            kind: EventKind::PhaseEntered {
+                k: sw.to.k,
+                mode: sw.to.mode.into(),
+                behavior: self
+                    .brain
+                    .plan()
+                    .behavior(sw.to.k as usize)
+                    .map_or_else(|| "done".to_owned(), |b| b.name().to_owned()),
+            },
+            ..Event::default()
+        });
+        let command = Command {
+            id: me,
+            tick: t,
+            seq: t,
+            control: Control::Velocity { u: out.command },
+            ..Command::default()
+        };
+        Some(Outbox {
+            state,
+            telemetry,
+            event,
+            command,
+            finished: out.finished,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::brain::BrainConfig;
+    use crate::consensus::ConsensusRule;
+    use crate::constraints::BarrierParams;
+    use behaviors::Hold;
+    use mission_kit::{Plan, Pose};
+    use std::sync::Arc;
+    use wire::AgentPose;
+
+    fn agent(id: u32) -> HostedAgent {
+        let team = [AgentId(1), AgentId(2), AgentId(3)];
+        let hold = Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3)]), 0.1));
+        let plan = Arc::new(Plan::new(team, vec![hold]).unwrap());
+        let config = BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 3 });
+        let brain = AgentBrain::new(AgentId(id), plan, config);
+        HostedAgent::new(brain, RadioConfig::default(), 5.0, 1.0).unwrap()
+    }
+
+    fn tick(t: u64, xs: [f64; 3], links: &[(u32, u32)]) -> WorldTick {
+        WorldTick {
+            tick: t,
+            time: t as f64 * 0.1,
+            poses: (1..=3)
+                .map(|i| AgentPose {
+                    id: AgentId(i),
+                    pose: Pose::new(xs[i as usize - 1], 0.0, 0.0),
+                })
+                .collect(),
+            links: links
+                .iter()
+                .map(|&(a, b)| (AgentId(a), AgentId(b)))
+                .collect(),
+            ..WorldTick::default()
+        }
+    }
+
+    #[test]
+    fn out_of_range_states_are_dropped_and_relays_fill_in() {
+        let links = [(1, 2), (2, 3)];
+        let mut a: Vec<HostedAgent> = (1..=3).map(agent).collect();
+        let mut last = Vec::new();
+        for t in 0..3 {
+            let tick = tick(t, [0.0, 0.4, 0.8], &links);
+            last = a
+                .iter_mut()
+                .map(|h| h.step(&tick, &tick.link_graph()).unwrap())
+                .collect();
+            assert!(last.iter().all(|o| o.state.seq == t && o.command.tick == t));
+            for o in &last {
+                for h in a.iter_mut() {
+                    h.hear(o.state.clone());
+                }
+            }
+        }
+        // Over ticks 1 and 2, 1 hears 2 directly, never 3 (out of range)…
+        let c = a[0].radio_counters();
+        assert_eq!((c.sent, c.delivered, c.out_of_range), (4, 2, 2));
+        // …but 3 reaches it through 2: 3 → 2 at tick 1, 2 → 1 at tick 2.
+        let relayed3 = last[0].state.relayed.iter().find(|r| r.id == AgentId(3));
+        assert_eq!(relayed3.map(|r| (r.hops, r.time_measured)), Some((2, 0.0)));
+    }
+
+    #[test]
+    fn states_of_the_current_tick_wait_for_the_next() {
+        let mut a = agent(1);
+        let mut b = agent(2);
+        let t0 = tick(0, [0.0, 0.4, 0.8], &[(1, 2)]);
+        let ob = b.step(&t0, &t0.link_graph()).unwrap();
+        a.hear(ob.state);
+        a.step(&t0, &t0.link_graph()).unwrap();
+        assert_eq!(a.radio_counters().sent, 0, "seq 0 is not fed at tick 0");
+        let t1 = tick(1, [0.0, 0.4, 0.8], &[(1, 2)]);
+        a.step(&t1, &t1.link_graph()).unwrap();
+        assert_eq!(a.radio_counters().delivered, 1);
+        assert!(a.step(&WorldTick::default(), &Graph::default()).is_none());
+    }
+}

@@ -1,0 +1,105 @@
+//! `AgentBrain` end to end without a network: three robots run a two-behavior
+//! plan whose second graph needs an edge that is broken at the start. The
+//! framework must assemble it (within Δ when the second behavior starts),
+//! keep the first graph's edge, and finish the plan, with every command
+//! finite and within u_max. Out-of-range positions come from a perfect
+//! relay, standing in for the multi-hop gossip of the agent node.
+
+use agent::consensus::{ConsensusRule, Mode};
+use agent::{
+    AgentBrain, BarrierParams, BrainConfig, FiniteTimeAlpha, NeighborReport, Percept,
+    PositionEstimate,
+};
+use behaviors::Hold;
+use mission_kit::{AgentId, Behavior, Graph, Plan, Pose, Vec2};
+use std::sync::Arc;
+
+#[test]
+fn a_missing_edge_is_assembled_before_the_next_behavior_runs() {
+    let team: Vec<AgentId> = (1..=3).map(AgentId).collect();
+    let first: Arc<dyn Behavior> = Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3)]), 1.0));
+    let second: Arc<dyn Behavior> =
+        Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3), (1, 3)]), 1.0));
+    let plan = Arc::new(Plan::new(team.clone(), vec![first, second]).unwrap());
+    let barrier = BarrierParams {
+        delta: 0.5,
+        connectivity: FiniteTimeAlpha::new(1.0, 0.5).unwrap(),
+        u_max: Some(0.2),
+        ..BarrierParams::default()
+    };
+    let config = BrainConfig::new(barrier, ConsensusRule::MinPlus { n: 3 });
+    let mut brains: Vec<AgentBrain> = team
+        .iter()
+        .map(|&id| AgentBrain::new(id, plan.clone(), config.clone()))
+        .collect();
+    // A bent line: (1,2) and (2,3) within Δ, (1,3) at 0.8 m.
+    let mut x = [
+        Vec2::new(0.0, 0.0),
+        Vec2::new(0.4, 0.15),
+        Vec2::new(0.8, 0.0),
+    ];
+    let dt = 0.02;
+    let mut second_started_with: Option<f64> = None;
+    let mut relaxed_or_braked = 0;
+    for tick in 0..5_000 {
+        let time = tick as f64 * dt;
+        let shared: Vec<_> = brains.iter().map(|b| b.shared()).collect();
+        let mut commands = Vec::new();
+        for (i, brain) in brains.iter_mut().enumerate() {
+            let heard: Vec<NeighborReport> = (0..3)
+                .filter(|&j| j != i && (x[i] - x[j]).norm() <= barrier.delta)
+                .map(|j| NeighborReport {
+                    id: team[j],
+                    position: x[j],
+                    consensus: shared[j],
+                })
+                .collect();
+            // A perfect relay: out-of-range team mates' positions, fresh.
+            let relayed: Vec<PositionEstimate> = (0..3)
+                .filter(|&j| j != i && (x[i] - x[j]).norm() > barrier.delta)
+                .map(|j| PositionEstimate {
+                    id: team[j],
+                    position: x[j],
+                    age: 0.0,
+                })
+                .collect();
+            let out = brain.step(&Percept {
+                time,
+                pose: Pose {
+                    position: x[i],
+                    heading: 0.0,
+                },
+                neighbors: &heard,
+                estimates: &relayed,
+            });
+            assert!(out.command.x.is_finite() && out.command.y.is_finite());
+            assert!(out.command.norm() <= 0.2 + 1e-9);
+            if let Some(sw) = out.switched
+                && sw.to.k == 1
+                && sw.to.mode == Mode::Execute
+                && second_started_with.is_none()
+            {
+                second_started_with = Some((x[0] - x[2]).norm());
+            }
+            commands.push(out.command);
+        }
+        for (xi, u) in x.iter_mut().zip(&commands) {
+            *xi += u * dt;
+        }
+        // The first graph's edges hold throughout (up to a discretisation hair).
+        assert!((x[0] - x[1]).norm() <= 0.5 + 1e-6 && (x[1] - x[2]).norm() <= 0.5 + 1e-6);
+        if brains.iter().all(|b| b.phase().k == 2) {
+            break;
+        }
+    }
+    for b in &brains {
+        relaxed_or_braked += b.counters().relaxed + b.counters().braked;
+        assert_eq!(b.phase().k, 2, "{} did not finish the plan", b.id());
+    }
+    let d13 = second_started_with.expect("the second behavior started");
+    assert!(
+        d13 <= 0.5 + 1e-9,
+        "edge (1,3) was {d13} m long when behavior 2 started"
+    );
+    assert_eq!(relaxed_or_braked, 0);
+}

@@ -1,0 +1,374 @@
+//! Agent hosts over Zenoh on 127.0.0.1, against a fake lockstep world
+//! written here: it publishes `WorldTick` t, waits for every agent's
+//! `Command` for t, integrates the single integrators with Euler and
+//! publishes t + 1.
+
+use agent::BrainConfig;
+use agent::consensus::ConsensusRule;
+use agent::constraints::BarrierParams;
+use agent::node::{AgentHost, HostConfig, RunOutcome};
+use behaviors::Hold;
+use mission_kit::{AgentId, Behavior, Graph, Plan, Pose, Vec2};
+use net::{NetConfig, free_loopback_endpoint, open_session, put_message};
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+use wire::{AgentPose, Command, Control, DecodeCounters, Keys, Role, WireMessage, WorldTick};
+use zenoh::sample::SampleKind;
+
+const DT: f64 = 0.05;
+const LINK_RANGE: f64 = 0.55;
+
+fn ids(raw: &[u32]) -> Vec<AgentId> {
+    raw.iter().copied().map(AgentId).collect()
+}
+
+/// Hold on the line 1–2–3, then Hold on the triangle (edge 1–3 to build).
+fn plan() -> Arc<Plan> {
+    let first: Arc<dyn Behavior> = Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3)]), 0.3));
+    let second: Arc<dyn Behavior> =
+        Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3), (1, 3)]), 0.3));
+    Arc::new(Plan::new(ids(&[1, 2, 3]), vec![first, second]).unwrap())
+}
+
+fn brain_config() -> BrainConfig {
+    BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 3 })
+}
+
+/// Waits until `session` sees the liveliness tokens of all `agents`.
+async fn wait_alive(session: &zenoh::Session, keys: &Keys, agents: &[AgentId]) {
+    let sub = session
+        .liveliness()
+        .declare_subscriber(keys.alive_of_role(Role::Agent))
+        .history(true)
+        .await
+        .unwrap();
+    let mut seen = BTreeSet::new();
+    while !agents.iter().all(|a| seen.contains(a)) {
+        let sample = tokio::time::timeout(Duration::from_secs(10), sub.recv_async())
+            .await
+            .expect("liveliness tokens within 10 s")
+            .unwrap();
+        if let (SampleKind::Put, Some(id)) =
+            (sample.kind(), keys.agent_of(sample.key_expr().as_str()))
+        {
+            seen.insert(id);
+        }
+    }
+}
+
+struct WorldRun {
+    ticks: u64,
+    positions: BTreeMap<AgentId, Vec2>,
+    commands: DecodeCounters,
+}
+
+/// The fake world: ticks until `stop` is set (checked between ticks) or
+/// `max_ticks`; publishes garbage on agent 2's state key at `garbage_at`.
+async fn fake_world(
+    session: zenoh::Session,
+    keys: Keys,
+    start: BTreeMap<AgentId, Vec2>,
+    max_ticks: u64,
+    garbage_at: Option<u64>,
+    stop: Arc<AtomicBool>,
+) -> WorldRun {
+    let cmds = session
+        .declare_subscriber(keys.all_agent_cmds())
+        .await
+        .unwrap();
+    let mut x = start;
+    let mut counters = DecodeCounters::default();
+    let mut t = 0;
+    while t < max_ticks && !stop.load(Ordering::SeqCst) {
+        let agents: Vec<AgentId> = x.keys().copied().collect();
+        let mut links = Vec::new();
+        for (i, a) in agents.iter().enumerate() {
+            for b in &agents[i + 1..] {
+                if (x[a] - x[b]).norm() <= LINK_RANGE {
+                    links.push((*a, *b));
+                }
+            }
+        }
+        let tick = WorldTick {
+            tick: t,
+            time: t as f64 * DT,
+            poses: x
+                .iter()
+                .map(|(&id, p)| AgentPose {
+                    id,
+                    pose: Pose::new(p.x, p.y, 0.0),
+                })
+                .collect(),
+            links,
+            ..WorldTick::default()
+        };
+        put_message(&session, &keys.world_tick(), &tick)
+            .await
+            .unwrap();
+        if garbage_at == Some(t) {
+            session
+                .put(keys.agent_state(AgentId(2)), vec![0xff, 0x00, 0x13, 0x37])
+                .encoding(net::encoding_of::<wire::AgentState>())
+                .await
+                .unwrap();
+        }
+        let mut u: BTreeMap<AgentId, Vec2> = BTreeMap::new();
+        while u.len() < agents.len() {
+            let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
+                .await
+                .unwrap_or_else(|_| panic!("commands for tick {t} within 10 s, got {u:?}"))
+                .unwrap();
+            let bytes = sample.payload().to_bytes();
+            if let Some(c) = counters.decode::<Command>(&bytes).filter(|c| c.tick == t) {
+                let Control::Velocity { u: v } = c.control else {
+                    panic!("a single integrator gets velocities")
+                };
+                u.insert(c.id, v);
+            }
+        }
+        for (id, xi) in x.iter_mut() {
+            *xi += u[id] * DT;
+        }
+        t += 1;
+    }
+    WorldRun {
+        ticks: t,
+        positions: x,
+        commands: counters,
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn two_hosts_complete_the_plan_over_zenoh() {
+    let keys = Keys::new("node-plan").unwrap();
+    let first = free_loopback_endpoint().unwrap();
+    let world_net = NetConfig {
+        listen: vec![first.clone()],
+        ..NetConfig::loopback()
+    };
+    let world = open_session(&world_net).await.unwrap();
+    let sa = open_session(&NetConfig::loopback_connecting_to(&first))
+        .await
+        .unwrap();
+    let sb = open_session(&NetConfig::loopback_connecting_to(&first))
+        .await
+        .unwrap();
+    let config = HostConfig::new(keys.clone());
+    let team = ids(&[1, 2, 3]);
+    let host_a = AgentHost::start(sa, config.clone(), plan(), brain_config(), &ids(&[1, 2]))
+        .await
+        .unwrap();
+    let host_b = AgentHost::start(sb, config, plan(), brain_config(), &ids(&[3]))
+        .await
+        .unwrap();
+    assert_eq!(host_a.ids(), &ids(&[1, 2])[..]);
+    let peers = Duration::from_secs(10);
+    assert!(host_a.wait_for_peers(&team, peers).await, "A sees everyone");
+    assert!(host_b.wait_for_peers(&team, peers).await, "B sees everyone");
+    wait_alive(&world, &keys, &team).await;
+
+    // A bent line: 1–2 and 2–3 in range, 1–3 at 0.8 m (out of range).
+    let start: BTreeMap<AgentId, Vec2> = team
+        .iter()
+        .copied()
+        .zip([
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.4, 0.15),
+            Vec2::new(0.8, 0.0),
+        ])
+        .collect();
+    let stop = Arc::new(AtomicBool::new(false));
+    let world_task = tokio::spawn(fake_world(
+        world.clone(),
+        keys.clone(),
+        start,
+        2_000,
+        Some(5),
+        stop.clone(),
+    ));
+
+    let budget = Duration::from_secs(120);
+    let (a, b) = tokio::join!(
+        host_a.run_until_finished(budget),
+        host_b.run_until_finished(budget)
+    );
+    stop.store(true, Ordering::SeqCst);
+    let run = world_task.await.unwrap();
+    assert!(a.is_finished(), "host A: {a:?}");
+    assert!(b.is_finished(), "host B: {b:?}");
+    assert!(run.ticks > 10 && run.ticks < 2_000, "{} ticks", run.ticks);
+    assert_eq!(run.commands.dropped(), 0);
+
+    // The triangle was assembled: every pair within Δ = 0.5 m.
+    let p = &run.positions;
+    for (i, j) in [(1, 2), (2, 3), (1, 3)] {
+        let d = (p[&AgentId(i)] - p[&AgentId(j)]).norm();
+        assert!(d <= 0.5 + 1e-3, "edge ({i},{j}) is {d} m long at the end");
+    }
+
+    let ra = host_a.shutdown().await;
+    let rb = host_b.shutdown().await;
+    eprintln!(
+        "{} world ticks; radio A {:?}, B {:?}",
+        run.ticks,
+        ra.radio_total(),
+        rb.radio_total()
+    );
+    for (name, r) in [("A", &ra), ("B", &rb)] {
+        // The garbage on agent 2's state key was dropped and counted.
+        assert_eq!(r.decode.malformed, 1, "host {name}: {:?}", r.decode);
+        assert_eq!(r.decode.dropped(), 1, "host {name}: {:?}", r.decode);
+        // Nobody ever waited out the deadline: states flowed, including
+        // between the two agents of host A (local delivery).
+        assert_eq!(r.deadline_waits, 0, "host {name}: {r:?}");
+        assert_eq!((r.misaddressed, r.publish_errors), (0, 0), "host {name}");
+        assert!(r.ticks >= 10, "host {name}: {} ticks", r.ticks);
+    }
+    let r1 = ra.agents[&AgentId(1)].radio;
+    let r2 = ra.agents[&AgentId(2)].radio;
+    let r3 = rb.agents[&AgentId(3)].radio;
+    // 1 and 3 start out of range: their states to each other are dropped.
+    assert!(r1.out_of_range > 0 && r3.out_of_range > 0, "{r1:?} {r3:?}");
+    // 2 hears 1 (same host) and 3 (other host) every tick but the first.
+    assert!(
+        r2.delivered >= 2 * (ra.ticks - 1),
+        "{r2:?} over {}",
+        ra.ticks
+    );
+    assert_eq!(r2.out_of_range, 0);
+    for r in [&ra, &rb] {
+        assert!(r.agents.values().all(|a| a.phase.k == 2 && a.finished));
+    }
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_silent_world_ends_the_run() {
+    let keys = Keys::new("node-silent").unwrap();
+    let first = free_loopback_endpoint().unwrap();
+    let world = open_session(&NetConfig {
+        listen: vec![first.clone()],
+        ..NetConfig::loopback()
+    })
+    .await
+    .unwrap();
+    let s = open_session(&NetConfig::loopback_connecting_to(&first))
+        .await
+        .unwrap();
+    let mut config = HostConfig::new(keys.clone());
+    config.world_silence = Duration::from_millis(300);
+    let host = AgentHost::start(s, config, plan(), brain_config(), &ids(&[1]))
+        .await
+        .unwrap();
+    wait_alive(&world, &keys, &ids(&[1])).await;
+    let cmds = world
+        .declare_subscriber(keys.agent_cmd(AgentId(1)))
+        .await
+        .unwrap();
+    let tick = WorldTick {
+        poses: vec![AgentPose {
+            id: AgentId(1),
+            pose: Pose::new(0.0, 0.0, 0.0),
+        }],
+        ..WorldTick::default()
+    };
+    // Garbage world ticks are dropped; the good tick 0 is answered at once.
+    world.put(keys.world_tick(), vec![1, 2, 3]).await.unwrap();
+    put_message(&world, &keys.world_tick(), &tick)
+        .await
+        .unwrap();
+    let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
+        .await
+        .expect("a command for tick 0")
+        .unwrap();
+    let command = Command::decode(&sample.payload().to_bytes()).unwrap();
+    assert_eq!((command.id, command.tick), (AgentId(1), 0));
+    let outcome = host.run_until_finished(Duration::from_secs(10)).await;
+    assert!(
+        matches!(outcome, RunOutcome::WorldStopped(_)),
+        "{outcome:?}"
+    );
+    let report = host.shutdown().await;
+    assert_eq!(report.ticks, 1);
+    assert_eq!(report.decode.dropped(), 1, "{:?}", report.decode);
+    assert_eq!(report.deadline_waits, 0);
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_silent_live_neighbour_costs_the_deadline_until_its_token_goes() {
+    let keys = Keys::new("node-deadline").unwrap();
+    let first = free_loopback_endpoint().unwrap();
+    let world = open_session(&NetConfig {
+        listen: vec![first.clone()],
+        ..NetConfig::loopback()
+    })
+    .await
+    .unwrap();
+    let s = open_session(&NetConfig::loopback_connecting_to(&first))
+        .await
+        .unwrap();
+    let mut config = HostConfig::new(keys.clone());
+    config.wait_deadline = Duration::from_millis(200);
+    let host = AgentHost::start(s, config, plan(), brain_config(), &ids(&[1]))
+        .await
+        .unwrap();
+    // Agent 2 is alive (its token is declared here) but never speaks.
+    let token = world
+        .liveliness()
+        .declare_token(keys.alive(Role::Agent, 2))
+        .await
+        .unwrap();
+    assert!(
+        host.wait_for_peers(&ids(&[1, 2]), Duration::from_secs(10))
+            .await
+    );
+    wait_alive(&world, &keys, &ids(&[1])).await;
+    let cmds = world
+        .declare_subscriber(keys.agent_cmd(AgentId(1)))
+        .await
+        .unwrap();
+    let tick = |t: u64| WorldTick {
+        tick: t,
+        time: t as f64 * DT,
+        poses: vec![
+            AgentPose {
+                id: AgentId(1),
+                pose: Pose::new(0.0, 0.0, 0.0),
+            },
+            AgentPose {
+                id: AgentId(2),
+                pose: Pose::new(0.3, 0.0, 0.0),
+            },
+        ],
+        links: vec![(AgentId(1), AgentId(2))],
+        ..WorldTick::default()
+    };
+    let answer = async |t: u64| {
+        put_message(&world, &keys.world_tick(), &tick(t))
+            .await
+            .unwrap();
+        let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
+            .await
+            .expect("a command")
+            .unwrap();
+        Command::decode(&sample.payload().to_bytes()).unwrap().tick
+    };
+    // Tick 0 waits for nobody; tick 1 waits for 2's state 0 until the deadline.
+    assert_eq!(answer(0).await, 0);
+    assert_eq!(host.report().deadline_waits, 0);
+    assert_eq!(answer(1).await, 1);
+    let waited = host.wait_for(Duration::from_secs(10), |r| r.deadline_waits == 1);
+    assert!(waited.await.is_some(), "{:?}", host.report());
+    // Once 2's token is gone, nobody is waited for.
+    token.undeclare().await.unwrap();
+    assert!(
+        host.wait_for(Duration::from_secs(10), |r| !r.alive.contains(&AgentId(2)))
+            .await
+            .is_some()
+    );
+    assert_eq!(answer(2).await, 2);
+    let report = host.shutdown().await;
+    assert_eq!((report.ticks, report.deadline_waits), (3, 1));
+    assert_eq!(report.agents[&AgentId(1)].deadline_waits, 1);
+}

@@ -1,0 +1,367 @@
+//! The books of a run with the world, kept in tick order whatever order
+//! the messages arrive in.
+//!
+//! A [`Collector`] is fed the world's [`TickReport`]s (from the world
+//! node's `on_tick` hook, or the world itself in the local transport) and
+//! the agents' decoded [`AgentState`]s and [`Telemetry`] (heard on the
+//! swarm's keys, or handed over in the local transport). It runs the same
+//! [`Tracker`] as the kinematic transport, in the same order:
+//!
+//! 1. tick t's phases: every agent's `AgentState` of seq t carries the
+//!    phase it switched to while stepping tick t, and the tick's positions
+//!    are the world's `TickReport` t (the poses that state was computed
+//!    from), so phase and position belong to the same tick;
+//! 2. then the positions after the step, `TickReport` t + 1.
+//!
+//! Tick t is handled once reports t and t + 1 are in and every agent has
+//! been heard at seq t (state and telemetry) or later (an agent that
+//! skipped t keeps its phase). The run is over at the first tick after
+//! which every agent is past its plan; what the world does after that
+//! (it runs on until it is stopped) is not counted, so a lockstep run's
+//! books do not depend on when the stop arrived.
+
+use super::outcome;
+use super::tracker::Tracker;
+use crate::report::{AgentCounters, RunReport, TeamEvent, WorldContacts};
+use crate::scenario::Scenario;
+use mission_kit::{AgentId, Phase, Vec2};
+use std::collections::{BTreeMap, BTreeSet};
+use wire::{AgentState, Telemetry};
+use world::{Contact, TickReport};
+
+/// What one agent said about one tick.
+#[derive(Clone, Copy, Debug, Default)]
+struct Heard {
+    phase: Option<Phase>,
+    /// The filter's running (relaxed, braked) counters.
+    filter: Option<(u64, u64)>,
+}
+
+/// The books of a Zenoh run; see the module docs.
+pub struct Collector {
+    scenario: Scenario,
+    ids: Vec<AgentId>,
+    tracker: Option<Tracker>,
+    reports: BTreeMap<u64, TickReport>,
+    heard: BTreeMap<u64, BTreeMap<AgentId, Heard>>,
+    latest_seq: BTreeMap<AgentId, u64>,
+    /// The next tick whose phases are to be observed.
+    next: u64,
+    end: Option<u64>,
+    contacts: WorldContacts,
+    touching: BTreeSet<Contact>,
+    filter: BTreeMap<AgentId, (u64, u64)>,
+    /// First sighting of each kind of detection (s), for the mission outcome.
+    first_sighting: BTreeMap<String, f64>,
+}
+
+impl Collector {
+    pub fn new(scenario: &Scenario) -> Self {
+        Collector {
+            ids: scenario.start.iter().map(|(id, _)| *id).collect(),
+            scenario: scenario.clone(),
+            tracker: None,
+            reports: BTreeMap::new(),
+            heard: BTreeMap::new(),
+            latest_seq: BTreeMap::new(),
+            next: 0,
+            end: None,
+            contacts: WorldContacts::default(),
+            touching: BTreeSet::new(),
+            filter: BTreeMap::new(),
+            first_sighting: BTreeMap::new(),
+        }
+    }
+
+    /// The ticks counted once every agent finished, if they have.
+    pub fn end(&self) -> Option<u64> {
+        self.end
+    }
+
+    /// Ticks fully counted so far.
+    pub fn ticks(&self) -> u64 {
+        self.next
+    }
+
+    /// Every agent's phase as last counted.
+    pub fn phases(&self) -> Vec<(AgentId, Phase)> {
+        self.tracker.as_ref().map_or_else(
+            || self.ids.iter().map(|&id| (id, Phase::START)).collect(),
+            Tracker::phases,
+        )
+    }
+
+    pub fn tick(&mut self, report: TickReport) {
+        if self.end.is_none() {
+            outcome::note_sightings(&mut self.first_sighting, &report);
+        }
+        if report.tick >= self.next {
+            self.reports.insert(report.tick, report);
+        }
+    }
+
+    /// An agent's state (its phase after stepping tick `seq`).
+    pub fn state(&mut self, s: &AgentState) {
+        if let Some(h) = self.heard_at(s.id, s.seq) {
+            h.phase = Some(s.phase);
+        }
+    }
+
+    /// An agent's telemetry (its filter counters after tick `tick`).
+    pub fn telemetry(&mut self, t: &Telemetry) {
+        if let Some(h) = self.heard_at(t.id, t.tick) {
+            h.filter = Some((t.relaxed, t.braked));
+        }
+    }
+
+    /// Where to note what `id` said about tick `seq`; `None` for a tick
+    /// already counted (a late message) or an agent not in the team.
+    fn heard_at(&mut self, id: AgentId, seq: u64) -> Option<&mut Heard> {
+        if !self.ids.contains(&id) {
+            return None;
+        }
+        let latest = self.latest_seq.entry(id).or_insert(seq);
+        *latest = (*latest).max(seq);
+        (seq >= self.next).then(|| self.heard.entry(seq).or_default().entry(id).or_default())
+    }
+
+    fn positions(&self, report: &TickReport) -> Vec<Vec2> {
+        (self.ids.iter())
+            .map(|id| {
+                report
+                    .poses
+                    .get(id)
+                    .map_or_else(Vec2::zeros, |p| p.position)
+            })
+            .collect()
+    }
+
+    fn count_contacts(&mut self, report: &TickReport) {
+        let c = &mut self.contacts;
+        for contact in &report.contacts {
+            let started = !self.touching.contains(contact);
+            if contact.is_robot_robot() {
+                c.robot_robot += started as u64;
+                c.robot_robot_ticks += 1;
+            } else {
+                c.robot_wall += started as u64;
+                c.robot_wall_ticks += 1;
+            }
+        }
+        c.clipped_commands += report.commands.clipped;
+        self.touching = report.contacts.iter().copied().collect();
+    }
+
+    fn complete(&self, t: u64) -> bool {
+        let heard = self.heard.get(&t);
+        self.ids.iter().all(|id| {
+            let h = heard.and_then(|h| h.get(id));
+            h.is_some_and(|h| h.phase.is_some() && h.filter.is_some())
+                || self.latest_seq.get(id).is_some_and(|&s| s > t)
+        })
+    }
+
+    /// Counts every tick that can be counted; returns the team events made.
+    pub fn advance(&mut self) -> Vec<TeamEvent> {
+        let mut events = Vec::new();
+        if self.tracker.is_none() {
+            let Some(r0) = self.reports.get(&0) else {
+                return events;
+            };
+            let r0 = r0.clone();
+            let tracker = Tracker::new(
+                self.scenario.plan.clone(),
+                self.ids.clone(),
+                self.scenario.config.barrier,
+                &self.positions(&r0),
+            );
+            events.extend(tracker.events().iter().cloned());
+            self.tracker = Some(tracker);
+            self.count_contacts(&r0);
+        }
+        let plan_len = self.scenario.plan.len() as u32;
+        while self.end.is_none() {
+            let t = self.next;
+            let (Some(now), Some(after)) = (self.reports.get(&t), self.reports.get(&(t + 1)))
+            else {
+                break;
+            };
+            if !self.complete(t) {
+                break;
+            }
+            let (now, after) = (now.clone(), after.clone());
+            let heard = self.heard.remove(&t).unwrap_or_default();
+            let phases: Vec<(AgentId, Phase)> = (heard.iter())
+                .filter_map(|(&id, h)| h.phase.map(|p| (id, p)))
+                .collect();
+            for (&id, h) in &heard {
+                if let Some(f) = h.filter {
+                    self.filter.insert(id, f);
+                }
+            }
+            let (x_now, x_after) = (self.positions(&now), self.positions(&after));
+            let tracker = self.tracker.as_mut().expect("made above");
+            events.extend(tracker.observe_phases(t, now.time, &x_now, &phases));
+            let (relaxed, braked) = self
+                .filter
+                .values()
+                .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
+            tracker.observe_filter(relaxed, braked);
+            tracker.observe_positions(after.time, &x_after);
+            let done = tracker.phases().iter().all(|(_, p)| p.k >= plan_len);
+            self.count_contacts(&after);
+            self.reports.remove(&t);
+            self.next = t + 1;
+            if done {
+                self.end = Some(self.next);
+            }
+        }
+        events
+    }
+
+    /// The report, the one end-of-run path of every transport with a
+    /// world: `solver_faults` per agent come from the hosts, `transport`
+    /// names what carried the run (see `docs/report.md`).
+    pub fn finish(
+        self,
+        dt: f64,
+        wall_time: f64,
+        solver_faults: &BTreeMap<AgentId, u64>,
+        transport: &str,
+    ) -> RunReport {
+        let ticks = self.next;
+        let agents = (self.ids.iter())
+            .map(|id| {
+                let (relaxed, braked) = self.filter.get(id).copied().unwrap_or_default();
+                AgentCounters {
+                    id: id.0,
+                    steps: ticks,
+                    relaxed,
+                    braked,
+                    solver_faults: solver_faults.get(id).copied().unwrap_or_default(),
+                }
+            })
+            .collect();
+        let tracker = self.tracker.unwrap_or_else(|| {
+            let x: Vec<Vec2> = self
+                .scenario
+                .start
+                .iter()
+                .map(|(_, p)| p.position)
+                .collect();
+            Tracker::new(
+                self.scenario.plan.clone(),
+                self.ids.clone(),
+                self.scenario.config.barrier,
+                &x,
+            )
+        });
+        let mut report = tracker.finish(
+            &self.scenario,
+            (dt, ticks),
+            wall_time,
+            self.end.is_some(),
+            agents,
+        );
+        report.transport = transport.to_string();
+        report.world = Some(self.contacts);
+        report.mission = outcome::outcome(
+            &self.scenario,
+            self.reports.get(&ticks),
+            &report.events,
+            self.first_sighting,
+        );
+        report
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mission_kit::Mode;
+    use wire::{DecodeCounters, WireMessage};
+
+    fn report(s: &Scenario, tick: u64) -> TickReport {
+        TickReport {
+            tick,
+            time: tick as f64 * 0.1,
+            poses: s.start.iter().copied().collect(),
+            links: Default::default(),
+            contacts: Vec::new(),
+            detections: Vec::new(),
+            commands: Default::default(),
+            subject: None,
+        }
+    }
+
+    fn state(id: u32, seq: u64, phase: Phase) -> AgentState {
+        AgentState {
+            id: AgentId(id),
+            seq,
+            time: seq as f64 * 0.1,
+            phase,
+            ..AgentState::default()
+        }
+    }
+
+    fn telemetry(id: u32, tick: u64) -> Telemetry {
+        Telemetry {
+            id: AgentId(id),
+            tick,
+            ..Telemetry::default()
+        }
+    }
+
+    #[test]
+    fn ticks_are_counted_in_order_once_everyone_was_heard() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s);
+        let start = Phase::new(0, Mode::Assemble);
+        let exec = Phase::new(0, Mode::Execute);
+        // Tick 1's messages arrive before tick 0's report.
+        for id in 1..=5 {
+            c.state(&state(id, 1, exec));
+            c.telemetry(&telemetry(id, 1));
+        }
+        c.tick(report(&s, 1));
+        assert!(c.advance().is_empty(), "no tick 0 report yet");
+        c.tick(report(&s, 0));
+        c.tick(report(&s, 2));
+        let first = c.advance();
+        // Tick 0 counts as heard (later seqs came from everyone), tick 1
+        // too: everyone entered execute 0 at tick 1, one event.
+        assert_eq!(c.ticks(), 2);
+        assert_eq!(first.len(), 2, "{first:?}");
+        assert_eq!((first[1].tick, first[1].mode.as_str()), (1, "execute"));
+        // Tick 2 waits for agent 5's telemetry.
+        for id in 1..=5 {
+            c.state(&state(id, 2, exec));
+            if id < 5 {
+                c.telemetry(&telemetry(id, 2));
+            }
+        }
+        c.tick(report(&s, 3));
+        assert!(c.advance().is_empty());
+        assert_eq!(c.ticks(), 2);
+        c.telemetry(&telemetry(5, 2));
+        c.advance();
+        assert_eq!(c.ticks(), 3);
+        // Late and foreign messages are ignored; garbage is counted (by
+        // the monitor that decodes what the books are fed).
+        let mut monitor = DecodeCounters::default();
+        for bytes in [
+            state(1, 0, start).encode(),
+            state(42, 3, start).encode(),
+            vec![0xff, 0x00],
+        ] {
+            if let Some(s) = monitor.decode::<AgentState>(&bytes) {
+                c.state(&s);
+            }
+        }
+        assert_eq!(monitor.dropped(), 1);
+        assert!(c.end().is_none());
+        let r = c.finish(0.1, 0.0, &BTreeMap::new(), "test");
+        assert_eq!((r.ticks, r.finished), (3, false));
+        assert_eq!(r.world, Some(WorldContacts::default()));
+    }
+}

@@ -1,0 +1,580 @@
+//! The run's bookkeeping, kept apart from the loop that steps the robots:
+//! team phase events, transition timings against the finite-time bound,
+//! minimum distance and collisions, connectivity of the running behavior's
+//! graph. [`Tracker::finish`] turns it all into a [`RunReport`].
+
+use crate::report::{
+    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters, Provenance,
+    REPORT_SCHEMA_VERSION, RunReport, TeamEvent, TransitionReport,
+};
+use crate::scenario::Scenario;
+use agent::consensus::ConsensusRule;
+use agent::{AgentBrain, BarrierParams, ClassK};
+use mission_kit::{AgentId, Graph, Mode, Phase, Plan, Vec2};
+use std::collections::BTreeMap;
+
+/// Distances this far below Dₐ count as a collision (m): the Euler step
+/// holds u over dt, so the discrete barrier can dip a hair below zero.
+pub const COLLISION_TOLERANCE: f64 = 1e-3;
+/// Edges this far beyond Δ count as a connectivity violation (m), for the
+/// same reason (docs/design.md §3: holding u adds −dt²‖uᵢ−uⱼ‖² to h per step).
+pub const CONNECTIVITY_TOLERANCE: f64 = 1e-3;
+
+/// Bookkeeping of one run.
+#[derive(Debug)]
+pub struct Tracker {
+    plan: std::sync::Arc<Plan>,
+    ids: Vec<AgentId>,
+    index: BTreeMap<AgentId, usize>,
+    barrier: BarrierParams,
+    phases: Vec<Phase>,
+    /// Agent phase switches observed (each agent entering a new phase).
+    switches: u64,
+    events: Vec<TeamEvent>,
+    transitions: Vec<TransitionReport>,
+    min_distance: f64,
+    min_pair: (u32, u32),
+    min_time: f64,
+    collision_ticks: u64,
+    violations: u64,
+    max_edge: f64,
+    keep_violations: u64,
+    max_keep_excess: f64,
+    /// The team's (relaxed, braked) filter totals after the last tick.
+    filter_totals: (u64, u64),
+    /// Per transition, the totals before its first tick.
+    transition_baselines: Vec<(u64, u64)>,
+    /// Per agent (id order): each phase it entered and when.
+    entered: Vec<Vec<(Phase, f64)>>,
+    /// Per agent: ∫‖u‖² dt so far, from the executed displacement.
+    effort: Vec<f64>,
+    /// The positions and time of the previous observation.
+    last_positions: Vec<Vec2>,
+    last_time: f64,
+}
+
+impl Tracker {
+    /// Starts the books with every agent in `Phase::START` at `positions`.
+    pub fn new(
+        plan: std::sync::Arc<Plan>,
+        ids: Vec<AgentId>,
+        barrier: BarrierParams,
+        positions: &[Vec2],
+    ) -> Self {
+        let index = ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
+        let n = ids.len();
+        let mut t = Tracker {
+            plan,
+            ids,
+            index,
+            barrier,
+            phases: vec![Phase::START; n],
+            switches: 0,
+            events: Vec::new(),
+            transitions: Vec::new(),
+            min_distance: f64::INFINITY,
+            min_pair: (0, 0),
+            min_time: 0.0,
+            collision_ticks: 0,
+            violations: 0,
+            max_edge: 0.0,
+            keep_violations: 0,
+            max_keep_excess: f64::NEG_INFINITY,
+            filter_totals: (0, 0),
+            transition_baselines: Vec::new(),
+            entered: vec![vec![(Phase::START, 0.0)]; n],
+            effort: vec![0.0; n],
+            last_positions: positions.to_vec(),
+            last_time: 0.0,
+        };
+        let (mode, label) = t.plan.phase_label(Phase::START);
+        t.events.push(TeamEvent {
+            time: 0.0,
+            tick: 0,
+            k: 0,
+            mode,
+            label,
+            entry: Entry::All,
+            agent: t.ids.first().map_or(0, |a| a.0),
+            entered: n,
+            team: n,
+        });
+        t.open_transition(0, 0.0, positions);
+        t.observe_positions(0.0, positions);
+        t
+    }
+
+    /// Every agent's phase as last observed, in id order.
+    pub fn phases(&self) -> Vec<(AgentId, Phase)> {
+        self.ids
+            .iter()
+            .copied()
+            .zip(self.phases.iter().copied())
+            .collect()
+    }
+
+    /// Events recorded so far.
+    pub fn events(&self) -> &[TeamEvent] {
+        &self.events
+    }
+
+    fn distance(&self, positions: &[Vec2], a: AgentId, b: AgentId) -> f64 {
+        (positions[self.index[&a]] - positions[self.index[&b]]).norm()
+    }
+
+    fn open_transition(&mut self, k: u32, time: f64, positions: &[Vec2]) {
+        let kk = k as usize;
+        if kk >= self.plan.len() {
+            return;
+        }
+        let graph = self.plan.required_graph(kk);
+        let previous = if kk == 0 {
+            Graph::default()
+        } else {
+            self.plan.required_graph(kk - 1)
+        };
+        let delta2 = self.barrier.delta * self.barrier.delta;
+        let new_edges: Vec<EdgeReport> = graph
+            .edges_missing_from(&previous)
+            .into_iter()
+            .map(|e| {
+                let (a, b) = e.ends();
+                let d = self.distance(positions, a, b);
+                let h0 = delta2 - d * d;
+                EdgeReport {
+                    a: a.0,
+                    b: b.0,
+                    distance_at_start: d,
+                    h0,
+                    bound: self.barrier.connectivity.time_bound(h0),
+                    distance_at_first_execute: None,
+                    distance_at_last_execute: None,
+                }
+            })
+            .collect();
+        let bound = new_edges.iter().map(|e| e.bound).fold(0.0, f64::max);
+        let assembled = new_edges
+            .iter()
+            .all(|e| e.distance_at_start <= self.barrier.delta);
+        self.transitions.push(TransitionReport {
+            k,
+            behavior: self.plan.behavior(kk).map_or("?", |b| b.name()).to_string(),
+            start: time,
+            end: None,
+            duration: None,
+            assembled_at: assembled.then_some(time),
+            bound,
+            new_edges,
+            relaxed_steps: 0,
+            braked_steps: 0,
+            needed_slack: false,
+        });
+        self.transition_baselines.push(self.filter_totals);
+    }
+
+    /// Records the phases after tick `tick` (decided at `time` on
+    /// `positions`, the tick's positions in id order); returns the team
+    /// events it made. Agents entering the same phase in the same tick
+    /// make one event. Agents not listed keep their phase; unknown ids are
+    /// ignored.
+    pub fn observe_phases(
+        &mut self,
+        tick: u64,
+        time: f64,
+        positions: &[Vec2],
+        phases: &[(AgentId, Phase)],
+    ) -> Vec<TeamEvent> {
+        let n = self.ids.len();
+        let before = self.phases.clone();
+        let mut entered_now: BTreeMap<Phase, Vec<usize>> = BTreeMap::new();
+        let mut listed: Vec<(usize, Phase)> = phases
+            .iter()
+            .filter_map(|(id, p)| self.index.get(id).map(|&i| (i, *p)))
+            .collect();
+        listed.sort_by_key(|&(i, _)| i);
+        for (i, phase) in listed {
+            if phase != self.phases[i] {
+                self.phases[i] = phase;
+                self.entered[i].push((phase, time));
+                self.switches += 1;
+                entered_now.entry(phase).or_default().push(i);
+            }
+        }
+        let mut made = Vec::new();
+        for (phase, agents) in entered_now {
+            let was = before.iter().filter(|&&p| p >= phase).count();
+            let now = self.phases.iter().filter(|&&p| p >= phase).count();
+            let (first, last) = (was == 0, now == n);
+            if !(first || last) {
+                continue;
+            }
+            if first && phase.mode == Mode::Assemble {
+                self.open_transition(phase.k, time, positions);
+            }
+            if phase.mode == Mode::Execute {
+                self.mark_execute(phase.k, time, positions, first, last);
+            }
+            let (mode, label) = self.plan.phase_label(phase);
+            let event = TeamEvent {
+                time,
+                tick,
+                k: phase.k,
+                mode,
+                label,
+                entry: match (first, last) {
+                    (true, true) => Entry::All,
+                    (true, false) => Entry::First,
+                    _ => Entry::Last,
+                },
+                agent: self.ids[if first {
+                    agents[0]
+                } else {
+                    agents[agents.len() - 1]
+                }]
+                .0,
+                entered: now,
+                team: n,
+            };
+            self.events.push(event.clone());
+            made.push(event);
+        }
+        made
+    }
+
+    /// Notes the new edges' lengths when the first / last agent starts bₖ.
+    fn mark_execute(&mut self, k: u32, time: f64, positions: &[Vec2], first: bool, last: bool) {
+        let at: Vec<f64> = self
+            .transition_edges(k)
+            .iter()
+            .map(|&(a, b)| self.distance(positions, AgentId(a), AgentId(b)))
+            .collect();
+        if let Some(t) = self.transitions.iter_mut().find(|t| t.k == k) {
+            for (e, d) in t.new_edges.iter_mut().zip(at) {
+                if first {
+                    e.distance_at_first_execute = Some(d);
+                }
+                if last {
+                    e.distance_at_last_execute = Some(d);
+                }
+            }
+            if last {
+                t.end = Some(time);
+                t.duration = Some(time - t.start);
+            }
+        }
+    }
+
+    fn transition_edges(&self, k: u32) -> Vec<(u32, u32)> {
+        self.transitions
+            .iter()
+            .find(|t| t.k == k)
+            .map(|t| t.new_edges.iter().map(|e| (e.a, e.b)).collect())
+            .unwrap_or_default()
+    }
+
+    /// Records distances at `time`: minimum distance, collisions, edges of
+    /// running behaviors beyond Δ, and open assemblies that completed.
+    /// Records the team's safety-filter totals (relaxed, braked summed over
+    /// agents) after the tick just given to [`Tracker::observe_phases`]: a
+    /// transition still open counts the relaxed and braked steps since its
+    /// first tick, and is flagged `needed_slack` if any step was relaxed.
+    pub fn observe_filter(&mut self, relaxed: u64, braked: u64) {
+        self.filter_totals = (relaxed, braked);
+        for (t, base) in self.transitions.iter_mut().zip(&self.transition_baselines) {
+            if t.end.is_none() {
+                t.relaxed_steps = relaxed.saturating_sub(base.0);
+                t.braked_steps = braked.saturating_sub(base.1);
+                t.needed_slack = t.relaxed_steps > 0;
+            }
+        }
+    }
+
+    pub fn observe_positions(&mut self, time: f64, positions: &[Vec2]) {
+        let n = self.ids.len();
+        // Control effort ∫‖u‖² dt with the velocity the robot executed over
+        // the last interval (after the world's clipping and contacts).
+        let elapsed = time - self.last_time;
+        if elapsed > 0.0 && positions.len() == n {
+            for i in 0..n {
+                let dx = positions[i] - self.last_positions[i];
+                if dx.norm_squared().is_finite() {
+                    self.effort[i] += dx.norm_squared() / elapsed;
+                }
+            }
+        }
+        if positions.len() == n {
+            self.last_positions.copy_from_slice(positions);
+            self.last_time = time;
+        }
+        let mut tick_min = f64::INFINITY;
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = (positions[i] - positions[j]).norm();
+                tick_min = tick_min.min(d);
+                if d < self.min_distance {
+                    self.min_distance = d;
+                    self.min_pair = (self.ids[i].0, self.ids[j].0);
+                    self.min_time = time;
+                }
+            }
+        }
+        if tick_min < self.barrier.safety_distance - COLLISION_TOLERANCE {
+            self.collision_ticks += 1;
+        }
+        let delta = self.barrier.delta;
+        let mut violated = false;
+        for (i, &phase) in self.phases.iter().enumerate() {
+            let Some(graph) = self.plan.running_graph(phase) else {
+                continue;
+            };
+            for j in graph.neighbors(self.ids[i]) {
+                let d = (positions[i] - positions[self.index[&j]]).norm();
+                self.max_edge = self.max_edge.max(d);
+                violated |= d > delta + CONNECTIVITY_TOLERANCE;
+            }
+        }
+        if violated {
+            self.violations += 1;
+        }
+        // Extra constraints (Section IV-B) of each agent's executing stage.
+        let mut broken = false;
+        for (i, &phase) in self.phases.iter().enumerate() {
+            if phase.mode != Mode::Execute {
+                continue;
+            }
+            let Some(b) = self.plan.behavior(phase.k as usize) else {
+                continue;
+            };
+            for keep in b.keeps() {
+                let e = keep.excess(self.ids[i], positions[i]);
+                if e.is_finite() {
+                    self.max_keep_excess = self.max_keep_excess.max(e);
+                    broken |= e > CONNECTIVITY_TOLERANCE;
+                }
+            }
+        }
+        if broken {
+            self.keep_violations += 1;
+        }
+        for k in 0..self.transitions.len() {
+            let t = &self.transitions[k];
+            if t.assembled_at.is_none()
+                && t.new_edges
+                    .iter()
+                    .all(|e| self.distance(positions, AgentId(e.a), AgentId(e.b)) <= delta)
+            {
+                self.transitions[k].assembled_at = Some(time);
+            }
+        }
+    }
+
+    /// The report, given the run's facts the tracker does not see; the
+    /// transport-specific parts (`transport`, `world`, `messages`) are
+    /// left for the caller to fill in.
+    /// Each agent's behaviors with start (it entered Execute(k)) and end
+    /// (it entered Assemble(k+1) or finished), and its control effort.
+    fn timelines(&self) -> Vec<AgentTimeline> {
+        let len = self.plan.len() as u32;
+        let name = |k: u32| {
+            (self.plan.behavior(k as usize))
+                .map_or("?", |b| b.name())
+                .to_string()
+        };
+        self.ids
+            .iter()
+            .zip(&self.entered)
+            .zip(&self.effort)
+            .map(|((id, entered), &effort)| {
+                let mut behaviors: Vec<BehaviorSpan> = Vec::new();
+                for &(phase, at) in entered {
+                    if let Some(open) = behaviors.last_mut().filter(|b| b.end.is_none())
+                        && phase
+                            > (Phase {
+                                k: open.k,
+                                mode: Mode::Execute,
+                            })
+                    {
+                        open.end = Some(at);
+                    }
+                    if phase.mode == Mode::Execute && phase.k < len {
+                        behaviors.push(BehaviorSpan {
+                            k: phase.k,
+                            behavior: name(phase.k),
+                            start: at,
+                            end: None,
+                        });
+                    }
+                }
+                AgentTimeline {
+                    id: id.0,
+                    control_effort: effort,
+                    behaviors,
+                }
+            })
+            .collect()
+    }
+
+    /// The report of `scenario`'s run after `ticks` ticks of `dt`; the
+    /// transport-specific parts (`transport`, `world`, `messages`, …) are
+    /// left for the caller to fill in. `unfinished` says where the agents
+    /// are when the run did not finish.
+    pub fn finish(
+        self,
+        scenario: &Scenario,
+        clock: (f64, u64),
+        wall_time: f64,
+        finished: bool,
+        agents: Vec<AgentCounters>,
+    ) -> RunReport {
+        let (dt, ticks) = clock;
+        let timelines = self.timelines();
+        let unfinished = (!finished).then(|| describe_phases(&self.plan, &self.phases()));
+        RunReport {
+            provenance: provenance(scenario),
+            transport: String::new(),
+            unfinished,
+            timelines,
+            world: None,
+            messages: None,
+            radio: None,
+            recording: None,
+            real_time_factor: if wall_time > 0.0 {
+                ticks as f64 * dt / wall_time
+            } else {
+                0.0
+            },
+            mission: None,
+            scenario: scenario.name.clone(),
+            seed: scenario.seed,
+            dt,
+            team: self.ids.len(),
+            finished,
+            sim_time: ticks as f64 * dt,
+            ticks,
+            wall_time,
+            events: self.events,
+            switches: self.switches,
+            transitions: self.transitions,
+            delta: self.barrier.delta,
+            safety_distance: self.barrier.safety_distance,
+            min_distance: self.min_distance,
+            min_distance_pair: self.min_pair,
+            min_distance_time: self.min_time,
+            collision_ticks: self.collision_ticks,
+            collision_tolerance: COLLISION_TOLERANCE,
+            connectivity_violations: self.violations,
+            connectivity_tolerance: CONNECTIVITY_TOLERANCE,
+            max_required_edge: self.max_edge,
+            keep_violations: self.keep_violations,
+            max_keep_excess: self
+                .max_keep_excess
+                .is_finite()
+                .then_some(self.max_keep_excess),
+            relaxed: agents.iter().map(|a| a.relaxed).sum(),
+            braked: agents.iter().map(|a| a.braked).sum(),
+            solver_faults: agents.iter().map(|a| a.solver_faults).sum(),
+            agents,
+        }
+    }
+}
+
+/// What produced a report of `scenario` (the report's `provenance`).
+pub fn provenance(scenario: &Scenario) -> Provenance {
+    let b = &scenario.config.barrier;
+    let class_k = |k: &ClassK| match k {
+        ClassK::Linear { gamma } => format!("linear({gamma})"),
+        ClassK::Cubic { gamma } => format!("cubic({gamma})"),
+    };
+    Provenance {
+        schema_version: REPORT_SCHEMA_VERSION,
+        baton_version: env!("CARGO_PKG_VERSION").to_string(),
+        plan: scenario.name.clone(),
+        plan_hash: scenario.plan_hash.clone(),
+        framework: FrameworkParameters {
+            delta: b.delta,
+            safety_distance: b.safety_distance,
+            u_max: b.u_max,
+            gamma: b.connectivity.gamma,
+            rho: b.connectivity.rho,
+            collision: class_k(&b.collision),
+            consensus: match scenario.config.consensus {
+                ConsensusRule::MinPlus { n } => format!("min-plus(n = {n})"),
+                ConsensusRule::Averaging { sigma_bar, eta_bar } => {
+                    format!("averaging(sigma_bar = {sigma_bar}, eta_bar = {eta_bar})")
+                }
+            },
+        },
+    }
+}
+
+/// "agent(s) 1, 2 in execute 1 (formation-with-leader); agent(s) 3 in …".
+pub fn describe_phases(plan: &Plan, phases: &[(AgentId, Phase)]) -> String {
+    let mut groups: Vec<(Phase, Vec<u32>)> = Vec::new();
+    for &(id, phase) in phases {
+        match groups.iter_mut().find(|(p, _)| *p == phase) {
+            Some((_, ids)) => ids.push(id.0),
+            None => groups.push((phase, vec![id.0])),
+        }
+    }
+    groups.sort();
+    groups
+        .iter()
+        .map(|(p, ids)| {
+            let list: Vec<String> = ids.iter().map(u32::to_string).collect();
+            let (_, label) = plan.phase_label(*p);
+            format!("agent(s) {} in {label}", list.join(", "))
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Per-agent counters of in-process brains.
+pub fn brain_counters(brains: &[AgentBrain]) -> Vec<AgentCounters> {
+    brains
+        .iter()
+        .map(|b| {
+            let c = b.counters();
+            AgentCounters {
+                id: b.id().0,
+                steps: c.steps,
+                relaxed: c.relaxed,
+                braked: c.braked,
+                solver_faults: c.solver_faults,
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// robotarium-5's books, driven by hand: a transition opens when the
+    /// first agent enters Assemble(1) and closes when the last enters
+    /// Execute(1); only relaxed steps in between flag it.
+    fn run_transition(relaxed_during: u64) -> TransitionReport {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
+        let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
+        let mut t = Tracker::new(s.plan.clone(), ids.clone(), s.config.barrier, &x);
+        let all = |k: u32, mode: Mode| -> Vec<(AgentId, Phase)> {
+            ids.iter().map(|&id| (id, Phase { k, mode })).collect()
+        };
+        t.observe_phases(1, 0.01, &x, &all(0, Mode::Execute));
+        t.observe_filter(3, 0); // relaxed before the transition: not counted
+        t.observe_phases(2, 0.02, &x, &all(1, Mode::Assemble));
+        t.observe_filter(3 + relaxed_during, 0);
+        t.observe_phases(3, 0.03, &x, &all(1, Mode::Execute));
+        t.observe_filter(100, 0); // after it: not counted either
+        t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
+    }
+
+    #[test]
+    fn a_transition_that_needed_slack_is_flagged() {
+        let clean = run_transition(0);
+        assert!(!clean.needed_slack && clean.relaxed_steps == 0);
+        let slack = run_transition(2);
+        assert!(slack.needed_slack);
+        assert_eq!(slack.relaxed_steps, 2);
+    }
+}

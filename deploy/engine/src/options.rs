@@ -1,0 +1,150 @@
+//! How to run a scenario: [`RunOptions`] (time step, time limit,
+//! [`Transport`], [`Clock`], radio, recording) and [`RunError`], the one
+//! error of a run, for set-up failures only: a run that starts and does
+//! not finish is an `Ok` report with `finished: false`.
+
+use crate::scenario::Scenario;
+use agent::radio::RadioConfig;
+use thiserror::Error;
+
+/// What carries the swarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Transport {
+    /// The world node (rapier2d bodies, walls, link graph with occlusion)
+    /// and one agent host per agent, each with its own Zenoh session on
+    /// 127.0.0.1, all in this process. Report: `zenoh-lockstep` or
+    /// `zenoh-realtime`.
+    Zenoh,
+    /// No network: the same world and the same agent code as `Zenoh`,
+    /// stepped in one loop in lockstep; bit-identical reports, no message
+    /// counters. Report: `local-lockstep`.
+    Local,
+    /// No network, no physics: every agent's brain stepped in one loop,
+    /// Euler integration of single integrators, a range radio with a
+    /// gossip stand-in for future neighbours; no walls, sensors or contact
+    /// counters. Report: `kinematic`.
+    Kinematic,
+}
+
+impl Transport {
+    /// The name the command line and `docs/report.md` use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Transport::Zenoh => "zenoh",
+            Transport::Local => "local",
+            Transport::Kinematic => "kinematic",
+        }
+    }
+}
+
+/// How the world's clock runs (Zenoh transport).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Clock {
+    /// The world steps once every agent answered (deterministic).
+    Lockstep,
+    /// The world steps every dt of wall time with the latest commands.
+    Realtime,
+}
+
+/// How to run a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOptions {
+    /// dt (s), the tick of the world and of every agent.
+    pub dt: f64,
+    /// Simulated seconds after which an unfinished run stops.
+    pub max_time: f64,
+    pub transport: Transport,
+    /// Lockstep or real time (only the Zenoh transport runs real time).
+    pub clock: Clock,
+    /// Every agent's radio: delay and loss on top of range (Zenoh and
+    /// local transports; the kinematic one has a perfect range radio).
+    pub radio: RadioConfig,
+    /// Where the Rerun bridge records (Zenoh transport only: the bridge
+    /// listens on Zenoh), `None` for no recording.
+    pub recording: Option<viz::Target>,
+}
+
+impl RunOptions {
+    /// The scenario's own dt and time limit, over Zenoh in lockstep, a
+    /// perfect radio seeded by the scenario's seed, no recording.
+    pub fn for_scenario(scenario: &Scenario) -> Self {
+        RunOptions {
+            dt: scenario.dt,
+            max_time: scenario.max_time,
+            transport: Transport::Zenoh,
+            clock: Clock::Lockstep,
+            radio: RadioConfig {
+                seed: scenario.seed,
+                ..RadioConfig::default()
+            },
+            recording: None,
+        }
+    }
+
+    /// The same, on `transport`.
+    pub fn with_transport(mut self, transport: Transport) -> Self {
+        self.transport = transport;
+        self
+    }
+
+    /// Checks the numbers and that the transport can do what is asked.
+    pub fn check(&self) -> Result<(), RunError> {
+        let bad = |m: String| Err(RunError::BadOptions(m));
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad(format!(
+                "dt must be a positive number of seconds, got {}",
+                self.dt
+            ));
+        }
+        if !(self.max_time.is_finite() && self.max_time > 0.0) {
+            return bad(format!(
+                "max-time must be a positive number of seconds, got {}",
+                self.max_time
+            ));
+        }
+        if self.clock == Clock::Realtime && self.transport != Transport::Zenoh {
+            return bad("real time needs the zenoh transport".into());
+        }
+        let r = &self.radio;
+        let perfect = r.delay_min == 0.0 && r.delay_max == 0.0 && r.loss == 0.0;
+        if !perfect && self.transport == Transport::Kinematic {
+            return bad("radio delay and loss need the zenoh or local transport".into());
+        }
+        if let Err(e) = r.validate() {
+            return bad(e);
+        }
+        Ok(())
+    }
+
+    /// Ticks of dt within the time limit.
+    pub fn max_ticks(&self) -> u64 {
+        (self.max_time / self.dt).ceil() as u64
+    }
+
+    /// What the run reports as its transport (`docs/report.md`).
+    pub fn report_name(&self) -> &'static str {
+        match (self.transport, self.clock) {
+            (Transport::Zenoh, Clock::Lockstep) => "zenoh-lockstep",
+            (Transport::Zenoh, Clock::Realtime) => "zenoh-realtime",
+            (Transport::Local, _) => "local-lockstep",
+            (Transport::Kinematic, _) => "kinematic",
+        }
+    }
+}
+
+/// Why a run could not start. A run that started always ends in a report.
+#[derive(Debug, Error)]
+pub enum RunError {
+    #[error("invalid option: {0}")]
+    BadOptions(String),
+    /// The world, the sessions or the hosts could not be set up.
+    #[error("{0}")]
+    Setup(String),
+}
+
+impl RunError {
+    /// A set-up error naming what failed: `"{what}: {e}"`.
+    pub fn setup<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> RunError {
+        move |e| RunError::Setup(format!("{what}: {e}"))
+    }
+}

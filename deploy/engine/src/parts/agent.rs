@@ -1,0 +1,197 @@
+//! The agent part (`baton agent`): one Zenoh session hosting some of a
+//! scenario's agents.
+//!
+//! The agents are checked against the scenario before anything runs
+//! ([`agents_of`]). The host connects where its [`NetConfig`] says (the
+//! world's endpoint), listens on `tcp/127.0.0.1:0` unless told otherwise
+//! (other agents reach it through gossip), waits to see every agent of the
+//! scenario, declares its ready tokens and then steps its agents on every
+//! world tick until the world stops (its token vanishes or it goes silent
+//! for 5 s). `Ok` if all its agents finished the plan by then.
+
+use super::{Interrupt, PartError, STARTUP, Say};
+use crate::scenario::Scenario;
+use crate::transport::zenoh::HOST_WAIT_DEADLINE;
+use agent::node::{AgentHost, HostConfig};
+use agent::radio::RadioConfig;
+use mission_kit::AgentId;
+use net::NetConfig;
+use wire::{Keys, Role};
+
+/// What the agent part runs.
+#[derive(Clone, Debug)]
+pub struct AgentPart {
+    pub scenario: Scenario,
+    pub keys: Keys,
+    /// Its session; with no `listen` endpoint `tcp/127.0.0.1:0`.
+    pub net: NetConfig,
+    /// The hosted agents' radio (delay and loss on top of range).
+    pub radio: RadioConfig,
+    /// The agents to host ([`agents_of`] checks them).
+    pub ids: Vec<AgentId>,
+}
+
+/// `wanted`, checked: every id is one of the scenario's, none twice.
+pub fn agents_of(scenario: &Scenario, wanted: &[u32]) -> Result<Vec<AgentId>, PartError> {
+    let all = scenario.ids();
+    let mut mine = Vec::new();
+    for &n in wanted {
+        let id = AgentId(n);
+        if !all.contains(&id) {
+            let known: Vec<String> = all.iter().map(|i| i.0.to_string()).collect();
+            return Err(PartError::Setup(format!(
+                "scenario {} has no agent {n} (its agents: {})",
+                scenario.name,
+                known.join(", ")
+            )));
+        }
+        if mine.contains(&id) {
+            return Err(PartError::Setup(format!("agent {n} is given twice")));
+        }
+        mine.push(id);
+    }
+    if mine.is_empty() {
+        return Err(PartError::Setup("no agent to host".into()));
+    }
+    Ok(mine)
+}
+
+/// Runs the agent part until the world stops or `interrupt` fires.
+pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Result<(), PartError> {
+    let AgentPart {
+        scenario,
+        keys,
+        mut net,
+        radio,
+        ids: mine,
+    } = part;
+    let all = scenario.ids();
+    if net.listen.is_empty() {
+        net.listen = vec!["tcp/127.0.0.1:0".to_string()];
+    }
+    let session = net::open_session(&net)
+        .await
+        .map_err(|e| PartError::Setup(e.to_string()))?;
+    let mut config = HostConfig::new(keys.clone());
+    config.wait_deadline = HOST_WAIT_DEADLINE;
+    config.radio = radio;
+    let host = AgentHost::start(
+        session.clone(),
+        config,
+        scenario.plan.clone(),
+        scenario.config.clone(),
+        &mine,
+    )
+    .await
+    .map_err(|e| PartError::Setup(e.to_string()))?;
+    let names: Vec<String> = mine.iter().map(|i| i.0.to_string()).collect();
+    let names = names.join(", ");
+    if !host.wait_for_peers(&all, STARTUP).await {
+        tracing::warn!(
+            target: "baton::agent",
+            "agents {names}: not every agent seen within {} s; going on",
+            STARTUP.as_secs()
+        );
+    }
+    let mut ready = Vec::new();
+    for id in &mine {
+        let token = (session
+            .liveliness()
+            .declare_token(keys.ready(Role::Agent, id.0)))
+        .await
+        .map_err(|e| PartError::Setup(format!("declaring the ready token: {e}")))?;
+        ready.push(token);
+    }
+    tracing::info!(target: "baton::agent", agents = %names, "ready");
+    // The world's first tick, then its end.
+    let started = tokio::select! {
+        r = host.wait_for(STARTUP, |r| r.last_tick.is_some() || r.world_stopped) => r,
+        _ = interrupt.wait() => None,
+    };
+    let outcome = match started {
+        None if interrupt.is_set() => Err(PartError::Unfinished(format!(
+            "agents {names}: interrupted before the first tick"
+        ))),
+        None => Err(PartError::Unfinished(format!(
+            "agents {names}: no world tick within {} s",
+            STARTUP.as_secs()
+        ))),
+        Some(_) => {
+            let mut rx = host.watch();
+            let mut said = 0;
+            loop {
+                let report = rx.borrow_and_update().clone();
+                for (by, lost) in &report.lost_neighbors[said..] {
+                    tracing::warn!(
+                        target: "baton::agent",
+                        agent = by.0,
+                        neighbour = lost.0,
+                        "agent {}: neighbour {} lost (liveliness token gone); it is no longer waited for",
+                        by.0,
+                        lost.0
+                    );
+                }
+                said = report.lost_neighbors.len();
+                if report.world_stopped {
+                    break Ok(());
+                }
+                tokio::select! {
+                    changed = rx.changed() => if changed.is_err() { break Ok(()) },
+                    _ = interrupt.wait() => {
+                        break Err(PartError::Unfinished(format!("agents {names}: interrupted")))
+                    }
+                }
+            }
+        }
+    };
+    for token in ready {
+        let _ = token.undeclare().await;
+    }
+    let report = host.shutdown().await;
+    let _ = session.close().await;
+    outcome?;
+    let unfinished: Vec<String> = (report.agents.iter())
+        .filter(|(_, a)| !a.finished)
+        .map(|(id, a)| {
+            let (_, label) = scenario.plan.phase_label(a.phase);
+            format!("{} ({label})", id.0)
+        })
+        .collect();
+    if unfinished.is_empty() {
+        say(&format!("agents {names} finished; the world stopped"));
+        Ok(())
+    } else {
+        Err(PartError::Unfinished(format!(
+            "the world stopped before agents {} finished the plan",
+            unfinished.join(", ")
+        )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hosted_agents_must_be_the_scenarios_once_each() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        assert_eq!(
+            agents_of(&s, &[1, 3]).unwrap(),
+            vec![AgentId(1), AgentId(3)]
+        );
+        let e = agents_of(&s, &[9]).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(
+            e.to_string()
+                .contains("has no agent 9 (its agents: 1, 2, 3, 4, 5)"),
+            "{e}"
+        );
+        assert!(
+            agents_of(&s, &[2, 2])
+                .unwrap_err()
+                .to_string()
+                .contains("twice")
+        );
+        assert!(agents_of(&s, &[]).is_err());
+    }
+}

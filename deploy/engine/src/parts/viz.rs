@@ -1,0 +1,137 @@
+//! The viz part (`baton viz`): the Rerun bridge in a process of its own,
+//! joining a swarm that runs elsewhere.
+//!
+//! It opens its session (listening on `tcp/127.0.0.1:0` by default, so
+//! agents reach it through gossip), builds the scenario's scene (same name
+//! and seed as the other parts), starts the bridge (subscribers, then
+//! `baton/S/alive/viz/<id>`) and says `recording to <target>`. Once it has
+//! heard the world (the world part's `baton/S/ready/world/0`, declared
+//! while it waits for its parts, or the node's `alive/world/0`) and the
+//! liveliness of every agent it declares `baton/S/ready/viz/<id>` and says
+//! `ready`: the world part's
+//! `wait_for_viz` N waits for N such tokens before its first tick, so a
+//! bridge started first records the whole run. It stops when the world's
+//! token goes away (the run ended), or when interrupted; then it flushes
+//! the recording and says the bridge's counters and how to open the file.
+
+use super::{Interrupt, PartError, STARTUP, Say};
+use crate::recording::{Recorder, how_to_open, scene_of};
+use crate::scenario::Scenario;
+use mission_kit::AgentId;
+use net::NetConfig;
+use std::collections::BTreeSet;
+use tokio::sync::mpsc;
+use viz::{BridgeOptions, Target};
+use wire::{Keys, Role, Topic};
+use zenoh::sample::SampleKind;
+
+/// What the viz part runs.
+#[derive(Clone, Debug)]
+pub struct VizPart {
+    pub scenario: Scenario,
+    pub keys: Keys,
+    /// Its session; with no `listen` endpoint `tcp/127.0.0.1:0`.
+    pub net: NetConfig,
+    /// Where to record.
+    pub target: Target,
+    /// This bridge's id in its tokens (several bridges may record a swarm).
+    pub viz_id: u32,
+}
+
+/// Runs the viz part until the world's token goes or `interrupt` fires.
+pub async fn run(part: VizPart, say: Say<'_>, mut interrupt: Interrupt) -> Result<(), PartError> {
+    let VizPart {
+        scenario,
+        keys,
+        mut net,
+        target,
+        viz_id,
+    } = part;
+    let setup = PartError::Setup;
+    if net.listen.is_empty() {
+        net.listen = vec!["tcp/127.0.0.1:0".to_string()];
+    }
+    let session = net::open_session(&net)
+        .await
+        .map_err(|e| setup(e.to_string()))?;
+    let options = BridgeOptions {
+        id: viz_id,
+        ..BridgeOptions::default()
+    };
+    let shown = target.to_string();
+    let recorder = Recorder::start(&session, &keys, scene_of(&scenario), target, options)
+        .await
+        .map_err(setup)?;
+
+    // Whom we hear: the world's and the agents' tokens (alive, and the
+    // world part's ready token, declared while it waits for its parts).
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let parse_keys = keys.clone();
+    let tokens = (session.liveliness().declare_subscriber(keys.everything()))
+        .history(true)
+        .callback(move |s| {
+            let up = s.kind() == SampleKind::Put;
+            if let Some(topic) = parse_keys.parse(s.key_expr().as_str()) {
+                let _ = tx.send((topic, up));
+            }
+        })
+        .await
+        .map_err(|e| setup(format!("subscribing to liveliness: {e}")))?;
+    say(&format!("recording to {shown}"));
+
+    let robots: BTreeSet<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
+    let mut agents = BTreeSet::new();
+    // The world's node is alive (its token going means the run ended), and
+    // the world was heard at all (its part's ready token, or the node's).
+    let mut world_seen = false;
+    let mut world_heard = false;
+    let mut ready = None;
+    let until = tokio::time::Instant::now() + STARTUP;
+    let outcome = loop {
+        tokio::select! {
+            t = rx.recv() => match t {
+                Some((Topic::Alive(Role::World, _), up)) => {
+                    if up {
+                        world_seen = true;
+                        world_heard = true;
+                    } else if world_seen {
+                        break Ok(());
+                    }
+                }
+                Some((Topic::Ready(Role::World, _), true)) => world_heard = true,
+                Some((Topic::Alive(Role::Agent, id), up)) => {
+                    if up { agents.insert(AgentId(id)); } else { agents.remove(&AgentId(id)); }
+                }
+                Some(_) => {}
+                None => break Ok(()),
+            },
+            _ = tokio::time::sleep_until(until), if !world_heard => {
+                break Err(PartError::Unfinished(format!("no world of swarm {} heard within {} s", keys.swarm(), STARTUP.as_secs())));
+            }
+            _ = interrupt.wait() => break Err(PartError::Unfinished("interrupted".to_string())),
+        }
+        if ready.is_none() && world_heard && robots.is_subset(&agents) {
+            let token = (session
+                .liveliness()
+                .declare_token(keys.ready(Role::Viz, viz_id)))
+            .await
+            .map_err(|e| setup(format!("declaring the ready token: {e}")))?;
+            ready = Some(token);
+            say("ready");
+        }
+    };
+    let _ = tokens.undeclare().await;
+    if let Some(token) = ready {
+        let _ = token.undeclare().await;
+    }
+    let (report, target) = recorder.finish().await;
+    let _ = session.close().await;
+    say(&report.line());
+    if let Some(e) = &report.flush_error {
+        return Err(PartError::Unfinished(format!(
+            "flushing the recording failed: {e}"
+        )));
+    }
+    say(&how_to_open(&target));
+    outcome
+}

@@ -1,0 +1,321 @@
+//! The swarm over Zenoh in one process: `baton run`'s default transport.
+//!
+//! [`run`] builds the scenario's rapier world ([`Scenario::world`]), opens
+//! the world's session listening on a free `tcp/127.0.0.1` port, and one
+//! [`AgentHost`] per agent, each on its own session connecting to the
+//! world's endpoint (gossip makes the hosts peers of each other). Once
+//! every host sees every agent's token, the [`WorldNode`] starts (so no
+//! host misses tick 0) and runs in lockstep ([`Clock::Lockstep`]:
+//! deterministic, as fast as the CPU allows) or on the wall clock
+//! ([`Clock::Realtime`]).
+//!
+//! The swarm's name and the world's endpoint are announced first
+//! ([`RunEvent::Swarm`]), so a `baton viz` or the Python listener can
+//! attach. The run's books are kept by a [`Collector`] from the world's
+//! tick reports and the agents' states and telemetry, heard (and decoded,
+//! garbage counted) on the world's session. The run ends when every agent
+//! is past its plan (as those states say) or after `max_time` simulated
+//! seconds; then the world is stopped, the hosts are shut down and their
+//! counters go into the report's `messages`. With a recording target the
+//! Rerun bridge ([`crate::recording`]) listens on the world's session as
+//! well, from before the first tick, and its counters go into the report's
+//! `recording`.
+
+use crate::books::Collector;
+use crate::options::{Clock, RunError, RunOptions};
+use crate::recording::{Recorder, scene_of};
+use crate::report::{MessageCounters, RadioSettings, RecordingSummary, RunEvent, RunReport};
+use crate::scenario::{Scenario, default_swarm_name};
+use agent::node::{AgentHost, HostConfig, HostReport};
+use mission_kit::AgentId;
+use net::{NetConfig, free_loopback_endpoint, open_session};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+use tokio::sync::mpsc;
+use wire::{AgentState, DecodeCounters, Keys, Telemetry};
+use world::{NodeOptions, TickReport, WorldNode, WorldRunSummary};
+
+/// How long hosts wait to see each other, and the world waits for them.
+const STARTUP: Duration = Duration::from_secs(20);
+/// How long, after the world stopped, to wait for messages still in flight.
+const DRAIN: Duration = Duration::from_secs(2);
+/// Lockstep deadlines: generous, so that a deadline step (which would make
+/// the run depend on the machine's load) never happens on a sane machine.
+pub const HOST_WAIT_DEADLINE: Duration = Duration::from_secs(2);
+pub const WORLD_DEADLINE: Duration = Duration::from_secs(4);
+
+/// A swarm name no other run in this process (or another) uses:
+/// [`default_swarm_name`], the process id and a counter.
+fn swarm_name(scenario: &str) -> String {
+    static RUNS: AtomicU64 = AtomicU64::new(0);
+    let n = RUNS.fetch_add(1, Ordering::Relaxed);
+    format!(
+        "{}-{}-{n}",
+        default_swarm_name(scenario),
+        std::process::id()
+    )
+}
+
+/// What reaches the run's loop.
+enum Input {
+    Tick(TickReport),
+    State(Vec<u8>),
+    Telemetry(Vec<u8>),
+}
+
+/// What listens on the world's session for the books.
+struct Monitor {
+    subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Monitor {
+    /// Subscribes to every agent's states and telemetry before any agent
+    /// exists, so it hears seq 0.
+    async fn start(
+        session: &zenoh::Session,
+        keys: &Keys,
+        tx: &mpsc::UnboundedSender<Input>,
+    ) -> Result<Monitor, RunError> {
+        let t = tx.clone();
+        let states = (session.declare_subscriber(keys.all_agent_states()))
+            .callback(move |s| {
+                let _ = t.send(Input::State(s.payload().to_bytes().into_owned()));
+            })
+            .await
+            .map_err(RunError::setup("subscribing to agent states"))?;
+        let t = tx.clone();
+        let telemetry = (session.declare_subscriber(keys.all_agent_telemetry()))
+            .callback(move |s| {
+                let _ = t.send(Input::Telemetry(s.payload().to_bytes().into_owned()));
+            })
+            .await
+            .map_err(RunError::setup("subscribing to telemetry"))?;
+        Ok(Monitor {
+            subscribers: vec![states, telemetry],
+        })
+    }
+
+    async fn close(self) {
+        for s in self.subscribers {
+            let _ = s.undeclare().await;
+        }
+    }
+}
+
+/// Runs `scenario` over Zenoh on loopback, calling `on_event` for every
+/// team phase change in tick order. Needs a multi-threaded tokio runtime.
+pub async fn run(
+    scenario: &Scenario,
+    options: &RunOptions,
+    on_event: &mut (dyn FnMut(RunEvent<'_>) + Send),
+) -> Result<RunReport, RunError> {
+    let dt = options.dt;
+    let wall = Instant::now();
+    let ids: Vec<AgentId> = scenario.ids();
+    let world = (scenario.world(dt)).map_err(RunError::setup("the scenario's world"))?;
+    let keys = Keys::new(&swarm_name(&scenario.name)).map_err(RunError::setup("swarm keys"))?;
+    let endpoint = free_loopback_endpoint().map_err(RunError::setup("world endpoint"))?;
+    let session = open_session(&NetConfig::listening_on(&endpoint))
+        .await
+        .map_err(RunError::setup("world session"))?;
+    on_event(RunEvent::Swarm {
+        name: keys.swarm(),
+        endpoint: &endpoint,
+    });
+
+    let (tx, mut rx) = mpsc::unbounded_channel();
+    let monitor = Monitor::start(&session, &keys, &tx).await?;
+    let recorder = match &options.recording {
+        Some(target) => Some(
+            Recorder::start(
+                &session,
+                &keys,
+                scene_of(scenario),
+                target.clone(),
+                Default::default(),
+            )
+            .await
+            .map_err(RunError::Setup)?,
+        ),
+        None => None,
+    };
+
+    let mut host_config = HostConfig::new(keys.clone());
+    host_config.radio = options.radio;
+    let mut node_options = NodeOptions::lockstep().with_startup_timeout(STARTUP);
+    match options.clock {
+        Clock::Lockstep => {
+            host_config.wait_deadline = HOST_WAIT_DEADLINE;
+            node_options = node_options.with_deadline(WORLD_DEADLINE);
+        }
+        Clock::Realtime => node_options.clock = NodeOptions::realtime().clock,
+    }
+    let mut hosts = Vec::with_capacity(ids.len());
+    let mut sessions = vec![session.clone()];
+    for &id in &ids {
+        let s = open_session(&NetConfig::loopback_connecting_to(&endpoint))
+            .await
+            .map_err(RunError::setup("agent session"))?;
+        sessions.push(s.clone());
+        let host = AgentHost::start(
+            s,
+            host_config.clone(),
+            scenario.plan.clone(),
+            scenario.config.clone(),
+            &[id],
+        )
+        .await
+        .map_err(RunError::setup("agent host"))?;
+        hosts.push(host);
+    }
+    for host in &hosts {
+        if !host.wait_for_peers(&ids, STARTUP).await {
+            return Err(RunError::Setup(format!(
+                "agent {} did not see every agent within {} s",
+                host.ids()[0].0,
+                STARTUP.as_secs()
+            )));
+        }
+    }
+
+    let mut node = WorldNode::new(world, keys, session.clone(), node_options);
+    let t = tx;
+    node.on_tick(move |r| {
+        let _ = t.send(Input::Tick(r.clone()));
+    });
+    let stop = node.stop_handle();
+    let mut world_task = tokio::spawn(node.run(Some(options.max_ticks())));
+    let mut summary: Option<WorldRunSummary> = None;
+    let mut books = Collector::new(scenario);
+    let mut decode = DecodeCounters::default();
+    let mut world_error = None;
+    while books.end().is_none() {
+        let input = if summary.is_some() || world_error.is_some() {
+            // The world is done: take what is still in flight.
+            match tokio::time::timeout(DRAIN, rx.recv()).await {
+                Ok(Some(input)) => input,
+                _ => break,
+            }
+        } else {
+            tokio::select! {
+                input = rx.recv() => match input {
+                    Some(input) => input,
+                    None => break,
+                },
+                done = &mut world_task => {
+                    (summary, world_error) = world_ended(done);
+                    continue;
+                }
+            }
+        };
+        match input {
+            Input::Tick(r) => books.tick(r),
+            Input::State(b) => {
+                if let Some(s) = decode.decode::<AgentState>(&b) {
+                    books.state(&s);
+                }
+            }
+            Input::Telemetry(b) => {
+                if let Some(t) = decode.decode::<Telemetry>(&b) {
+                    books.telemetry(&t);
+                }
+            }
+        }
+        let counted = books.ticks();
+        for e in books.advance() {
+            on_event(RunEvent::Team(&e));
+        }
+        if books.ticks() > counted {
+            on_event(RunEvent::Progress {
+                time: books.ticks() as f64 * dt,
+            });
+        }
+        if summary.as_ref().is_some_and(|s| books.ticks() >= s.ticks) {
+            break;
+        }
+    }
+    stop.stop();
+    if summary.is_none() && world_error.is_none() {
+        (summary, world_error) = world_ended(world_task.await);
+    }
+    let mut reports = Vec::with_capacity(hosts.len());
+    for host in hosts {
+        reports.push(host.shutdown().await);
+    }
+    let recorded = match recorder {
+        Some(r) => Some(r.finish().await),
+        None => None,
+    };
+    monitor.close().await;
+    for s in sessions {
+        let _ = s.close().await;
+    }
+    if let Some(e) = world_error {
+        return Err(RunError::Setup(format!("the world node failed: {e}")));
+    }
+    let Some(summary) = summary else {
+        return Err(RunError::Setup(
+            "the world node ended without a summary".into(),
+        ));
+    };
+    let solver_faults: BTreeMap<AgentId, u64> = (reports.iter())
+        .flat_map(|r| r.agents.iter().map(|(&id, a)| (id, a.filter.solver_faults)))
+        .collect();
+    let mut report = books.finish(
+        dt,
+        wall.elapsed().as_secs_f64(),
+        &solver_faults,
+        options.report_name(),
+    );
+    report.messages = Some(messages(&summary, &reports, decode));
+    report.radio = Some(RadioSettings {
+        delay_min: options.radio.delay_min,
+        delay_max: options.radio.delay_max,
+        loss: options.radio.loss,
+    });
+    report.recording = recorded.map(|(r, target)| RecordingSummary::new(&r, &target));
+    Ok(report)
+}
+
+/// The world task's end: its summary, or what went wrong.
+pub(crate) fn world_ended(
+    done: Result<Result<WorldRunSummary, world::node::NodeError>, tokio::task::JoinError>,
+) -> (Option<WorldRunSummary>, Option<String>) {
+    match done {
+        Ok(Ok(s)) => (Some(s), None),
+        Ok(Err(e)) => (None, Some(e.to_string())),
+        Err(e) => (None, Some(e.to_string())),
+    }
+}
+
+fn messages(
+    world: &WorldRunSummary,
+    hosts: &[HostReport],
+    monitor: DecodeCounters,
+) -> MessageCounters {
+    let mut m = MessageCounters {
+        world_ticks: world.ticks,
+        world_commands_received: world.decode.received,
+        world_commands_accepted: world.commands.accepted,
+        world_commands_ignored: world.commands.ignored(),
+        world_commands_dropped: world.decode.dropped(),
+        world_deadline_steps: world.deadline_steps,
+        world_missed_answers: world.missed_answers,
+        realtime_skipped: world.realtime_skipped,
+        monitor_received: monitor.received,
+        monitor_dropped: monitor.dropped(),
+        ..MessageCounters::default()
+    };
+    for h in hosts {
+        let radio = h.radio_total();
+        m.host_received += h.decode.received;
+        m.host_dropped += h.decode.dropped();
+        m.radio_sent += radio.sent;
+        m.radio_delivered += radio.delivered;
+        m.radio_lost += radio.lost;
+        m.radio_out_of_range += radio.out_of_range;
+        m.host_deadline_waits += h.deadline_waits;
+    }
+    m
+}

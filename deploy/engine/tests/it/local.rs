@@ -1,0 +1,102 @@
+//! `--transport local`: the world and the agents' own code in one loop.
+//!
+//! 1. It is the Zenoh lockstep run without the wire: for robotarium-5 the
+//!    two reports agree on everything but transport, timing and message
+//!    counters (same events, switches, transitions, distances, contacts),
+//!    bit for bit.
+//! 2. securing-a-building runs to the end for ten seeds: no collision, no
+//!    contact, no connectivity violation, the subject in the safe zone,
+//!    two robots in the target building and six at the base. (How fast it
+//!    runs is measured by the `real_time` benchmark, not asserted here.)
+
+use engine::{RunOptions, RunReport, Transport, scenario};
+
+fn comparable(mut r: RunReport) -> RunReport {
+    r.transport = String::new();
+    r.radio = None;
+    r.real_time_factor = 0.0;
+    r.deterministic_part()
+}
+
+#[test]
+fn local_lockstep_equals_zenoh_lockstep() {
+    let scenario = scenario::build("robotarium-5", 3).unwrap();
+    let options = RunOptions::for_scenario(&scenario);
+    let zenoh = engine::run(&scenario, &options, &mut |_| {}).unwrap();
+    let local = options.clone().with_transport(Transport::Local);
+    let here = engine::run(&scenario, &local, &mut |_| {}).unwrap();
+    assert_eq!(here.transport, "local-lockstep");
+    assert!(here.finished && here.collision_ticks == 0);
+    assert!(here.messages.is_none());
+    assert_eq!(comparable(here.clone()), comparable(zenoh.clone()));
+    println!(
+        "robotarium-5: local {:.1}x real time, zenoh lockstep {:.1}x",
+        here.real_time_factor, zenoh.real_time_factor
+    );
+    // And again: the same seed gives the same run.
+    let again = engine::run(&scenario, &local, &mut |_| {}).unwrap();
+    assert_eq!(comparable(again), comparable(here));
+}
+
+/// securing-a-building for ten seeds, each of the three candidate targets
+/// among them.
+#[test]
+fn securing_a_building_completes_for_ten_seeds() {
+    let mut targets = std::collections::BTreeSet::new();
+    for seed in 0..10 {
+        let scenario = scenario::build("securing-a-building", seed).unwrap();
+        let options = RunOptions::for_scenario(&scenario).with_transport(Transport::Local);
+        let r = engine::run(&scenario, &options, &mut |_| {})
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        assert!(r.finished, "seed {seed}");
+        assert_eq!(r.collision_ticks, 0, "seed {seed}");
+        assert_eq!(r.connectivity_violations, 0, "seed {seed}");
+        assert_eq!(
+            (r.relaxed, r.braked, r.solver_faults),
+            (0, 0, 0),
+            "seed {seed}"
+        );
+        let world = r.world.expect("the local run has the rapier world");
+        assert_eq!((world.robot_robot, world.robot_wall), (0, 0), "seed {seed}");
+        let m = r
+            .mission
+            .as_ref()
+            .expect("a plan on a map reports its mission");
+        targets.insert(m.target.clone());
+        assert!(m.first_sighting.contains_key("target"), "seed {seed}");
+        assert!(m.first_sighting.contains_key("subject"), "seed {seed}");
+        assert!(
+            m.subject_in_safe_zone,
+            "seed {seed}: subject at {:?}",
+            m.subject_final
+        );
+        assert_eq!(m.robots_in_target.len(), 2, "seed {seed}: {m:?}");
+        assert_eq!(m.robots_at_base.len(), 6, "seed {seed}: {m:?}");
+        let names: Vec<&str> = m.phases.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["FIND", "ISOLATE", "RESCUE", "FOLLOW-THROUGH"]);
+        for p in &m.phases {
+            let (Some(a), Some(b)) = (p.start, p.end) else {
+                panic!("seed {seed}: phase {} has no start or end", p.name)
+            };
+            assert!(a <= b && b <= r.sim_time + 1e-9, "seed {seed}: {p:?}");
+        }
+        // Each agent ran every stage (its timeline has a span per stage).
+        for t in &r.timelines {
+            assert_eq!(
+                t.behaviors.len(),
+                scenario.plan.len(),
+                "seed {seed}, agent {}",
+                t.id
+            );
+        }
+        println!(
+            "seed {seed}: target {}, {:.1} s simulated, {:.1}x real time",
+            m.target, r.sim_time, r.real_time_factor
+        );
+    }
+    assert_eq!(
+        targets.len(),
+        3,
+        "the seeds cover every candidate: {targets:?}"
+    );
+}

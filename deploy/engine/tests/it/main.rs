@@ -1,0 +1,18 @@
+//! The engine's integration tests, one binary (one link of Zenoh and
+//! Rerun): scenarios run end to end on each transport.
+//!
+//! - `robotarium_5`: the kinematic transport, safety, connectivity and the
+//!   formation's assembly; a short time limit ends in a partial report.
+//! - `local`: the local transport equals Zenoh lockstep bit for bit;
+//!   securing-a-building completes for ten seeds.
+//! - `keeps`: Section IV-B's extra constraints in a run.
+//! - `swarm_run`: the Zenoh transport in lockstep (reproducible) and real
+//!   time, and with the paper's radio delay and loss.
+//! - `golden`: the deterministic part of robotarium-5's and
+//!   securing-a-building's reports equals the recorded one.
+
+mod golden;
+mod keeps;
+mod local;
+mod robotarium_5;
+mod swarm_run;

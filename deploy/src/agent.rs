@@ -1,0 +1,85 @@
+//! `baton agent`: one Zenoh session hosting some of a scenario's agents.
+//!
+//! `--id N` (repeatable) or `--ids A..B` (A inclusive, B exclusive: `0..5`
+//! is agents 0 to 4; `A..=B` includes B) pick the agents; ids the scenario
+//! does not have are rejected before anything runs.
+
+use crate::options::{NetOpts, RadioOpts, ScenarioOpts};
+use crate::parts;
+use clap::Args;
+use engine::parts::PartError;
+use engine::parts::agent::{self, AgentPart, agents_of};
+use std::process::ExitCode;
+
+#[derive(Args, Clone, Debug)]
+pub struct AgentArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioOpts,
+    #[command(flatten)]
+    pub net: NetOpts,
+    #[command(flatten)]
+    pub radio: RadioOpts,
+    /// An agent to host (repeatable).
+    #[arg(long, value_name = "N", required_unless_present = "ids")]
+    pub id: Vec<u32>,
+    /// A range of agents to host: A..B (B excluded) or A..=B.
+    #[arg(long, value_name = "A..B", conflicts_with = "id")]
+    pub ids: Option<String>,
+}
+
+/// Parses `A..B` (B excluded) or `A..=B` (B included).
+pub fn parse_range(text: &str) -> Result<Vec<u32>, String> {
+    let bad = || format!("--ids {text:?}: expected A..B (B excluded) or A..=B");
+    let (a, b, inclusive) = match text.split_once("..=") {
+        Some((a, b)) => (a, b, true),
+        None => {
+            let (a, b) = text.split_once("..").ok_or_else(bad)?;
+            (a, b, false)
+        }
+    };
+    let a: u32 = a.trim().parse().map_err(|_| bad())?;
+    let b: u32 = b.trim().parse().map_err(|_| bad())?;
+    let ids: Vec<u32> = if inclusive {
+        (a..=b).collect()
+    } else {
+        (a..b).collect()
+    };
+    if ids.is_empty() {
+        return Err(format!("--ids {text:?} is empty"));
+    }
+    Ok(ids)
+}
+
+/// Runs `baton agent`; returns the process's exit code.
+pub fn main(args: AgentArgs) -> ExitCode {
+    parts::block_on("agent", |interrupt| async move {
+        let (scenario, keys) = args.scenario.build()?;
+        let wanted = match &args.ids {
+            Some(range) => parse_range(range).map_err(PartError::Setup)?,
+            None => args.id.clone(),
+        };
+        let ids = agents_of(&scenario, &wanted)?;
+        let radio = (args.radio.to_config(args.scenario.seed)).map_err(PartError::Setup)?;
+        let part = AgentPart {
+            scenario,
+            keys,
+            net: args.net.to_net(),
+            radio,
+            ids,
+        };
+        agent::run(part, &parts::stdout, interrupt).await
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_range;
+
+    #[test]
+    fn ranges_exclude_or_include_the_end() {
+        assert_eq!(parse_range("0..3").unwrap(), vec![0, 1, 2]);
+        assert_eq!(parse_range("2..=3").unwrap(), vec![2, 3]);
+        assert!(parse_range("3..3").is_err());
+        assert!(parse_range("a..3").is_err());
+    }
+}

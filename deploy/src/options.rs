@@ -1,0 +1,192 @@
+//! Flags that several subcommands share, and their translation into the
+//! engine's types.
+
+use clap::Args;
+use engine::Scenario;
+use engine::parts::{PartError, swarm_keys};
+use net::NetConfig;
+use std::path::PathBuf;
+use viz::Target;
+use wire::Keys;
+
+/// Zenoh options every part takes.
+#[derive(Args, Clone, Debug, Default)]
+pub struct NetOpts {
+    /// Zenoh endpoint to listen on (repeatable), e.g. tcp/0.0.0.0:7447.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Zenoh endpoint to connect to (repeatable), e.g. the world's or a
+    /// router's: tcp/192.168.1.10:7447.
+    #[arg(long, value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// A Zenoh JSON5 config file to start from (--listen/--connect are
+    /// added to it).
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+}
+
+impl NetOpts {
+    pub fn to_net(&self) -> NetConfig {
+        NetConfig {
+            listen: self.listen.clone(),
+            connect: self.connect.clone(),
+            config_file: self.zenoh_config.clone(),
+            ..NetConfig::default()
+        }
+    }
+}
+
+/// The paper's communication imperfections (Section V's robustness test),
+/// applied by each agent's radio to what it hears from neighbours: a
+/// uniformly distributed delay and independent packet loss. Range (the
+/// world's link graph) always applies. `baton run` and `baton agent` take
+/// them; the seed is `--seed`, mixed with each agent's id.
+#[derive(Args, Clone, Debug, Default)]
+pub struct RadioOpts {
+    /// Smallest delay added to a neighbour's message (s of sim time).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.0)]
+    pub delay_min: f64,
+    /// Largest delay added to a neighbour's message (s of sim time);
+    /// delays are uniform in [--delay-min, --delay-max].
+    #[arg(long, value_name = "SECONDS")]
+    pub delay_max: Option<f64>,
+    /// Probability that a neighbour's message is lost, in [0, 1).
+    #[arg(long, value_name = "P", default_value_t = 0.0)]
+    pub loss: f64,
+}
+
+impl RadioOpts {
+    /// The radio these options describe, or an error naming the flag.
+    pub fn to_config(&self, seed: u64) -> Result<agent::radio::RadioConfig, String> {
+        let delay_max = self.delay_max.unwrap_or(self.delay_min);
+        if !(self.delay_min >= 0.0 && self.delay_min.is_finite()) {
+            return Err(format!(
+                "--delay-min must be a finite number ≥ 0 s, got {}",
+                self.delay_min
+            ));
+        }
+        if !(delay_max >= self.delay_min && delay_max.is_finite()) {
+            return Err(format!(
+                "--delay-max must be finite and ≥ --delay-min ({} s), got {delay_max}",
+                self.delay_min
+            ));
+        }
+        if !(0.0..1.0).contains(&self.loss) {
+            return Err(format!("--loss must be in [0, 1), got {}", self.loss));
+        }
+        let config = agent::radio::RadioConfig {
+            delay_min: self.delay_min,
+            delay_max,
+            loss: self.loss,
+            seed,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+}
+
+/// Scenario options every part takes.
+#[derive(Args, Clone, Debug)]
+pub struct ScenarioOpts {
+    /// The scenario's name (e.g. robotarium-5) or a plan file (.toml).
+    pub scenario: String,
+    /// Seed of the scenario's random start (must match across parts).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// The swarm's name (default: the scenario's name; must match across
+    /// parts).
+    #[arg(long, value_name = "NAME")]
+    pub swarm: Option<String>,
+}
+
+impl ScenarioOpts {
+    /// The scenario and its swarm's keys, or a set-up error listing the
+    /// known scenarios.
+    pub fn build(&self) -> Result<(Scenario, Keys), PartError> {
+        let scenario = build_scenario(&self.scenario, self.seed).map_err(PartError::Setup)?;
+        let keys = swarm_keys(&scenario, self.swarm.as_deref())?;
+        Ok((scenario, keys))
+    }
+}
+
+/// The scenario `name` with `seed`, or an error that lists the known ones.
+pub fn build_scenario(name: &str, seed: u64) -> Result<Scenario, String> {
+    engine::build(name, seed).map_err(|e| {
+        let known: Vec<String> = (engine::SCENARIOS.iter())
+            .map(|s| format!("  {:<20} {}", s.name, s.summary))
+            .collect();
+        match e {
+            engine::ScenarioError::Unknown { .. } => format!("{e}\n{}", known.join("\n")),
+            other => other.to_string(),
+        }
+    })
+}
+
+/// Where `baton run` records (one of these, or the default file).
+#[derive(Args, Clone, Debug, Default)]
+pub struct RecordOpts {
+    /// Save the Rerun recording to this file (default: <scenario>.rrd).
+    #[arg(long, value_name = "FILE.rrd", group = "recording")]
+    pub save: Option<PathBuf>,
+    /// Start a Rerun viewer and stream to it (`rerun` on the PATH).
+    #[arg(long, group = "recording")]
+    pub spawn: bool,
+    /// Stream to a running Rerun viewer, e.g. rerun+http://127.0.0.1:9876/proxy.
+    #[arg(long, value_name = "URL", group = "recording")]
+    pub viewer: Option<String>,
+    /// Do not record.
+    #[arg(long, group = "recording")]
+    pub no_recording: bool,
+}
+
+impl RecordOpts {
+    /// The target, `None` with `--no-recording`.
+    pub fn target(&self, scenario: &str) -> Option<Target> {
+        if self.no_recording {
+            None
+        } else if self.spawn {
+            Some(Target::Spawn)
+        } else if let Some(url) = &self.viewer {
+            Some(Target::Connect(url.clone()))
+        } else {
+            Some(match &self.save {
+                Some(path) => Target::Save(path.clone()),
+                None => engine::recording::default_target(scenario),
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_target_is_a_file_named_after_the_scenario() {
+        let opts = RecordOpts::default();
+        assert_eq!(
+            opts.target("robotarium-5"),
+            Some(Target::Save("robotarium-5.rrd".into()))
+        );
+        let none = RecordOpts {
+            no_recording: true,
+            ..RecordOpts::default()
+        };
+        assert_eq!(none.target("x"), None);
+    }
+
+    #[test]
+    fn radio_flags_are_checked_by_name() {
+        let bad = RadioOpts {
+            loss: 1.5,
+            ..RadioOpts::default()
+        };
+        assert!(bad.to_config(0).unwrap_err().contains("--loss"));
+        let slow = RadioOpts {
+            delay_min: 0.1,
+            delay_max: Some(0.05),
+            ..RadioOpts::default()
+        };
+        assert!(slow.to_config(0).unwrap_err().contains("--delay-max"));
+    }
+}

@@ -1,0 +1,179 @@
+//! `baton run`: a scenario to the end of its plan, with a summary.
+
+use crate::logging::{Progress, say};
+use crate::options::{RadioOpts, RecordOpts, build_scenario};
+use clap::{Args, ValueEnum};
+use engine::recording::how_to_open;
+use engine::{Clock, RunEvent, RunOptions, Transport};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// What carries the swarm (see `engine::Transport`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TransportArg {
+    /// The world node and one agent host per agent as Zenoh peers on
+    /// 127.0.0.1, all in this process (recorded by default).
+    Zenoh,
+    /// No network: the same world (rapier2d, walls, sensors, subject) and
+    /// agent code stepped in one loop in lockstep; the fastest faithful
+    /// run; no message counters, not recorded.
+    Local,
+    /// No network, no physics: the agents' brains in one loop with Euler
+    /// integration and a range radio (no walls, sensors or contacts).
+    #[value(alias = "inproc")]
+    Kinematic,
+}
+
+impl From<TransportArg> for Transport {
+    fn from(t: TransportArg) -> Transport {
+        match t {
+            TransportArg::Zenoh => Transport::Zenoh,
+            TransportArg::Local => Transport::Local,
+            TransportArg::Kinematic => Transport::Kinematic,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The scenario's name (e.g. robotarium-5) or a plan file (.toml).
+    pub scenario: String,
+    /// Seed of the scenario's random start.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Also write the report as JSON to this file.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// Time step in seconds (default: the scenario's).
+    #[arg(long, value_name = "SECONDS")]
+    pub dt: Option<f64>,
+    /// Give up after this much simulated time (default: the scenario's).
+    #[arg(long, value_name = "SECONDS")]
+    pub max_time: Option<f64>,
+    /// What carries the swarm.
+    #[arg(long, value_enum, default_value_t = TransportArg::Zenoh)]
+    pub transport: TransportArg,
+    /// Zenoh: step the world when every agent answered (the default).
+    #[arg(long, conflicts_with = "realtime")]
+    pub lockstep: bool,
+    /// Zenoh: step the world every dt of wall time (sim time = wall time).
+    #[arg(long)]
+    pub realtime: bool,
+    #[command(flatten)]
+    pub radio: RadioOpts,
+    /// Rerun recording (Zenoh runs): by default saved to <scenario>.rrd.
+    #[command(flatten)]
+    pub record: RecordOpts,
+}
+
+fn write_report(path: &std::path::Path, json: &str) -> Result<(), String> {
+    // Written beside and renamed, so a reader never sees half a report.
+    let partial = path.with_extension("json.partial");
+    std::fs::write(&partial, json)
+        .and_then(|()| std::fs::rename(&partial, path))
+        .map_err(|e| format!("cannot write the report to {}: {e}", path.display()))
+}
+
+/// Runs `baton run`; returns the exit code (0 finished, 1 not finished or
+/// the report could not be written, 2 bad arguments or set-up failure).
+pub fn main(args: RunArgs) -> ExitCode {
+    let fail = |msg: String, code: u8| {
+        eprintln!("baton: {msg}");
+        ExitCode::from(code)
+    };
+    let scenario = match build_scenario(&args.scenario, args.seed) {
+        Ok(s) => s,
+        Err(e) => return fail(e, 2),
+    };
+    let radio = match args.radio.to_config(args.seed) {
+        Ok(r) => r,
+        Err(e) => return fail(e, 2),
+    };
+    let transport = Transport::from(args.transport);
+    let mut options = RunOptions::for_scenario(&scenario).with_transport(transport);
+    options.dt = args.dt.unwrap_or(options.dt);
+    options.max_time = args.max_time.unwrap_or(options.max_time);
+    options.radio = radio;
+    if args.realtime {
+        options.clock = Clock::Realtime;
+    }
+    let target = args.record.target(&scenario.name);
+    if transport == Transport::Zenoh {
+        options.recording = target.clone();
+    } else if target.is_some() && !args.record.no_recording {
+        say("(only --transport zenoh is recorded: the Rerun bridge listens on Zenoh)");
+    }
+    if let Err(e) = options.check() {
+        return fail(e.to_string(), 2);
+    }
+    let how = match (transport, options.clock) {
+        (Transport::Kinematic, _) => "kinematic, in one loop",
+        (Transport::Local, _) => "world and agents in one loop, lockstep",
+        (Transport::Zenoh, Clock::Lockstep) => "zenoh on 127.0.0.1, lockstep",
+        (Transport::Zenoh, Clock::Realtime) => "zenoh on 127.0.0.1, real time",
+    };
+    let r = &options.radio;
+    let radio_note = if r.delay_max > 0.0 || r.loss > 0.0 {
+        format!(
+            ", radio delay U[{}, {}] s, loss {}",
+            r.delay_min, r.delay_max, r.loss
+        )
+    } else {
+        String::new()
+    };
+    say(&format!(
+        "baton run {} (seed {}, dt {} s, max time {} s, {} robots, {how}{radio_note})",
+        scenario.name,
+        scenario.seed,
+        options.dt,
+        options.max_time,
+        scenario.start.len()
+    ));
+    let mut progress = Progress::new(options.max_time);
+    let phases = scenario.clone();
+    let outcome = engine::run(&scenario, &options, &mut |event| {
+        match event {
+        RunEvent::Team(e) => {
+            if e.mode == "assemble"
+                && e.entry != engine::report::Entry::Last
+                && let Some(phase) = phases.phase_starting_at(e.k)
+            {
+                progress.println(&format!("[{:8.3} s] ===== phase {phase} =====", e.time));
+                progress.phase(phase);
+            }
+            progress.println(&e.line());
+        }
+        RunEvent::Progress { time } => progress.time(time),
+        RunEvent::Swarm { name, endpoint } => progress.println(&format!(
+            "swarm {name} on {endpoint} (attach: baton viz {} --seed {} --swarm {name} --connect {endpoint})",
+            phases.name, phases.seed
+        )),
+    }
+    });
+    progress.finish();
+    let report = match outcome {
+        Ok(r) => r,
+        Err(e) => return fail(e.to_string(), 2),
+    };
+    say(&report.summary());
+    if let (Some(target), Some(r)) = (&options.recording, &report.recording) {
+        say(&format!(
+            "recording: {} frames, {} transitions; missing {} ticks, {} states, {} telemetry",
+            r.frames, r.transitions, r.ticks_missing, r.states_missing, r.telemetry_missing
+        ));
+        if let Some(e) = &r.flush_error {
+            eprintln!("baton: flushing the recording failed: {e}");
+        }
+        say(&how_to_open(target));
+    }
+    if let Some(path) = &args.report {
+        if let Err(e) = write_report(path, &report.to_json()) {
+            return fail(e, 1);
+        }
+        say(&format!("report written to {}", path.display()));
+    }
+    match report.failure(options.max_time) {
+        Some(msg) => fail(msg, 1),
+        None => ExitCode::SUCCESS,
+    }
+}

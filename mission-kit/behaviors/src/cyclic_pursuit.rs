@@ -1,0 +1,369 @@
+//! Cyclic pursuit around a point: robots on a cycle graph circle a centre
+//! `c` at radius `R`, evenly spaced, each using only the robot ahead of it
+//! on the cycle.
+//!
+//! # The law
+//! With pᵢ = xᵢ − c, `next` the agent after i in the cycle order, n the
+//! number of agents, β = 2π/n and J the rotation by +90°:
+//!
+//! ```text
+//! ûᵢ = k·(Rot(−β)·p_next − pᵢ)  +  k_r·(R − ‖pᵢ‖)·pᵢ/‖pᵢ‖  +  ω·J·pᵢ
+//!      └─ circulant pursuit ─┘     └──── radius ────┘       └ circulation ┘
+//! ```
+//!
+//! The first term is a linear circulant pursuit law in the spirit of
+//! Marshall, Broucke & Francis, "Formations of vehicles in cyclic pursuit"
+//! (IEEE TAC 49(11), 2004): agent i steers towards the point a turn of β
+//! behind its leader. Why it converges, in complex notation zᵢ = pᵢ:
+//!
+//! - The radius and pursuit terms commute with rotations about c, so in the
+//!   frame turning at ω (wᵢ = e^(−iωt) zᵢ) the circulation term vanishes.
+//! - The pursuit term is ẇ = k(e^(−iβ)S − I)w with S the cyclic shift. Its
+//!   eigenvalues are k(e^(i(2πj/n − β)) − 1), j = 0…n−1: zero for j = 1,
+//!   the evenly spaced polygon with ids counter-clockwise (any size and
+//!   phase), and real part ≤ −k(1 − cos(2π/n)) for every other mode, which
+//!   decays. Unlike angle-gap laws, no winding number is conserved: a
+//!   pentagram-ordered start still ends on the polygon.
+//! - The radius term vanishes on the circle of radius R and maps a polygon
+//!   to a scaled copy of itself, so it fixes the polygon's size at R.
+//!
+//! The terms couple nonlinearly, so this is local asymptotic stability of
+//! the rotating polygon (plus the linear analysis above); the tests check
+//! convergence from random starts. On the circle only ω·J·pᵢ remains: the
+//! robots turn at ω (counter-clockwise for ω > 0, each chasing `next`), at
+//! speed ωR.
+//!
+//! # Required graph and completion
+//! The cycle over `order` (each agent needs only `next`, but the cycle is
+//! what the team must keep). Agent i is done when it hears `next`, its
+//! radius is within `radius_tolerance` of R, the angle from it to `next`
+//! about c is within `angle_tolerance` of 2π/n, and it has run for at least
+//! `min_time`.
+
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::geometry::{Vec2, cross};
+use mission_kit::graph::Graph;
+use mission_kit::ids::AgentId;
+use std::f64::consts::TAU;
+use thiserror::Error;
+
+/// Why a cyclic pursuit was refused.
+#[derive(Debug, Error, PartialEq)]
+pub enum CyclicPursuitError {
+    #[error("cyclic pursuit needs at least 3 agents, got {0}")]
+    TooFewAgents(usize),
+    #[error("{0} appears twice in the cycle order")]
+    Repeated(AgentId),
+    #[error("the circle radius must be a positive number, got {0}")]
+    BadRadius(f64),
+}
+
+/// Robots on a cycle circling `center` at `radius` (see the module docs for
+/// the law). Gains and tolerances are public fields with working defaults.
+#[derive(Clone, Debug)]
+pub struct CyclicPursuit {
+    order: Vec<AgentId>,
+    graph: Graph,
+    /// c: the point circled (m).
+    pub center: Vec2,
+    /// R: the circle radius (m).
+    pub radius: f64,
+    /// k: pursuit gain (1/s).
+    pub pursuit_gain: f64,
+    /// k_r: radius gain (1/s).
+    pub radial_gain: f64,
+    /// ω: angular speed on the circle (rad/s, counter-clockwise positive).
+    pub angular_speed: f64,
+    /// Allowed |‖pᵢ‖ − R| for completion (m).
+    pub radius_tolerance: f64,
+    /// Allowed error of the angle to `next` against 2π/n (rad).
+    pub angle_tolerance: f64,
+    /// Seconds an agent must have run the behavior before it is done.
+    pub min_time: f64,
+}
+
+impl CyclicPursuit {
+    /// Cyclic pursuit of `order` (agent i chases the one after it, the last
+    /// chases the first) around `center` at `radius`. Defaults: k = 1,
+    /// k_r = 1, ω = 0.2 rad/s, tolerances 0.02 m and 0.05 rad, min_time 10 s.
+    pub fn new(order: &[AgentId], center: Vec2, radius: f64) -> Result<Self, CyclicPursuitError> {
+        if order.len() < 3 {
+            return Err(CyclicPursuitError::TooFewAgents(order.len()));
+        }
+        for (i, id) in order.iter().enumerate() {
+            if order[..i].contains(id) {
+                return Err(CyclicPursuitError::Repeated(*id));
+            }
+        }
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(CyclicPursuitError::BadRadius(radius));
+        }
+        Ok(CyclicPursuit {
+            order: order.to_vec(),
+            graph: Graph::cycle(order),
+            center,
+            radius,
+            pursuit_gain: 1.0,
+            radial_gain: 1.0,
+            angular_speed: 0.2,
+            radius_tolerance: 0.02,
+            angle_tolerance: 0.05,
+            min_time: 10.0,
+        })
+    }
+
+    /// The cycle order.
+    pub fn order(&self) -> &[AgentId] {
+        &self.order
+    }
+
+    /// The agent `me` chases, if `me` is on the cycle.
+    pub fn next_of(&self, me: AgentId) -> Option<AgentId> {
+        let i = self.order.iter().position(|&a| a == me)?;
+        Some(self.order[(i + 1) % self.order.len()])
+    }
+
+    /// β = 2π/n, the desired angle from an agent to its `next` about c.
+    pub fn spacing(&self) -> f64 {
+        TAU / self.order.len() as f64
+    }
+
+    /// The angle from `p` to `q` about the origin, counter-clockwise, in
+    /// [0, 2π).
+    fn angle_between(p: Vec2, q: Vec2) -> f64 {
+        cross(p, q).atan2(p.dot(&q)).rem_euclid(TAU)
+    }
+}
+
+/// Rotation of `v` by `theta` radians.
+fn rotate(v: Vec2, theta: f64) -> Vec2 {
+    let (s, c) = theta.sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+impl Behavior for CyclicPursuit {
+    fn name(&self) -> &str {
+        "cyclic-pursuit"
+    }
+
+    fn required_graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    /// Agents off the cycle hold still (û = 0). An agent that does not hear
+    /// `next` keeps only the radius and circulation terms.
+    fn nominal_control(&self, ctx: &BehaviorContext<'_>) -> Vec2 {
+        let Some(next) = self.next_of(ctx.me) else {
+            return Vec2::zeros();
+        };
+        let p = ctx.position - self.center;
+        let r = p.norm();
+        // At the centre any direction is radial; the pursuit term moves the
+        // agent off it.
+        let radial_dir = if r > 1e-9 { p / r } else { Vec2::x() };
+        let mut u = self.radial_gain * (self.radius - r) * radial_dir
+            + self.angular_speed * Vec2::new(-p.y, p.x);
+        if let Some(n) = ctx.neighbor(next) {
+            let pn = n.position - self.center;
+            u += self.pursuit_gain * (rotate(pn, -self.spacing()) - p);
+        }
+        u
+    }
+
+    fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
+        let Some(next) = self.next_of(ctx.me) else {
+            return true;
+        };
+        let Some(n) = ctx.neighbor(next) else {
+            return false;
+        };
+        let p = ctx.position - self.center;
+        let pn = n.position - self.center;
+        let gap = Self::angle_between(p, pn);
+        ctx.elapsed >= self.min_time
+            && (p.norm() - self.radius).abs() <= self.radius_tolerance
+            && (gap - self.spacing()).abs() <= self.angle_tolerance
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        let p = |name, value, unit, meaning| Parameter {
+            name,
+            value,
+            unit,
+            meaning,
+        };
+        vec![
+            p("center_x", self.center.x, "m", "x of the centre c circled"),
+            p("center_y", self.center.y, "m", "y of the centre c circled"),
+            p("radius", self.radius, "m", "circle radius R"),
+            p(
+                "pursuit_gain",
+                self.pursuit_gain,
+                "1/s",
+                "k, gain towards Rot(-2pi/n)(x_next - c)",
+            ),
+            p(
+                "radial_gain",
+                self.radial_gain,
+                "1/s",
+                "k_r, gain holding the radius",
+            ),
+            p(
+                "angular_speed",
+                self.angular_speed,
+                "rad/s",
+                "omega, turn rate on the circle (ccw > 0)",
+            ),
+            p(
+                "radius_tolerance",
+                self.radius_tolerance,
+                "m",
+                "allowed radius error when done",
+            ),
+            p(
+                "angle_tolerance",
+                self.angle_tolerance,
+                "rad",
+                "allowed spacing error when done",
+            ),
+            p(
+                "min_time",
+                self.min_time,
+                "s",
+                "time an agent runs before it may be done",
+            ),
+        ]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::{TestRng, all_complete, euler};
+    use mission_kit::behavior::NeighborState;
+
+    fn ids(n: u32) -> Vec<AgentId> {
+        (1..=n).map(AgentId).collect()
+    }
+
+    #[test]
+    fn refuses_bad_parameters() {
+        let c = Vec2::zeros();
+        assert_eq!(
+            CyclicPursuit::new(&ids(2), c, 1.0).unwrap_err(),
+            CyclicPursuitError::TooFewAgents(2)
+        );
+        let twice = [AgentId(1), AgentId(2), AgentId(1)];
+        assert_eq!(
+            CyclicPursuit::new(&twice, c, 1.0).unwrap_err(),
+            CyclicPursuitError::Repeated(AgentId(1))
+        );
+        assert!(CyclicPursuit::new(&ids(3), c, 0.0).is_err());
+        assert!(CyclicPursuit::new(&ids(3), c, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn requires_the_cycle_and_lists_parameters() {
+        let cp = CyclicPursuit::new(&ids(5), Vec2::zeros(), 0.4).unwrap();
+        assert_eq!(cp.required_graph(), &Graph::cycle(&ids(5)));
+        assert_eq!(cp.next_of(AgentId(5)), Some(AgentId(1)));
+        assert_eq!(cp.next_of(AgentId(9)), None);
+        let names: Vec<&str> = cp.parameters().iter().map(|p| p.name).collect();
+        assert!(names.contains(&"radius") && names.contains(&"min_time"));
+    }
+
+    #[test]
+    fn on_the_circle_only_the_circulation_is_left() {
+        let (c, r) = (Vec2::new(0.3, -0.2), 0.5);
+        let mut cp = CyclicPursuit::new(&ids(5), c, r).unwrap();
+        cp.min_time = 0.0;
+        let beta = cp.spacing();
+        let pos = |k: u32| c + rotate(Vec2::new(r, 0.0), 0.7 + beta * (k - 1) as f64);
+        let all: Vec<NeighborState> = (1..=5)
+            .map(|k| NeighborState {
+                id: AgentId(k),
+                position: pos(k),
+            })
+            .collect();
+        for k in 1..=5 {
+            let ctx = BehaviorContext {
+                me: AgentId(k),
+                position: pos(k),
+                heading: 0.0,
+                elapsed: 0.0,
+                neighbors: &all,
+                facts: mission_kit::facts::Facts::none(),
+            };
+            let u = cp.nominal_control(&ctx);
+            let p = pos(k) - c;
+            let tangential = cp.angular_speed * Vec2::new(-p.y, p.x);
+            assert!((u - tangential).norm() < 1e-12, "agent {k}: {u:?}");
+            assert!(cp.is_complete(&ctx));
+        }
+        // Not done before min_time, nor without hearing `next`.
+        cp.min_time = 1.0;
+        let ctx = BehaviorContext {
+            me: AgentId(1),
+            position: pos(1),
+            heading: 0.0,
+            elapsed: 0.5,
+            neighbors: &all,
+            facts: mission_kit::facts::Facts::none(),
+        };
+        assert!(!cp.is_complete(&ctx));
+        let alone = BehaviorContext {
+            elapsed: 5.0,
+            neighbors: &[],
+            facts: mission_kit::facts::Facts::none(),
+            ..ctx
+        };
+        assert!(!cp.is_complete(&alone));
+    }
+
+    #[test]
+    fn five_integrators_settle_on_the_circle_from_spread_starts() {
+        let team = ids(5);
+        let center = Vec2::new(0.2, 0.1);
+        let cp = CyclicPursuit::new(&team, center, 0.5).unwrap();
+        for seed in 0..20 {
+            let mut x = TestRng::new(seed).spread(5, 1.2, 0.05);
+            let t = euler(&cp, &team, &mut x, 0.0, 0.01, 4000);
+            assert!(
+                all_complete(&cp, &team, &x, t),
+                "seed {seed}: not done at {x:?}"
+            );
+            for (k, xi) in x.iter().enumerate() {
+                let p = xi - center;
+                assert!(
+                    (p.norm() - 0.5).abs() < 1e-3,
+                    "seed {seed} agent {k}: r = {}",
+                    p.norm()
+                );
+                let pn = x[(k + 1) % 5] - center;
+                let gap = CyclicPursuit::angle_between(p, pn);
+                assert!(
+                    (gap - cp.spacing()).abs() < 1e-3,
+                    "seed {seed} agent {k}: gap {gap}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_pentagram_ordered_start_still_ends_evenly_spaced() {
+        // Ids placed two slots apart (winding number 2 around c): angle-gap
+        // laws would keep the pentagram, the circulant law does not.
+        let team = ids(5);
+        let cp = CyclicPursuit::new(&team, Vec2::zeros(), 0.5).unwrap();
+        let mut x: Vec<Vec2> = (0..5)
+            .map(|k| {
+                rotate(
+                    Vec2::new(0.5, 0.0),
+                    2.0 * cp.spacing() * k as f64 + 0.01 * k as f64,
+                )
+            })
+            .collect();
+        let t = euler(&cp, &team, &mut x, 0.0, 0.01, 6000);
+        assert!(all_complete(&cp, &team, &x, t), "{x:?}");
+    }
+}

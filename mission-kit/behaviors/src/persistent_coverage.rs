@@ -1,0 +1,171 @@
+//! Persistent coverage by beacons: some robots drive to given spots and
+//! stay there (relays, sentries), while the rest run another behavior.
+//!
+//! # The law
+//! A beacon b with spot y_b runs go-to-goal ([`super::GoToGoal`]),
+//! û_b = sat_v(k (y_b − x_b)), which holds it on the spot once there (the
+//! law is zero at the goal, and pulls it back if the framework's barrier
+//! pushed it off). Every other agent runs the given behavior unchanged.
+//!
+//! # Required graph and completion
+//! The other behavior's graph, with the beacons as (possibly isolated)
+//! nodes. A beacon is done as soon as it is within ε of its spot; the
+//! others are done when their behavior says so (a [`super::Hold`] with
+//! dwell 0 makes the stage end once the beacons are placed).
+
+use super::go_to_goal::{GoToGoal, GoToGoalError};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::geometry::Vec2;
+use mission_kit::graph::Graph;
+use mission_kit::ids::AgentId;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// Beacons hold spots; the others run `others` (module docs). The error
+/// type is [`GoToGoalError`]: the beacons' part is a go-to-goal.
+#[derive(Clone, Debug)]
+pub struct PersistentCoverage {
+    beacons: GoToGoal,
+    others: Arc<dyn Behavior>,
+    graph: Graph,
+}
+
+impl PersistentCoverage {
+    /// Beacons (the keys of `spots`) go to their spots at up to `max_speed`,
+    /// done within `epsilon`; every other agent runs `others`.
+    pub fn new(
+        spots: BTreeMap<AgentId, Vec2>,
+        others: Arc<dyn Behavior>,
+        max_speed: f64,
+        epsilon: f64,
+    ) -> Result<Self, GoToGoalError> {
+        let mut graph = others.required_graph().clone();
+        for &b in spots.keys() {
+            graph.add_node(b);
+        }
+        let beacons = GoToGoal::new(
+            Graph::empty(spots.keys().copied()),
+            spots,
+            max_speed,
+            epsilon,
+        )?;
+        Ok(PersistentCoverage {
+            beacons,
+            others,
+            graph,
+        })
+    }
+
+    /// Whether `id` is a beacon.
+    pub fn is_beacon(&self, id: AgentId) -> bool {
+        self.beacons.goal(id).is_some()
+    }
+
+    /// The spot of beacon `id`.
+    pub fn spot(&self, id: AgentId) -> Option<Vec2> {
+        self.beacons.goal(id)
+    }
+
+    /// What the non-beacons run.
+    pub fn others(&self) -> &dyn Behavior {
+        self.others.as_ref()
+    }
+}
+
+impl Behavior for PersistentCoverage {
+    fn name(&self) -> &str {
+        "persistent-coverage"
+    }
+
+    fn required_graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    fn nominal_control(&self, ctx: &BehaviorContext<'_>) -> Vec2 {
+        if self.is_beacon(ctx.me) {
+            self.beacons.nominal_control(ctx)
+        } else {
+            self.others.nominal_control(ctx)
+        }
+    }
+
+    fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
+        if self.is_beacon(ctx.me) {
+            self.beacons.is_complete(ctx)
+        } else {
+            self.others.is_complete(ctx)
+        }
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        let mut p = self.beacons.parameters();
+        p.push(Parameter {
+            name: "beacons",
+            value: self.beacons.goals().len() as f64,
+            unit: "1",
+            meaning: "number of robots holding spots",
+        });
+        p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testkit::TestRng;
+    use crate::testsim::{Sim, ids};
+    use crate::{Hold, Rendezvous};
+
+    #[test]
+    fn two_beacons_take_their_spots_while_the_others_meet() {
+        let team = ids(5);
+        let others = Arc::new(Rendezvous::new(Graph::complete(&team[2..]), 0.5, 0.02));
+        let spots = BTreeMap::from([
+            (AgentId(1), Vec2::new(-1.0, 1.0)),
+            (AgentId(2), Vec2::new(1.0, -1.0)),
+        ]);
+        let b = PersistentCoverage::new(spots.clone(), others, 0.2, 0.01).unwrap();
+        assert!(b.required_graph().contains_node(AgentId(1)));
+        assert_eq!(b.required_graph().edge_count(), 3);
+        for seed in 0..20 {
+            let x = TestRng::new(60 + seed).spread(5, 1.2, 0.05);
+            let mut sim = Sim::new(&team, x, 0.01, 0.2);
+            sim.nominal_bound = None; // rendezvous is not saturated itself
+            assert!(sim.run_until_complete(&b, 5000), "seed {seed}: {:?}", sim.x);
+            for (id, y) in &spots {
+                assert!((sim.x[id.index() - 1] - y).norm() <= 0.01, "seed {seed}");
+            }
+            // And the beacons stay put afterwards.
+            sim.run_watched(&b, 500, |_| {});
+            for (id, y) in &spots {
+                assert!((sim.x[id.index() - 1] - y).norm() <= 0.01, "seed {seed}");
+            }
+        }
+    }
+
+    #[test]
+    fn with_hold_the_stage_ends_once_the_beacons_are_placed() {
+        let team = ids(3);
+        let hold = Arc::new(Hold::new(Graph::empty(team.clone()), 0.0));
+        let spots = BTreeMap::from([(AgentId(3), Vec2::new(0.5, 0.5))]);
+        let b = PersistentCoverage::new(spots, hold, 0.2, 0.01).unwrap();
+        let x = vec![
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(-0.5, 0.5),
+        ];
+        let mut sim = Sim::new(&team, x, 0.01, 0.2);
+        assert!(!sim.all_complete(&b));
+        assert!(sim.run_until_complete(&b, 2000));
+        assert_eq!(sim.x[0], Vec2::new(0.0, 0.0));
+        assert!(
+            PersistentCoverage::new(
+                BTreeMap::new(),
+                Arc::new(Hold::new(Graph::empty([]), 0.0)),
+                0.0,
+                0.01
+            )
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,333 @@
+//! One team's behavior from its [`BehaviorDoc`]: graphs in the team's id
+//! order, ids checked against the team, points and buildings resolved on
+//! the map ([`Places`]). Errors are plain messages; the stage builder puts
+//! the file, line and column in front.
+
+use super::FrameworkSpec;
+use super::doc::{BehaviorDoc, GraphDoc};
+use super::places::Places;
+use behaviors::voronoi::Domain;
+use behaviors::{
+    Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, Hold, LeaderFollower,
+    PerimeterPatrol, Rendezvous, Scatter, cyclic_pursuit_around,
+};
+use mission_kit::behavior::Behavior;
+use mission_kit::geometry::{Polygon, Vec2};
+use mission_kit::graph::Graph;
+use mission_kit::ids::AgentId;
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+fn ids_list(ids: &[AgentId]) -> String {
+    ids.iter()
+        .map(|i| i.0.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The graph a behavior entry names over its team's `members` (a family
+/// name or a list of edges), `default` when the entry gives none.
+pub(crate) fn graph_by_name(
+    doc: Option<&GraphDoc>,
+    members: &[AgentId],
+    default: &str,
+) -> Result<Graph, String> {
+    let family = |name: &str| -> Result<Graph, String> {
+        Ok(match name {
+            "complete" => Graph::complete(members),
+            "cycle" if members.len() >= 3 => Graph::cycle(members),
+            "cycle" => {
+                return Err(format!(
+                    "a cycle needs at least 3 agents, the team has {}",
+                    members.len()
+                ));
+            }
+            "line" => Graph::line(members),
+            "star" => Graph::star(members[0], &members[1..]),
+            "none" => Graph::empty(members.iter().copied()),
+            other => {
+                return Err(format!(
+                    "graph `{other}` is not known; expected complete, cycle, line, star, none or a list of edges"
+                ));
+            }
+        })
+    };
+    match doc {
+        None => family(default),
+        Some(GraphDoc::Family(name)) => family(name),
+        Some(GraphDoc::Edges(edges)) => {
+            let mut g = Graph::empty(members.iter().copied());
+            for &[a, b] in edges {
+                g.add_pair(member(a, members)?, member(b, members)?);
+            }
+            Ok(g)
+        }
+    }
+}
+
+fn member(id: u32, members: &[AgentId]) -> Result<AgentId, String> {
+    let id = AgentId(id);
+    if members.contains(&id) {
+        Ok(id)
+    } else {
+        Err(format!(
+            "{id} is not in the team (members: {})",
+            ids_list(members)
+        ))
+    }
+}
+
+pub(super) fn point([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
+    if x.is_finite() && y.is_finite() {
+        Ok(Vec2::new(x, y))
+    } else {
+        Err(format!("{what} must be finite, got [{x}, {y}]"))
+    }
+}
+
+pub(super) fn polygon(points: &[[f64; 2]], what: &str) -> Result<Polygon, String> {
+    let vertices = points
+        .iter()
+        .map(|&p| point(p, what))
+        .collect::<Result<Vec<_>, _>>()?;
+    if vertices.len() < 3 {
+        return Err(format!(
+            "{what} needs at least 3 vertices, got {}",
+            vertices.len()
+        ));
+    }
+    let polygon = Polygon::new(vertices);
+    if !polygon.is_simple() {
+        return Err(format!("{what} is not a simple polygon (its edges cross)"));
+    }
+    Ok(polygon)
+}
+
+/// Agent id keys (`"3"`) of a table of points, each in the team.
+fn id_keyed(
+    table: &BTreeMap<String, super::doc::PointDoc>,
+    members: &[AgentId],
+    places: &Places<'_>,
+    what: &str,
+) -> Result<BTreeMap<AgentId, Vec2>, String> {
+    let mut out = BTreeMap::new();
+    for (key, p) in table {
+        let id: u32 = key
+            .parse()
+            .map_err(|_| format!("{what} key `{key}` is not an agent id"))?;
+        out.insert(member(id, members)?, places.point(p, what)?);
+    }
+    Ok(out)
+}
+
+fn order_of(order: &Option<Vec<u32>>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
+    match order {
+        Some(o) => o.iter().map(|&i| member(i, members)).collect(),
+        None => Ok(members.to_vec()),
+    }
+}
+
+/// The behavior `doc` describes for a team of `members`.
+pub(super) fn behavior_of(
+    doc: &BehaviorDoc,
+    members: &[AgentId],
+    framework: &FrameworkSpec,
+    places: &Places<'_>,
+) -> Result<Arc<dyn Behavior>, String> {
+    let speed = |s: &Option<f64>| s.unwrap_or(framework.u_max);
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    Ok(match doc {
+        BehaviorDoc::Hold { graph, dwell } => Arc::new(Hold::new(
+            graph_by_name(graph.as_ref(), members, "none")?,
+            *dwell,
+        )),
+        BehaviorDoc::Rendezvous {
+            graph,
+            gain,
+            epsilon,
+        } => Arc::new(Rendezvous::new(
+            graph_by_name(graph.as_ref(), members, "complete")?,
+            *gain,
+            *epsilon,
+        )),
+        BehaviorDoc::CyclicPursuit {
+            center,
+            radius,
+            order,
+            angular_speed,
+            min_time,
+        } => {
+            let order: Vec<AgentId> = match order {
+                Some(o) => o
+                    .iter()
+                    .map(|&i| member(i, members))
+                    .collect::<Result<_, _>>()?,
+                None => members.to_vec(),
+            };
+            let mut b = CyclicPursuit::new(&order, places.point(center, "center")?, *radius)
+                .map_err(|e| e.to_string())?;
+            if let Some(w) = angular_speed {
+                b.angular_speed = *w;
+            }
+            if let Some(t) = min_time {
+                b.min_time = *t;
+            }
+            Arc::new(b)
+        }
+        BehaviorDoc::FormationWithLeader {
+            leader,
+            goal,
+            edges,
+            shape,
+        } => {
+            let mut g = Graph::empty(members.iter().copied());
+            for &[a, b] in edges {
+                g.add_pair(member(a, members)?, member(b, members)?);
+            }
+            let mut at = BTreeMap::new();
+            for (key, p) in shape {
+                let id: u32 = key
+                    .parse()
+                    .map_err(|_| format!("shape key `{key}` is not an agent id"))?;
+                at.insert(member(id, members)?, point(*p, "a shape position")?);
+            }
+            Arc::new(
+                FormationWithLeader::from_shape(
+                    g,
+                    &at,
+                    member(*leader, members)?,
+                    places.point(goal, "goal")?,
+                )
+                .map_err(|e| e.to_string())?,
+            )
+        }
+        BehaviorDoc::GoToGoal {
+            graph,
+            goals,
+            max_speed,
+            epsilon,
+        } => Arc::new(
+            GoToGoal::new(
+                graph_by_name(graph.as_ref(), members, "none")?,
+                id_keyed(goals, members, places, "goals")?,
+                speed(max_speed),
+                *epsilon,
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::LeaderFollower {
+            order,
+            goal,
+            spacing,
+            leader_speed,
+            max_speed,
+        } => Arc::new(
+            LeaderFollower::chain(
+                &order_of(order, members)?,
+                places.point(goal, "goal")?,
+                *spacing,
+                *leader_speed,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::PerimeterPatrol {
+            outline,
+            building,
+            offset,
+            start,
+            order,
+            spacing,
+            speed: v,
+            max_speed,
+        } => Arc::new(
+            PerimeterPatrol::new(
+                &order_of(order, members)?,
+                &places.outline(outline, building, "`outline`")?,
+                *offset,
+                places.point(start, "start")?,
+                *spacing,
+                *v,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::PursuitAroundBuilding {
+            outline,
+            building,
+            clearance,
+            order,
+        } => Arc::new(
+            cyclic_pursuit_around(
+                &order_of(order, members)?,
+                &places.outline(outline, building, "`outline`")?,
+                *clearance,
+                framework.delta,
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Scatter {
+            graph,
+            distance,
+            region,
+            building,
+            max_speed,
+        } => Arc::new(
+            Scatter::new(
+                graph_by_name(graph.as_ref(), members, "none")?,
+                *distance,
+                places.outline(region, building, "`region`")?,
+                speed(max_speed),
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Containment {
+            subject,
+            goal,
+            radius,
+            escort_speed,
+            order,
+        } => Arc::new(
+            Containment::new(
+                &order_of(order, members)?,
+                subject.clone(),
+                places.point(goal, "goal")?,
+                *radius,
+                *escort_speed,
+            )
+            .map_err(|x| e(&x))?,
+        ),
+        BehaviorDoc::Coverage {
+            graph,
+            domain,
+            building,
+            holes,
+        } => {
+            let domain = match (domain, building) {
+                (Some(outer), None) => {
+                    let holes = holes
+                        .iter()
+                        .map(|h| polygon(h, "a hole"))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let outer = outer
+                        .iter()
+                        .map(|p| places.point(p, "a domain vertex").map(|v| [v.x, v.y]))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    Domain::new(polygon(&outer, "domain")?, holes).map_err(|x| e(&x))?
+                }
+                (None, Some(name)) if holes.is_empty() => {
+                    places.building_domain(name, "`building`")?
+                }
+                (None, Some(_)) => {
+                    return Err("`holes` go with `domain`; a building's holes are its walls".into());
+                }
+                (Some(_), Some(_)) => return Err("give `domain` or `building`, not both".into()),
+                (None, None) => return Err("missing field: give `domain` or `building`".into()),
+            };
+            Arc::new(Coverage::new(
+                graph_by_name(graph.as_ref(), members, "none")?,
+                domain,
+            ))
+        }
+    })
+}

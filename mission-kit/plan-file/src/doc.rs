@@ -1,0 +1,352 @@
+//! The plan file as written: serde types mirroring the TOML, with spans on
+//! everything a later check may need to point at. Nothing here is checked
+//! beyond its type; `build` turns a [`PlanDoc`] into a runnable mission.
+
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// The whole file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanDoc {
+    pub mission: MissionDoc,
+    #[serde(default)]
+    pub framework: FrameworkDoc,
+    /// Team name → members. Optional: without it, one team `all` holds
+    /// every agent.
+    #[serde(default)]
+    pub teams: BTreeMap<Spanned<String>, Spanned<Vec<Spanned<u32>>>>,
+    pub start: Option<Spanned<StartDoc>>,
+    /// `[[stage]]` tables, run in order.
+    #[serde(default, rename = "stage")]
+    pub stages: Vec<Spanned<StageDoc>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionDoc {
+    pub name: Spanned<String>,
+    #[serde(default)]
+    pub description: String,
+    /// Every robot of the mission.
+    pub agents: Spanned<Vec<Spanned<u32>>>,
+    /// The arena (width, height) in m, centred on the origin.
+    pub arena: Option<Spanned<[f64; 2]>>,
+    /// Default tick (s) and time limit (s) of a run.
+    #[serde(default = "default_dt")]
+    pub dt: Spanned<f64>,
+    #[serde(default = "default_max_time")]
+    pub max_time: Spanned<f64>,
+    /// A map file (path relative to the plan file) whose buildings, base
+    /// and safe zone the stages may name (see [`PointDoc`]).
+    pub map: Option<Spanned<String>>,
+}
+
+fn default_dt() -> Spanned<f64> {
+    Spanned::new(0..0, 0.01)
+}
+
+fn default_max_time() -> Spanned<f64> {
+    Spanned::new(0..0, 300.0)
+}
+
+/// The framework's parameters (docs/design.md §3): barrier, consensus.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrameworkDoc {
+    /// Δ, the radio range every required edge keeps (m).
+    pub delta: Spanned<f64>,
+    /// Dₐ, the minimum centre distance between robots (m).
+    pub safety_distance: Spanned<f64>,
+    /// u_max (m/s); the input bound is an inscribed polygon.
+    pub u_max: Spanned<f64>,
+    /// ᾱ(h) = γ·sign(h)|h|^ρ of the connectivity rows.
+    pub gamma: Spanned<f64>,
+    pub rho: Spanned<f64>,
+    /// Linear α(h) = γ_c·h of the collision and wall rows.
+    pub collision_gamma: Spanned<f64>,
+    /// `min-plus` (exact, needs `n` ≥ the graph's diameter; default n =
+    /// team size) or `averaging`.
+    pub consensus: Spanned<String>,
+}
+
+impl Default for FrameworkDoc {
+    fn default() -> Self {
+        let s = |v: f64| Spanned::new(0..0, v);
+        FrameworkDoc {
+            delta: s(0.6),
+            safety_distance: s(0.17),
+            u_max: s(0.2),
+            gamma: s(0.5),
+            rho: s(0.5),
+            collision_gamma: s(10.0),
+            consensus: Spanned::new(0..0, "min-plus".to_string()),
+        }
+    }
+}
+
+/// Where the robots start.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartDoc {
+    /// Explicit positions: agent id (as a string key) → [x, y].
+    #[serde(default)]
+    pub positions: BTreeMap<Spanned<String>, Spanned<[f64; 2]>>,
+    /// Or an arc: agents in id order at angles 0, step, 2·step, …
+    pub arc: Option<Spanned<ArcDoc>>,
+    /// Or the map's base: agents in id order on a grid of this step (m)
+    /// nearest the base's centre first (needs `mission.map`).
+    pub base_spacing: Option<Spanned<f64>>,
+    /// Largest seed-driven displacement of each start position (m).
+    #[serde(default)]
+    pub jitter: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArcDoc {
+    pub center: [f64; 2],
+    pub radius: f64,
+    pub step_deg: f64,
+}
+
+/// One `[[stage]]`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StageDoc {
+    pub name: Spanned<String>,
+    /// The stage ends early for an agent once it knows this fact.
+    pub until: Option<Spanned<String>>,
+    /// The mission phase the stage belongs to (e.g. `FIND`); reports give
+    /// each phase's start and end, and runs print it as it starts.
+    pub phase: Option<Spanned<String>>,
+    /// Team name → its behavior in this stage.
+    /// Each entry is resolved by [`crate::Compiler`]: a shipped behavior
+    /// ([`BehaviorDoc`]) or one a program registered.
+    pub teams: BTreeMap<Spanned<String>, Spanned<toml::Table>>,
+    /// Extra constraints while the stage runs (Section IV-B): `[[stage.keep]]`.
+    #[serde(default)]
+    pub keep: Vec<Spanned<KeepDoc>>,
+}
+
+/// One extra constraint of a stage: `{ agent = 8, within = 0.5, of = "base" }`
+/// (a robot stays in range of a point) or `{ agents = [1, 2], away = 0.3,
+/// from = "north" }` (robots keep off an area: a building's name or a
+/// polygon; `agents` defaults to every agent of the stage's teams).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeepDoc {
+    #[serde(default)]
+    pub agent: Option<u32>,
+    #[serde(default)]
+    pub agents: Option<Vec<u32>>,
+    pub within: Option<f64>,
+    pub of: Option<PointDoc>,
+    pub away: Option<f64>,
+    pub from: Option<AreaDoc>,
+}
+
+/// An area: a building of the map, or a polygon.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum AreaDoc {
+    Building(String),
+    Polygon(Vec<[f64; 2]>),
+}
+
+/// A behavior with its parameters; `behavior = "<name>"` picks the kind.
+///
+/// Fields here carry no spans: serde buffers an internally tagged enum,
+/// which loses them, so errors inside a behavior point at its table.
+#[derive(Debug, Deserialize)]
+#[serde(tag = "behavior", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum BehaviorDoc {
+    /// Stay put for `dwell` seconds.
+    Hold {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        #[serde(default)]
+        dwell: f64,
+    },
+    /// ûᵢ = k Σⱼ (xⱼ − xᵢ) over `graph` (default: complete), done within ε.
+    Rendezvous {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        #[serde(default = "one")]
+        gain: f64,
+        #[serde(default = "rendezvous_epsilon")]
+        epsilon: f64,
+    },
+    /// Circle `center` at `radius` on a cycle graph in team order (or `order`).
+    CyclicPursuit {
+        center: PointDoc,
+        radius: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        angular_speed: Option<f64>,
+        min_time: Option<f64>,
+    },
+    /// The paper's distance-based formation on `edges`, with `shape`
+    /// (agent id → [x, y]) giving the distances and `leader` pulled to `goal`.
+    FormationWithLeader {
+        leader: u32,
+        goal: PointDoc,
+        edges: Vec<[u32; 2]>,
+        shape: BTreeMap<String, [f64; 2]>,
+    },
+    /// Each agent to its own goal (`goals`: agent id → [x, y]).
+    GoToGoal {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        goals: BTreeMap<String, PointDoc>,
+        max_speed: Option<f64>,
+        #[serde(default = "goal_epsilon")]
+        epsilon: f64,
+    },
+    /// A chain in `order` (default: team order, first = leader) walks to
+    /// `goal`, followers `spacing` behind their parent.
+    LeaderFollower {
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        goal: PointDoc,
+        spacing: f64,
+        leader_speed: f64,
+        max_speed: Option<f64>,
+    },
+    /// One lap of `outline` (or the map's `building`) offset outward by
+    /// `offset`, from `start`.
+    PerimeterPatrol {
+        #[serde(default)]
+        outline: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
+        offset: f64,
+        start: PointDoc,
+        /// Members in patrol order (default: team order); the first starts
+        /// at `start`, the others trail it by `spacing` each.
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        spacing: f64,
+        speed: f64,
+        max_speed: Option<f64>,
+    },
+    /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
+    /// by `clearance`, in team order (give the ids counter-clockwise).
+    PursuitAroundBuilding {
+        #[serde(default)]
+        outline: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
+        clearance: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+    },
+    /// Spread to at least `distance` apart inside `region`.
+    Scatter {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        distance: f64,
+        /// A polygon, or `building` (its outline).
+        #[serde(default)]
+        region: Option<Vec<[f64; 2]>>,
+        #[serde(default)]
+        building: Option<String>,
+        max_speed: Option<f64>,
+    },
+    /// A ring of radius `radius` escorts the subject at fact `subject` to `goal`.
+    Containment {
+        subject: String,
+        goal: PointDoc,
+        radius: f64,
+        escort_speed: f64,
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+    },
+    /// Lloyd coverage of `domain` (outer polygon) minus `holes`, or of the
+    /// map's `building` (its outline minus its interior walls).
+    Coverage {
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+        #[serde(default)]
+        domain: Option<Vec<PointDoc>>,
+        #[serde(default)]
+        building: Option<String>,
+        #[serde(default)]
+        holes: Vec<Vec<[f64; 2]>>,
+    },
+}
+
+impl BehaviorDoc {
+    /// The names of the shipped behaviors, as plan files write them.
+    pub const SHIPPED: &'static [&'static str] = &[
+        "hold",
+        "rendezvous",
+        "cyclic-pursuit",
+        "formation-with-leader",
+        "go-to-goal",
+        "leader-follower",
+        "perimeter-patrol",
+        "pursuit-around-building",
+        "scatter",
+        "containment",
+        "coverage",
+    ];
+
+    /// Whether `name` is a shipped behavior.
+    pub fn is_shipped(name: &str) -> bool {
+        Self::SHIPPED.contains(&name)
+    }
+}
+
+fn goal_epsilon() -> f64 {
+    0.02
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn rendezvous_epsilon() -> f64 {
+    0.05
+}
+
+/// A required graph over a team: a named family in the team's id order, or
+/// explicit edges.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum GraphDoc {
+    /// `"complete"`, `"cycle"`, `"line"`, `"star"` (centre: first member)
+    /// or `"none"`.
+    Family(String),
+    /// `[[1, 2], [2, 3]]`
+    Edges(Vec<[u32; 2]>),
+}
+
+/// A point: coordinates, or a place on the map (`mission.map`):
+///
+/// - `[x, y]` (m);
+/// - `"base"`, `"safe-zone"`: the zone's centre;
+/// - `"<building>"`: the building's centroid; `"<building>.entrance"`: the
+///   middle of its entrance;
+/// - `{ at = "<place>", offset = [dx, dy] }`: a place moved by an offset.
+///   At an entrance the offset is in the door's frame (y points out of
+///   the building, x to the right of someone walking out); elsewhere in
+///   the map's frame.
+///
+/// - `{ north = …, south-west = … }`: a point per target candidate (each
+///   written as any of the above), for where the right place depends on
+///   which building turns out to be the target.
+///
+/// `$target` (and a per-target table) stands for the target building while
+/// it is unknown when the plan is written: the behavior is built once per
+/// target candidate and each agent runs the variant of the target it
+/// learned (see [`behaviors::ByFact`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum PointDoc {
+    Xy([f64; 2]),
+    Place(String),
+    Offset { at: String, offset: [f64; 2] },
+    PerTarget(BTreeMap<String, PointDoc>),
+}

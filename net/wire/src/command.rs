@@ -1,0 +1,147 @@
+//! [`Command`]: what an agent asks the world (or its robot) to do.
+
+use super::codec::{WireMessage, first_bad, vec2_finite};
+use mission_kit::geometry::Vec2;
+use mission_kit::ids::AgentId;
+use serde::{Deserialize, Serialize};
+
+/// One agent's command for one tick, on `baton/S/agent/<id>/cmd`
+/// (schema `baton.Command/v1`).
+///
+/// What a Python `cbor2.loads` user sees:
+///
+/// ```text
+/// {
+///   "version": 1,
+///   "id": 3,
+///   "tick": 120,        # the world tick this answers (lockstep clock)
+///   "seq": 121,         # per-agent command counter
+///   "control": {"type": "velocity", "u": [ux, uy]}            # m/s
+///           or {"type": "unicycle", "v": 0.2, "omega": -0.5}  # m/s, rad/s
+/// }
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Command {
+    pub version: u16,
+    pub id: AgentId,
+    pub tick: u64,
+    pub seq: u64,
+    pub control: Control,
+}
+
+/// The control input, for single-integrator or unicycle robots (the
+/// latter after the near-identity diffeomorphism, docs/design.md §3).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum Control {
+    /// Single integrator ẋ = u.
+    Velocity { u: Vec2 },
+    /// Unicycle: forward speed and turn rate.
+    Unicycle { v: f64, omega: f64 },
+}
+
+impl Default for Control {
+    fn default() -> Self {
+        Control::Velocity { u: Vec2::zeros() }
+    }
+}
+
+impl Default for Command {
+    fn default() -> Self {
+        Command {
+            version: Self::VERSION,
+            id: AgentId(0),
+            tick: 0,
+            seq: 0,
+            control: Control::default(),
+        }
+    }
+}
+
+impl WireMessage for Command {
+    const SCHEMA: &'static str = "baton.Command";
+    const VERSION: u16 = 1;
+
+    fn version(&self) -> u16 {
+        self.version
+    }
+
+    fn non_finite_field(&self) -> Option<String> {
+        match &self.control {
+            Control::Velocity { u } => first_bad([("control.u", vec2_finite(u))]),
+            Control::Unicycle { v, omega } => first_bad([
+                ("control.v", v.is_finite()),
+                ("control.omega", omega.is_finite()),
+            ]),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{DecodeError, DropReason};
+    use ciborium::cbor;
+
+    #[test]
+    fn both_controls_round_trip() {
+        for control in [
+            Control::Velocity {
+                u: Vec2::new(0.1, -0.2),
+            },
+            Control::Unicycle {
+                v: 0.2,
+                omega: -1.5,
+            },
+        ] {
+            let c = Command {
+                id: AgentId(9),
+                tick: 40,
+                seq: 41,
+                control,
+                ..Command::default()
+            };
+            assert_eq!(Command::decode(&c.encode()), Ok(c));
+        }
+    }
+
+    #[test]
+    fn nan_command_is_refused() {
+        let c = Command {
+            control: Control::Unicycle {
+                v: 0.1,
+                omega: f64::NAN,
+            },
+            ..Command::default()
+        };
+        let err = Command::decode(&c.encode()).unwrap_err();
+        assert_eq!(err.reason(), DropReason::NonFinite);
+        assert_eq!(
+            err.to_string(),
+            "baton.Command: field `control.omega` is not a finite number"
+        );
+    }
+
+    #[test]
+    fn unknown_control_type_names_the_field() {
+        let mut bytes = Vec::new();
+        let v = cbor!({
+            "version" => 1, "id" => 1, "tick" => 0, "seq" => 0,
+            "control" => {"type" => "teleport", "to" => [0.0, 0.0]}
+        })
+        .unwrap();
+        ciborium::into_writer(&v, &mut bytes).unwrap();
+        match Command::decode(&bytes).unwrap_err() {
+            DecodeError::WrongShape {
+                schema,
+                field,
+                detail,
+            } => {
+                assert_eq!(schema, "baton.Command");
+                assert_eq!(field.as_deref(), Some("control"));
+                assert!(detail.contains("teleport"), "{detail}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}

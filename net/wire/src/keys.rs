@@ -1,0 +1,371 @@
+//! Zenoh key expressions of one swarm (docs/design.md §5).
+//!
+//! Every key lives under `baton/<swarm>/`, so several swarms can share one
+//! zenoh network without hearing each other:
+//!
+//! | key                              | payload                    |
+//! |----------------------------------|----------------------------|
+//! | `baton/S/agent/<id>/state`       | [`AgentState`]             |
+//! | `baton/S/agent/<id>/cmd`         | [`Command`] (to the world) |
+//! | `baton/S/agent/<id>/telemetry`   | [`Telemetry`]              |
+//! | `baton/S/world/tick`             | [`WorldTick`]              |
+//! | `baton/S/events`                 | [`Event`]                  |
+//! | `baton/S/alive/<role>/<id>`      | liveliness token, no payload |
+//! | `baton/S/ready/<role>/<id>`      | liveliness token, no payload |
+//!
+//! `alive` says a part is there; `ready` says it is ready for the first
+//! tick (an agent sees every agent's `alive` token; a viz bridge hears the
+//! world and every agent). The world waits for the `ready` tokens.
+//!
+//! `<id>` is the decimal agent id (`7`, never `07`). Key strings are built
+//! here and only here; a key heard from the network is parsed back with
+//! [`Keys::parse`], which answers `None` for anything that is not one of the
+//! keys above (it never panics).
+//!
+//! [`AgentState`]: super::AgentState
+//! [`Command`]: super::Command
+//! [`Telemetry`]: super::Telemetry
+//! [`WorldTick`]: super::WorldTick
+//! [`Event`]: super::Event
+
+use mission_kit::ids::AgentId;
+use std::fmt;
+
+/// The first chunk of every Baton key.
+pub const ROOT: &str = "baton";
+
+/// Characters a swarm name may not contain: `/` separates chunks, `*` and
+/// `$` are zenoh wildcards, `#` and `?` are reserved by zenoh.
+pub const FORBIDDEN_CHARS: [char; 5] = ['/', '*', '$', '#', '?'];
+
+/// Why a swarm name was refused. One variant per rule, so a CLI can say
+/// exactly what to change.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum KeyError {
+    #[error("swarm name is empty")]
+    EmptySwarm,
+    #[error(
+        "swarm name {name:?} contains {found:?}, which zenoh key expressions reserve \
+         (a swarm name is one key chunk: no '/', '*', '$', '#' or '?')"
+    )]
+    ForbiddenChar { name: String, found: char },
+}
+
+/// What a process announces with its liveliness token.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Role {
+    Agent,
+    World,
+    Viz,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Agent, Role::World, Role::Viz];
+
+    /// The key chunk: `agent`, `world` or `viz`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Role::Agent => "agent",
+            Role::World => "world",
+            Role::Viz => "viz",
+        }
+    }
+
+    /// The role named by a key chunk.
+    pub fn from_chunk(chunk: &str) -> Option<Role> {
+        Role::ALL.into_iter().find(|r| r.as_str() == chunk)
+    }
+}
+
+impl fmt::Display for Role {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// What a concrete key is, as told by [`Keys::parse`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Topic {
+    AgentState(AgentId),
+    AgentCmd(AgentId),
+    AgentTelemetry(AgentId),
+    WorldTick,
+    Events,
+    /// A liveliness token: the role and the process's id within the role
+    /// (the agent id for agents).
+    Alive(Role, u32),
+    /// A ready token (see the module docs).
+    Ready(Role, u32),
+}
+
+impl Topic {
+    /// The agent a per-agent key belongs to (`alive/agent/<id>` included).
+    pub fn agent(&self) -> Option<AgentId> {
+        match *self {
+            Topic::AgentState(id) | Topic::AgentCmd(id) | Topic::AgentTelemetry(id) => Some(id),
+            Topic::Alive(Role::Agent, id) => Some(AgentId(id)),
+            _ => None,
+        }
+    }
+}
+
+/// The key expressions of one swarm, built from a validated swarm name.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Keys {
+    swarm: String,
+    /// `baton/<swarm>`, the prefix of every key.
+    prefix: String,
+}
+
+impl Keys {
+    /// Keys for swarm `swarm`, which must be one non-empty key chunk.
+    pub fn new(swarm: &str) -> Result<Keys, KeyError> {
+        validate_swarm(swarm)?;
+        Ok(Keys {
+            swarm: swarm.to_owned(),
+            prefix: format!("{ROOT}/{swarm}"),
+        })
+    }
+
+    pub fn swarm(&self) -> &str {
+        &self.swarm
+    }
+
+    /// `baton/S/agent/<id>/state`
+    pub fn agent_state(&self, id: AgentId) -> String {
+        self.agent_key(id, "state")
+    }
+
+    /// `baton/S/agent/<id>/cmd`
+    pub fn agent_cmd(&self, id: AgentId) -> String {
+        self.agent_key(id, "cmd")
+    }
+
+    /// `baton/S/agent/<id>/telemetry`
+    pub fn agent_telemetry(&self, id: AgentId) -> String {
+        self.agent_key(id, "telemetry")
+    }
+
+    /// `baton/S/world/tick`
+    pub fn world_tick(&self) -> String {
+        format!("{}/world/tick", self.prefix)
+    }
+
+    /// `baton/S/events`
+    pub fn events(&self) -> String {
+        format!("{}/events", self.prefix)
+    }
+
+    /// `baton/S/alive/<role>/<id>`
+    pub fn alive(&self, role: Role, id: u32) -> String {
+        format!("{}/alive/{role}/{id}", self.prefix)
+    }
+
+    /// `baton/S/agent/*/state`: every agent's shared state.
+    pub fn all_agent_states(&self) -> String {
+        format!("{}/agent/*/state", self.prefix)
+    }
+
+    /// `baton/S/agent/*/cmd`: every agent's command (the world listens).
+    pub fn all_agent_cmds(&self) -> String {
+        format!("{}/agent/*/cmd", self.prefix)
+    }
+
+    /// `baton/S/agent/*/telemetry`
+    pub fn all_agent_telemetry(&self) -> String {
+        format!("{}/agent/*/telemetry", self.prefix)
+    }
+
+    /// `baton/S/alive/<role>/*`: liveliness of one role.
+    pub fn alive_of_role(&self, role: Role) -> String {
+        format!("{}/alive/{role}/*", self.prefix)
+    }
+
+    /// `baton/S/ready/<role>/<id>`
+    pub fn ready(&self, role: Role, id: u32) -> String {
+        format!("{}/ready/{role}/{id}", self.prefix)
+    }
+
+    /// `baton/S/ready/<role>/*`
+    pub fn ready_of_role(&self, role: Role) -> String {
+        format!("{}/ready/{role}/*", self.prefix)
+    }
+
+    /// `baton/S/alive/**`: liveliness of everyone.
+    pub fn all_alive(&self) -> String {
+        format!("{}/alive/**", self.prefix)
+    }
+
+    /// `baton/S/**`: everything of this swarm (recorders, bridges).
+    pub fn everything(&self) -> String {
+        format!("{}/**", self.prefix)
+    }
+
+    /// What a concrete key of this swarm is; `None` for keys of other
+    /// swarms, wildcards, non-canonical ids (`07`, `+7`) and any garbage.
+    pub fn parse(&self, key: &str) -> Option<Topic> {
+        let rest = key.strip_prefix(self.prefix.as_str())?.strip_prefix('/')?;
+        let chunks: Vec<&str> = rest.split('/').collect();
+        match chunks.as_slice() {
+            ["agent", id, topic] => {
+                let id = AgentId(parse_id(id)?);
+                match *topic {
+                    "state" => Some(Topic::AgentState(id)),
+                    "cmd" => Some(Topic::AgentCmd(id)),
+                    "telemetry" => Some(Topic::AgentTelemetry(id)),
+                    _ => None,
+                }
+            }
+            ["world", "tick"] => Some(Topic::WorldTick),
+            ["events"] => Some(Topic::Events),
+            ["alive", role, id] => Some(Topic::Alive(Role::from_chunk(role)?, parse_id(id)?)),
+            ["ready", role, id] => Some(Topic::Ready(Role::from_chunk(role)?, parse_id(id)?)),
+            _ => None,
+        }
+    }
+
+    /// The agent a concrete key belongs to, if it is a per-agent key.
+    pub fn agent_of(&self, key: &str) -> Option<AgentId> {
+        self.parse(key)?.agent()
+    }
+
+    fn agent_key(&self, id: AgentId, topic: &str) -> String {
+        format!("{}/agent/{}/{topic}", self.prefix, id.0)
+    }
+}
+
+fn validate_swarm(name: &str) -> Result<(), KeyError> {
+    if name.is_empty() {
+        return Err(KeyError::EmptySwarm);
+    }
+    match name.chars().find(|c| FORBIDDEN_CHARS.contains(c)) {
+        Some(found) => Err(KeyError::ForbiddenChar {
+            name: name.to_owned(),
+            found,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// A decimal id in canonical form: digits only, no leading zero, fits u32.
+fn parse_id(chunk: &str) -> Option<u32> {
+    let canonical = !chunk.is_empty()
+        && chunk.bytes().all(|b| b.is_ascii_digit())
+        && (chunk == "0" || !chunk.starts_with('0'));
+    if canonical { chunk.parse().ok() } else { None }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn keys() -> Keys {
+        Keys::new("demo").unwrap()
+    }
+
+    #[test]
+    fn builds_the_design_keys() {
+        let k = keys();
+        let id = AgentId(7);
+        assert_eq!(k.agent_state(id), "baton/demo/agent/7/state");
+        assert_eq!(k.agent_cmd(id), "baton/demo/agent/7/cmd");
+        assert_eq!(k.agent_telemetry(id), "baton/demo/agent/7/telemetry");
+        assert_eq!(k.world_tick(), "baton/demo/world/tick");
+        assert_eq!(k.events(), "baton/demo/events");
+        assert_eq!(k.alive(Role::Agent, 7), "baton/demo/alive/agent/7");
+        assert_eq!(k.alive(Role::World, 0), "baton/demo/alive/world/0");
+        assert_eq!(k.all_agent_states(), "baton/demo/agent/*/state");
+        assert_eq!(k.all_agent_cmds(), "baton/demo/agent/*/cmd");
+        assert_eq!(k.all_agent_telemetry(), "baton/demo/agent/*/telemetry");
+        assert_eq!(k.alive_of_role(Role::Viz), "baton/demo/alive/viz/*");
+        assert_eq!(k.all_alive(), "baton/demo/alive/**");
+        assert_eq!(k.everything(), "baton/demo/**");
+        assert_eq!(k.ready(Role::Agent, 3), "baton/demo/ready/agent/3");
+        assert_eq!(k.ready_of_role(Role::Viz), "baton/demo/ready/viz/*");
+        assert_eq!(k.swarm(), "demo");
+    }
+
+    #[test]
+    fn parses_what_it_builds() {
+        let k = keys();
+        for id in [0, 1, 42, u32::MAX].map(AgentId) {
+            assert_eq!(k.parse(&k.agent_state(id)), Some(Topic::AgentState(id)));
+            assert_eq!(k.parse(&k.agent_cmd(id)), Some(Topic::AgentCmd(id)));
+            assert_eq!(
+                k.parse(&k.agent_telemetry(id)),
+                Some(Topic::AgentTelemetry(id))
+            );
+            assert_eq!(k.agent_of(&k.agent_state(id)), Some(id));
+            for role in Role::ALL {
+                assert_eq!(
+                    k.parse(&k.ready(role, id.0)),
+                    Some(Topic::Ready(role, id.0))
+                );
+                assert_eq!(
+                    k.parse(&k.alive(role, id.0)),
+                    Some(Topic::Alive(role, id.0))
+                );
+            }
+            assert_eq!(k.agent_of(&k.alive(Role::Agent, id.0)), Some(id));
+            assert_eq!(k.agent_of(&k.alive(Role::World, id.0)), None);
+        }
+        assert_eq!(k.parse(&k.world_tick()), Some(Topic::WorldTick));
+        assert_eq!(k.parse(&k.events()), Some(Topic::Events));
+        assert_eq!(k.agent_of(&k.events()), None);
+    }
+
+    #[test]
+    fn garbage_keys_parse_to_none() {
+        let k = keys();
+        for bad in [
+            "",
+            "baton",
+            "baton/demo",
+            "baton/demo/",
+            "baton/demox/agent/1/state",
+            "baton/other/agent/1/state",
+            "baton/demo/agent/1",
+            "baton/demo/agent//state",
+            "baton/demo/agent/*/state",
+            "baton/demo/agent/01/state",
+            "baton/demo/agent/+1/state",
+            "baton/demo/agent/-1/state",
+            "baton/demo/agent/4294967296/state",
+            "baton/demo/agent/1/state/extra",
+            "baton/demo/agent/1/pose",
+            "baton/demo/agent/١/state",
+            "baton/demo/world/tock",
+            "baton/demo/events/1",
+            "baton/demo/alive/robot/1",
+            "baton/demo/alive/agent",
+            "baton/demo/alive/agent/x",
+            "/baton/demo/events",
+        ] {
+            assert_eq!(k.parse(bad), None, "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn bad_swarm_names_are_refused_with_the_reason() {
+        assert_eq!(Keys::new(""), Err(KeyError::EmptySwarm));
+        for (name, c) in [
+            ("a/b", '/'),
+            ("*", '*'),
+            ("x$", '$'),
+            ("#1", '#'),
+            ("q?", '?'),
+        ] {
+            let err = Keys::new(name).unwrap_err();
+            assert_eq!(
+                err,
+                KeyError::ForbiddenChar {
+                    name: name.into(),
+                    found: c
+                }
+            );
+            let msg = err.to_string();
+            assert!(msg.contains(name) && msg.contains(c), "{msg}");
+        }
+        assert!(Keys::new("lab-2_robots.v1").is_ok());
+    }
+}

@@ -1,0 +1,324 @@
+//! Properties shared by all messages: round trips of random contents, and
+//! decoding that never panics on anything a network can deliver.
+
+use super::*;
+use ciborium::{Value, cbor};
+use mission_kit::geometry::Vec2;
+use mission_kit::ids::AgentId;
+use mission_kit::pose::Pose;
+use proptest::prelude::*;
+
+fn cbor_bytes(v: &Value) -> Vec<u8> {
+    let mut out = Vec::new();
+    ciborium::into_writer(v, &mut out).unwrap();
+    out
+}
+
+fn finite() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        prop::num::f64::NORMAL | prop::num::f64::SUBNORMAL | prop::num::f64::ZERO,
+        -100.0..100.0f64,
+    ]
+}
+
+fn vec2() -> impl Strategy<Value = Vec2> {
+    (finite(), finite()).prop_map(|(x, y)| Vec2::new(x, y))
+}
+
+fn pose() -> impl Strategy<Value = Pose> {
+    (finite(), finite(), finite()).prop_map(|(x, y, h)| Pose::new(x, y, h))
+}
+
+fn id() -> impl Strategy<Value = AgentId> {
+    any::<u32>().prop_map(AgentId)
+}
+
+fn phase() -> impl Strategy<Value = Phase> {
+    (any::<u32>(), any::<bool>())
+        .prop_map(|(k, e)| Phase::new(k, if e { Mode::Execute } else { Mode::Assemble }))
+}
+
+fn relayed() -> impl Strategy<Value = RelayedEstimate> {
+    (id(), vec2(), vec2(), finite(), any::<u32>()).prop_map(|(id, position, velocity, t, hops)| {
+        RelayedEstimate {
+            id,
+            position,
+            velocity,
+            time_measured: t,
+            hops,
+        }
+    })
+}
+
+prop_compose! {
+    fn agent_state()(
+        id in id(), seq in any::<u64>(), time in finite(), pose in pose(),
+        velocity in vec2(), phase in phase(), consensus in finite(),
+        names in prop::collection::btree_map(".{0,8}", ".{0,12}", 0..4),
+        when in finite(),
+        relayed in prop::collection::vec(relayed(), 0..6),
+    ) -> AgentState {
+        let mut facts = mission_kit::Facts::new();
+        for (name, value) in names {
+            facts.learn(name, mission_kit::Fact {
+                value: mission_kit::FactValue::Name(value), learned_at: when, by: id, tracking: false,
+            });
+        }
+        AgentState { id, seq, time, pose, velocity, phase, consensus, facts, relayed,
+                     ..AgentState::default() }
+    }
+}
+
+prop_compose! {
+    fn world_tick()(
+        tick in any::<u64>(), time in finite(),
+        poses in prop::collection::vec((id(), pose()).prop_map(|(id, pose)| AgentPose { id, pose }), 0..12),
+        links in prop::collection::vec((id(), id()), 0..20),
+        agent_agent in any::<u64>(), agent_wall in any::<u64>(),
+    ) -> WorldTick {
+        WorldTick { tick, time, poses, links,
+                    collisions: CollisionCounters { agent_agent, agent_wall },
+                    ..WorldTick::default() }
+    }
+}
+
+/// Decodes `bytes` as every message type; none may panic.
+fn decode_all(bytes: &[u8]) -> [bool; 5] {
+    [
+        AgentState::decode(bytes).is_ok(),
+        Command::decode(bytes).is_ok(),
+        WorldTick::decode(bytes).is_ok(),
+        Telemetry::decode(bytes).is_ok(),
+        Event::decode(bytes).is_ok(),
+    ]
+}
+
+proptest! {
+    #[test]
+    fn agent_state_round_trips(s in agent_state()) {
+        prop_assert_eq!(AgentState::decode(&s.encode()), Ok(s));
+    }
+
+    #[test]
+    fn world_tick_round_trips(t in world_tick()) {
+        prop_assert_eq!(WorldTick::decode(&t.encode()), Ok(t));
+    }
+
+    #[test]
+    fn random_bytes_are_always_an_error(bytes in prop::collection::vec(any::<u8>(), 0..512)) {
+        prop_assert_eq!(decode_all(&bytes), [false; 5]);
+    }
+
+    #[test]
+    fn every_truncation_is_an_error(s in agent_state(), t in world_tick()) {
+        for bytes in [s.encode(), t.encode()] {
+            for cut in 0..bytes.len() {
+                prop_assert_eq!(decode_all(&bytes[..cut]), [false; 5], "cut at {}", cut);
+            }
+        }
+    }
+
+    #[test]
+    fn corrupted_bytes_never_panic(s in agent_state(), flips in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8)) {
+        let mut bytes = s.encode();
+        for (at, byte) in flips {
+            let i = at.index(bytes.len());
+            bytes[i] ^= byte;
+        }
+        if let Ok(back) = AgentState::decode(&bytes) {
+            prop_assert!(back.check().is_ok());
+        }
+    }
+}
+
+#[test]
+fn newer_versions_are_refused() {
+    let s = AgentState {
+        version: 2,
+        ..AgentState::default()
+    };
+    let err = AgentState::decode(&s.encode()).unwrap_err();
+    assert_eq!(
+        err,
+        DecodeError::UnsupportedVersion {
+            schema: "baton.AgentState",
+            found: 2,
+            supported: 1
+        }
+    );
+    assert_eq!(err.reason(), DropReason::UnsupportedVersion);
+    assert!(err.to_string().starts_with("baton.AgentState: version 2"));
+
+    // A newer layout is refused for its version, not its shape.
+    let newer = cbor_bytes(&cbor!({"version" => 3, "pose" => "somewhere else"}).unwrap());
+    assert!(matches!(
+        AgentState::decode(&newer),
+        Err(DecodeError::UnsupportedVersion { found: 3, .. })
+    ));
+    // Beyond u16 and zero are unknown versions too.
+    for v in [70_000u64, 0] {
+        let mut m: Value = Value::serialized(&Command::default()).unwrap();
+        m.as_map_mut().unwrap()[0].1 = Value::Integer(v.into());
+        assert_eq!(
+            Command::decode(&cbor_bytes(&m)),
+            Err(DecodeError::UnsupportedVersion {
+                schema: "baton.Command",
+                found: v,
+                supported: 1
+            })
+        );
+    }
+}
+
+#[test]
+fn shape_errors_name_the_field() {
+    let mut m = Value::serialized(&AgentState::default()).unwrap();
+    let entries = m.as_map_mut().unwrap();
+    let seq = entries
+        .iter_mut()
+        .find(|(k, _)| k.as_text() == Some("seq"))
+        .unwrap();
+    seq.1 = Value::Text("seven".into());
+    let err = AgentState::decode(&cbor_bytes(&m)).unwrap_err();
+    match &err {
+        DecodeError::WrongShape { field, .. } => assert_eq!(field.as_deref(), Some("seq")),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        err.to_string(),
+        "baton.AgentState: field `seq`: invalid type: string \"seven\", expected integer"
+    );
+
+    // A float field given as an integer (a common Python slip) is named.
+    let mut m = Value::serialized(&WorldTick::default()).unwrap();
+    m.as_map_mut().unwrap()[2].1 = Value::Integer(1.into());
+    let err = WorldTick::decode(&cbor_bytes(&m)).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "baton.WorldTick: field `time`: invalid type: integer `1`, expected f64"
+    );
+
+    // A missing field is named.
+    let mut m = Value::serialized(&Event::default()).unwrap();
+    m.as_map_mut()
+        .unwrap()
+        .retain(|(k, _)| k.as_text() != Some("agent"));
+    let err = Event::decode(&cbor_bytes(&m)).unwrap_err();
+    assert_eq!(err.to_string(), "baton.Event: field `agent`: missing");
+
+    let no_version = cbor_bytes(&cbor!({"id" => 1}).unwrap());
+    assert!(
+        Telemetry::decode(&no_version)
+            .unwrap_err()
+            .to_string()
+            .contains("field `version`: missing")
+    );
+
+    let err = Event::decode(&cbor_bytes(&Value::Integer(5.into()))).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "baton.Event: expected a map, found an integer"
+    );
+}
+
+#[test]
+fn framing_errors() {
+    let mut bytes = Command::default().encode();
+    bytes.push(0);
+    let err = Command::decode(&bytes).unwrap_err();
+    assert_eq!(err.reason(), DropReason::Malformed);
+    assert!(
+        err.to_string()
+            .starts_with("baton.Command: not a well-formed CBOR item")
+    );
+
+    let err = Command::decode(&bytes[..bytes.len() - 3]).unwrap_err();
+    assert!(err.to_string().contains("truncated"), "{err}");
+
+    let deep = [vec![0x81u8; 10_000], vec![0]].concat();
+    assert_eq!(
+        AgentState::decode(&deep).unwrap_err().reason(),
+        DropReason::Malformed
+    );
+
+    let huge = vec![0u8; MAX_PAYLOAD_BYTES + 1];
+    assert_eq!(
+        WorldTick::decode(&huge).unwrap_err().reason(),
+        DropReason::TooLarge
+    );
+
+    assert_eq!(
+        AgentState::decode(&[]).unwrap_err().reason(),
+        DropReason::Malformed
+    );
+}
+
+#[test]
+fn schema_strings() {
+    assert_eq!(AgentState::schema_string(), "baton.AgentState/v1");
+    assert_eq!(Command::schema_string(), "baton.Command/v1");
+    assert_eq!(WorldTick::schema_string(), "baton.WorldTick/v1");
+    assert_eq!(Telemetry::schema_string(), "baton.Telemetry/v1");
+    assert_eq!(Event::schema_string(), "baton.Event/v1");
+    assert!(AgentState::check_schema("baton.AgentState/v1").is_ok());
+    for bad in [
+        "baton.AgentState/v2",
+        "baton.AgentState/v0",
+        "baton.Command/v1",
+        "baton.AgentStateX/v1",
+        "",
+    ] {
+        let err = AgentState::check_schema(bad).unwrap_err();
+        assert_eq!(err.reason(), DropReason::WrongSchema, "{bad}");
+    }
+}
+
+#[test]
+fn counters_count_by_reason() {
+    let mut c = DecodeCounters::default();
+    let good = AgentState::default().encode();
+    assert!(c.decode::<AgentState>(&good).is_some());
+    assert!(c.decode::<AgentState>(&good[..5]).is_none());
+    assert!(
+        c.decode::<AgentState>(&Command::default().encode())
+            .is_none()
+    );
+    let nan = AgentState {
+        time: f64::NAN,
+        ..AgentState::default()
+    };
+    assert!(c.decode::<AgentState>(&nan.encode()).is_none());
+    c.record(&AgentState::check_schema("text/plain"));
+    assert_eq!(c.received, 5);
+    assert_eq!(c.accepted(), 1);
+    assert_eq!(c.dropped(), 4);
+    assert_eq!(c.malformed, 1);
+    assert_eq!(c.wrong_shape, 1);
+    assert_eq!(c.non_finite, 1);
+    assert_eq!(c.dropped_for(DropReason::WrongSchema), 1);
+    let mut total = DecodeCounters::default();
+    total.merge(&c);
+    total.merge(&c);
+    assert_eq!(total.received, 10);
+    assert_eq!(total.dropped(), 8);
+}
+
+#[test]
+fn every_message_is_a_string_keyed_map() {
+    let payloads = [
+        AgentState::default().encode(),
+        Command::default().encode(),
+        WorldTick::default().encode(),
+        Telemetry::default().encode(),
+        Event::default().encode(),
+    ];
+    for bytes in payloads {
+        let v: Value = ciborium::from_reader(bytes.as_slice()).unwrap();
+        let map = v.as_map().unwrap();
+        assert!(map.iter().all(|(k, _)| k.is_text()));
+        assert_eq!(
+            map[0],
+            (Value::Text("version".into()), Value::Integer(1.into()))
+        );
+    }
+}

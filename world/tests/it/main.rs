@@ -1,0 +1,15 @@
+//! The world crate's integration tests, one binary.
+//!
+//! - `clock`: the lockstep and real-time clocks decide when to step.
+//! - `links`: the link graph (range, occlusion) against the ray cast.
+//! - `map`: the world built from the shipped securing-a-building map.
+//! - `node`: the world node on loopback Zenoh, driven by fake agents.
+//! - `physics`: walls and robots stop robots; dynamics.
+//! - `validation_and_sensors`: bad input is refused by name; sensors.
+
+mod clock;
+mod links;
+mod map;
+mod node;
+mod physics;
+mod validation_and_sensors;
