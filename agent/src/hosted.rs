@@ -211,7 +211,7 @@ impl HostedAgent {
             agent: me,
             kind: EventKind::PhaseEntered {
                 k: sw.to.k,
-                mode: sw.to.mode.into(),
+                mode: sw.to.mode,
                 behavior: self
                     .brain
                     .plan()

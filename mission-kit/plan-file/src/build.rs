@@ -6,7 +6,7 @@ use super::behavior::{behavior_of, point};
 use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
 use super::places::Places;
 use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StartSpec};
-use crate::registry::{BehaviorArgs, Compiler, Resolved};
+use crate::entry::{BehaviorArgs, Entries, Resolved};
 use behaviors::{ByFact, Stage, TeamPart};
 use mission_kit::behavior::{Behavior, Keep};
 use mission_kit::ids::AgentId;
@@ -41,7 +41,7 @@ pub(super) fn build(
     src: &Source<'_>,
     doc: PlanDoc,
     load_map: &MapLoader<'_>,
-    compiler: &Compiler,
+    compiler: &dyn Entries,
 ) -> Result<MissionPlan, SourceError> {
     let agents = agents(src, &doc)?;
     let map = match &doc.mission.map {
@@ -250,7 +250,7 @@ fn stage_of(
     teams: &Teams,
     framework: &FrameworkSpec,
     map: Option<&Map>,
-    compiler: &Compiler,
+    compiler: &dyn Entries,
 ) -> Result<Stage, SourceError> {
     let doc = stage.get_ref();
     let name = doc.name.get_ref();

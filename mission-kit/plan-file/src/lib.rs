@@ -65,6 +65,8 @@
 //! - [`doc`]: the serde types, as written.
 //! - [`registry`]: [`Compiler`], the shipped behaviors plus those a
 //!   program registers (a behavior of your own, without forking).
+//! - `entry`: a team's entry once its behavior is looked up, and what a
+//!   registered builder is given ([`BehaviorArgs`]).
 //! - `build`: the checks, and the [`MissionPlan`] they produce.
 
 pub mod doc;
@@ -72,6 +74,7 @@ pub mod registry;
 
 mod behavior;
 mod build;
+mod entry;
 mod places;
 #[cfg(test)]
 mod tests;
@@ -188,7 +191,8 @@ pub struct MissionPlan {
 /// Loads the map a plan names (`mission.map`, as written).
 pub type MapLoader<'a> = dyn Fn(&str) -> Result<Map, String> + 'a;
 
-pub use registry::{BehaviorArgs, BehaviorBuilder, Compiler};
+pub use entry::{BehaviorArgs, BehaviorBuilder};
+pub use registry::Compiler;
 
 impl MissionPlan {
     /// Parses and checks a plan with the shipped behaviors; `file` names it

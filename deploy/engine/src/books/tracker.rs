@@ -295,10 +295,11 @@ impl Tracker {
         // the last interval (after the world's clipping and contacts).
         let elapsed = time - self.last_time;
         if elapsed > 0.0 && positions.len() == n {
-            for i in 0..n {
-                let dx = positions[i] - self.last_positions[i];
+            let moves = positions.iter().zip(&self.last_positions);
+            for (effort, (x, last)) in self.effort.iter_mut().zip(moves) {
+                let dx = x - last;
                 if dx.norm_squared().is_finite() {
-                    self.effort[i] += dx.norm_squared() / elapsed;
+                    *effort += dx.norm_squared() / elapsed;
                 }
             }
         }
