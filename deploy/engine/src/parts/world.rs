@@ -16,20 +16,18 @@
 use super::{Interrupt, PartError, STARTUP, Say, listen_or_free};
 use crate::books::Collector;
 use crate::options::Clock;
-use crate::report::RunReport;
+use crate::report::{RunReport, TeamEvent};
 use crate::scenario::Scenario;
-use crate::transport::zenoh::{WORLD_DEADLINE, world_ended};
+use crate::transport::books_loop::{self, Counted, Input, Listener, Monitor};
+use crate::transport::zenoh::WORLD_DEADLINE;
 use mission_kit::AgentId;
 use net::NetConfig;
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
-use wire::{AgentState, DecodeCounters, Keys, Role, Telemetry, Topic};
-use world::{NodeOptions, TickReport, WorldNode, WorldRunSummary};
+use wire::{Keys, Role, Topic};
+use world::{NodeOptions, StopHandle, TickReport, WorldNode};
 use zenoh::sample::SampleKind;
-
-/// How long, after the world stopped, to wait for messages in flight.
-const DRAIN: Duration = Duration::from_secs(2);
 
 /// What the world part runs.
 #[derive(Clone, Debug)]
@@ -89,15 +87,44 @@ impl WorldEnd {
     }
 }
 
-enum Input {
-    Tick(TickReport),
-    State(Vec<u8>),
-    Telemetry(Vec<u8>),
-    /// A liveliness (`alive`) or `ready` token of a role changed.
-    Token {
-        topic: Topic,
-        up: bool,
-    },
+/// A liveliness (`alive`) or `ready` token of a role changed.
+struct Token {
+    topic: Topic,
+    up: bool,
+}
+
+/// The world part's listener: `tick …` lines, the team's events, and the
+/// agents' liveliness (every agent gone stops the world).
+struct Books<'a, 'b> {
+    say: Say<'b>,
+    alive: &'a mut BTreeSet<AgentId>,
+    everyone_left: bool,
+}
+
+impl Listener<Token> for Books<'_, '_> {
+    fn tick(&mut self, r: &TickReport) {
+        if r.tick.is_multiple_of(100) && r.tick > 0 {
+            (self.say)(&format!("tick {} (t = {:.2} s)", r.tick, r.time));
+        }
+    }
+
+    fn counted(&mut self, events: &[TeamEvent], _ticks: u64) {
+        for e in events {
+            (self.say)(&e.line());
+        }
+    }
+
+    fn other(&mut self, token: Token, stop: &StopHandle) {
+        if let Topic::Alive(Role::Agent, id) = token.topic {
+            if token.up {
+                self.alive.insert(AgentId(id));
+            } else if self.alive.remove(&AgentId(id)) && self.alive.is_empty() && !stop.is_stopped()
+            {
+                self.everyone_left = true;
+                stop.stop();
+            }
+        }
+    }
 }
 
 /// Runs the world part. `say` gets `listening on …`, the team's events,
@@ -139,22 +166,9 @@ pub async fn run(
         "session open; waiting for {} agents",
         ids.len()
     );
-    let (tx, mut rx) = mpsc::unbounded_channel();
+    let (tx, mut rx) = mpsc::unbounded_channel::<Input<Token>>();
     let zerr = PartError::setup;
-    let t = tx.clone();
-    let states = (session.declare_subscriber(keys.all_agent_states()))
-        .callback(move |s| {
-            let _ = t.send(Input::State(s.payload().to_bytes().into_owned()));
-        })
-        .await
-        .map_err(zerr("subscribing to agent states"))?;
-    let t = tx.clone();
-    let telemetry = (session.declare_subscriber(keys.all_agent_telemetry()))
-        .callback(move |s| {
-            let _ = t.send(Input::Telemetry(s.payload().to_bytes().into_owned()));
-        })
-        .await
-        .map_err(zerr("subscribing to telemetry"))?;
+    let monitor = (Monitor::start(&session, &keys, &tx).await).map_err(PartError::Setup)?;
     let mut token_subs = Vec::new();
     for key in [
         keys.alive_of_role(Role::Agent),
@@ -168,7 +182,7 @@ pub async fn run(
                 .callback(move |s| {
                     if let Some(topic) = parse.parse(s.key_expr().as_str()) {
                         let up = s.kind() == SampleKind::Put;
-                        let _ = t.send(Input::Token { topic, up });
+                        let _ = t.send(Input::Other(Token { topic, up }));
                     }
                 })
                 .await
@@ -193,7 +207,7 @@ pub async fn run(
     while !ids.is_subset(&ready) || viz_ready.len() < wait_for_viz {
         tokio::select! {
             input = rx.recv() => match input {
-                Some(Input::Token { topic, up }) => {
+                Some(Input::Other(Token { topic, up })) => {
                     let (set, id) = match topic {
                         Topic::Alive(Role::Agent, id) => (&mut alive, id),
                         Topic::Ready(Role::Agent, id) => (&mut ready, id),
@@ -239,92 +253,34 @@ pub async fn run(
     });
     let stop = node.stop_handle();
     let wall = Instant::now();
-    let mut world_task = tokio::spawn(node.run(Some(max_ticks)));
-    let mut summary: Option<WorldRunSummary> = None;
-    let mut books = Collector::new(&scenario);
-    let mut decode = DecodeCounters::default();
-    let mut everyone_left = false;
-    let mut interrupted = false;
-    let mut world_error = None;
-    while books.end().is_none() {
-        let input = if summary.is_some() || world_error.is_some() {
-            match tokio::time::timeout(DRAIN, rx.recv()).await {
-                Ok(Some(input)) => input,
-                _ => break,
-            }
-        } else {
-            tokio::select! {
-                input = rx.recv() => match input {
-                    Some(input) => input,
-                    None => break,
-                },
-                done = &mut world_task => {
-                    (summary, world_error) = world_ended(done);
-                    continue;
-                }
-                _ = interrupt.wait(), if !interrupted => {
-                    interrupted = true;
-                    stop.stop();
-                    continue;
-                }
-            }
-        };
-        match input {
-            Input::Tick(r) => {
-                if r.tick % 100 == 0 && r.tick > 0 {
-                    say(&format!("tick {} (t = {:.2} s)", r.tick, r.time));
-                }
-                books.tick(r)
-            }
-            Input::State(b) => {
-                if let Some(s) = decode.decode::<AgentState>(&b) {
-                    books.state(&s);
-                }
-            }
-            Input::Telemetry(b) => {
-                if let Some(t) = decode.decode::<Telemetry>(&b) {
-                    books.telemetry(&t);
-                }
-            }
-            Input::Token {
-                topic: Topic::Alive(Role::Agent, id),
-                up,
-            } => {
-                if up {
-                    alive.insert(AgentId(id));
-                } else if alive.remove(&AgentId(id)) && alive.is_empty() && !stop.is_stopped() {
-                    everyone_left = true;
-                    stop.stop();
-                }
-            }
-            Input::Token { .. } => {}
-        }
-        for e in books.advance() {
-            say(&e.line());
-        }
-        if summary.as_ref().is_some_and(|s| books.ticks() >= s.ticks) {
-            break;
-        }
-    }
-    stop.stop();
-    if summary.is_none() && world_error.is_none() {
-        (summary, world_error) = world_ended(world_task.await);
-    }
+    let world_task = tokio::spawn(node.run(Some(max_ticks)));
+    let mut listener = Books {
+        say,
+        alive: &mut alive,
+        everyone_left: false,
+    };
+    let Counted {
+        books,
+        decode,
+        world: node_end,
+        interrupted,
+    } = books_loop::keep_books(
+        Collector::new(&scenario),
+        &mut rx,
+        world_task,
+        &stop,
+        interrupt.wait(),
+        &mut listener,
+    )
+    .await;
+    let everyone_left = listener.everyone_left;
     for sub in token_subs {
         let _ = sub.undeclare().await;
     }
     let _ = world_ready.undeclare().await;
-    let _ = states.undeclare().await;
-    let _ = telemetry.undeclare().await;
+    monitor.close().await;
     let _ = session.close().await;
-    if let Some(e) = world_error {
-        return Err(PartError::Setup(format!("the world node failed: {e}")));
-    }
-    let Some(summary) = summary else {
-        return Err(PartError::Setup(
-            "the world node ended without a summary".into(),
-        ));
-    };
+    let summary = node_end.map_err(|e| PartError::Setup(format!("the world node failed: {e}")))?;
     if decode.dropped() > 0 {
         tracing::warn!(
             target: "baton::world",

@@ -6,12 +6,15 @@
 //!   recorded;
 //! - [`local`]: the same world and agent code stepped in one loop without
 //!   the wire (bit-identical reports to Zenoh lockstep, much faster);
-//! - [`kinematic`]: the brains alone with Euler integration, no physics.
+//! - [`kinematic`]: the brains alone with Euler integration, no physics;
+//! - [`books_loop`]: the loop that keeps a Zenoh run's books while the
+//!   world node runs, shared by [`zenoh`] and the world part.
 //!
 //! All three end the same way: an `Ok` report, `finished: false` (and
 //! `unfinished` saying where the agents were) when the plan did not finish
 //! within the time limit; `Err` only when the run could not start.
 
+pub mod books_loop;
 pub mod kinematic;
 pub mod local;
 pub mod zenoh;

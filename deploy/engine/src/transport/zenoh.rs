@@ -21,10 +21,13 @@
 //! well, from before the first tick, and its counters go into the report's
 //! `recording`.
 
+use super::books_loop::{self, Counted, Input, Listener, Monitor};
 use crate::books::Collector;
 use crate::options::{Clock, RunError, RunOptions};
 use crate::recording::{Recorder, scene_of};
-use crate::report::{MessageCounters, RadioSettings, RecordingSummary, RunEvent, RunReport};
+use crate::report::{
+    MessageCounters, RadioSettings, RecordingSummary, RunEvent, RunReport, TeamEvent,
+};
 use crate::scenario::{Scenario, default_swarm_name};
 use agent::node::{AgentHost, HostConfig, HostReport};
 use mission_kit::AgentId;
@@ -33,13 +36,11 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
-use wire::{AgentState, DecodeCounters, Keys, Telemetry};
-use world::{NodeOptions, TickReport, WorldNode, WorldRunSummary};
+use wire::{DecodeCounters, Keys};
+use world::{NodeOptions, WorldNode, WorldRunSummary};
 
 /// How long hosts wait to see each other, and the world waits for them.
 const STARTUP: Duration = Duration::from_secs(20);
-/// How long, after the world stopped, to wait for messages still in flight.
-const DRAIN: Duration = Duration::from_secs(2);
 /// Lockstep deadlines: generous, so that a deadline step (which would make
 /// the run depend on the machine's load) never happens on a sane machine.
 pub const HOST_WAIT_DEADLINE: Duration = Duration::from_secs(2);
@@ -55,52 +56,6 @@ fn swarm_name(scenario: &str) -> String {
         default_swarm_name(scenario),
         std::process::id()
     )
-}
-
-/// What reaches the run's loop.
-enum Input {
-    Tick(TickReport),
-    State(Vec<u8>),
-    Telemetry(Vec<u8>),
-}
-
-/// What listens on the world's session for the books.
-struct Monitor {
-    subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
-}
-
-impl Monitor {
-    /// Subscribes to every agent's states and telemetry before any agent
-    /// exists, so it hears seq 0.
-    async fn start(
-        session: &zenoh::Session,
-        keys: &Keys,
-        tx: &mpsc::UnboundedSender<Input>,
-    ) -> Result<Monitor, RunError> {
-        let t = tx.clone();
-        let states = (session.declare_subscriber(keys.all_agent_states()))
-            .callback(move |s| {
-                let _ = t.send(Input::State(s.payload().to_bytes().into_owned()));
-            })
-            .await
-            .map_err(RunError::setup("subscribing to agent states"))?;
-        let t = tx.clone();
-        let telemetry = (session.declare_subscriber(keys.all_agent_telemetry()))
-            .callback(move |s| {
-                let _ = t.send(Input::Telemetry(s.payload().to_bytes().into_owned()));
-            })
-            .await
-            .map_err(RunError::setup("subscribing to telemetry"))?;
-        Ok(Monitor {
-            subscribers: vec![states, telemetry],
-        })
-    }
-
-    async fn close(self) {
-        for s in self.subscribers {
-            let _ = s.undeclare().await;
-        }
-    }
 }
 
 /// Runs `scenario` over Zenoh on loopback, calling `on_event` for every
@@ -124,8 +79,8 @@ pub async fn run(
         endpoint: &endpoint,
     });
 
-    let (tx, mut rx) = mpsc::unbounded_channel();
-    let monitor = Monitor::start(&session, &keys, &tx).await?;
+    let (tx, mut rx) = mpsc::unbounded_channel::<Input<()>>();
+    let monitor = (Monitor::start(&session, &keys, &tx).await).map_err(RunError::Setup)?;
     let recorder = match &options.recording {
         Some(target) => Some(
             Recorder::start(
@@ -185,60 +140,22 @@ pub async fn run(
         let _ = t.send(Input::Tick(r.clone()));
     });
     let stop = node.stop_handle();
-    let mut world_task = tokio::spawn(node.run(Some(options.max_ticks())));
-    let mut summary: Option<WorldRunSummary> = None;
-    let mut books = Collector::new(scenario);
-    let mut decode = DecodeCounters::default();
-    let mut world_error = None;
-    while books.end().is_none() {
-        let input = if summary.is_some() || world_error.is_some() {
-            // The world is done: take what is still in flight.
-            match tokio::time::timeout(DRAIN, rx.recv()).await {
-                Ok(Some(input)) => input,
-                _ => break,
-            }
-        } else {
-            tokio::select! {
-                input = rx.recv() => match input {
-                    Some(input) => input,
-                    None => break,
-                },
-                done = &mut world_task => {
-                    (summary, world_error) = world_ended(done);
-                    continue;
-                }
-            }
-        };
-        match input {
-            Input::Tick(r) => books.tick(r),
-            Input::State(b) => {
-                if let Some(s) = decode.decode::<AgentState>(&b) {
-                    books.state(&s);
-                }
-            }
-            Input::Telemetry(b) => {
-                if let Some(t) = decode.decode::<Telemetry>(&b) {
-                    books.telemetry(&t);
-                }
-            }
-        }
-        let counted = books.ticks();
-        for e in books.advance() {
-            on_event(RunEvent::Team(&e));
-        }
-        if books.ticks() > counted {
-            on_event(RunEvent::Progress {
-                time: books.ticks() as f64 * dt,
-            });
-        }
-        if summary.as_ref().is_some_and(|s| books.ticks() >= s.ticks) {
-            break;
-        }
-    }
-    stop.stop();
-    if summary.is_none() && world_error.is_none() {
-        (summary, world_error) = world_ended(world_task.await);
-    }
+    let world_task = tokio::spawn(node.run(Some(options.max_ticks())));
+    let mut listener = Events { on_event, dt };
+    let Counted {
+        books,
+        decode,
+        world: node_end,
+        ..
+    } = books_loop::keep_books(
+        Collector::new(scenario),
+        &mut rx,
+        world_task,
+        &stop,
+        std::future::pending(),
+        &mut listener,
+    )
+    .await;
     let mut reports = Vec::with_capacity(hosts.len());
     for host in hosts {
         reports.push(host.shutdown().await);
@@ -251,14 +168,7 @@ pub async fn run(
     for s in sessions {
         let _ = s.close().await;
     }
-    if let Some(e) = world_error {
-        return Err(RunError::Setup(format!("the world node failed: {e}")));
-    }
-    let Some(summary) = summary else {
-        return Err(RunError::Setup(
-            "the world node ended without a summary".into(),
-        ));
-    };
+    let summary = node_end.map_err(|e| RunError::Setup(format!("the world node failed: {e}")))?;
     let solver_faults: BTreeMap<AgentId, u64> = (reports.iter())
         .flat_map(|r| r.agents.iter().map(|(&id, a)| (id, a.filter.solver_faults)))
         .collect();
@@ -278,14 +188,20 @@ pub async fn run(
     Ok(report)
 }
 
-/// The world task's end: its summary, or what went wrong.
-pub(crate) fn world_ended(
-    done: Result<Result<WorldRunSummary, world::node::NodeError>, tokio::task::JoinError>,
-) -> (Option<WorldRunSummary>, Option<String>) {
-    match done {
-        Ok(Ok(s)) => (Some(s), None),
-        Ok(Err(e)) => (None, Some(e.to_string())),
-        Err(e) => (None, Some(e.to_string())),
+/// `baton run`'s listener: team events and progress to `on_event`.
+struct Events<'a, 'b> {
+    on_event: &'a mut (dyn FnMut(RunEvent<'_>) + Send + 'b),
+    dt: f64,
+}
+
+impl Listener<()> for Events<'_, '_> {
+    fn counted(&mut self, events: &[TeamEvent], ticks: u64) {
+        for e in events {
+            (self.on_event)(RunEvent::Team(e));
+        }
+        (self.on_event)(RunEvent::Progress {
+            time: ticks as f64 * self.dt,
+        });
     }
 }
 

@@ -1,0 +1,185 @@
+//! The loop that keeps a Zenoh run's books while the world node runs: the
+//! one shared by `baton run` ([`super::zenoh`]) and the world part
+//! (`crate::parts::world`).
+//!
+//! It takes what the world's session hears (the node's tick reports, the
+//! agents' states and telemetry, decoded here with the drops counted) and
+//! feeds the [`Collector`] in tick order, until every agent is past its
+//! plan, or the world node ended and what was still in flight has drained
+//! ([`DRAIN`]). What else its owner listens to arrives as
+//! [`Input::Other`]; a stop request (an interrupt) stops the node and the
+//! loop drains as when the node ends by itself.
+
+use crate::books::Collector;
+use crate::report::TeamEvent;
+use std::future::Future;
+use std::time::Duration;
+use tokio::sync::mpsc;
+use tokio::task::JoinHandle;
+use wire::{AgentState, DecodeCounters, Keys, Telemetry};
+use world::node::NodeError;
+use world::{StopHandle, TickReport, WorldRunSummary};
+
+/// How long, after the world stopped, to wait for messages still in flight.
+pub const DRAIN: Duration = Duration::from_secs(2);
+
+/// What reaches the books loop.
+pub enum Input<E> {
+    /// A tick report of the world node (its `on_tick` hook).
+    Tick(TickReport),
+    /// An `AgentState` payload, as heard.
+    State(Vec<u8>),
+    /// A `Telemetry` payload, as heard.
+    Telemetry(Vec<u8>),
+    /// Whatever else the loop's owner listens to.
+    Other(E),
+}
+
+/// The subscribers that feed the loop the agents' states and telemetry.
+pub struct Monitor {
+    subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
+}
+
+impl Monitor {
+    /// Subscribes to every agent's states and telemetry on `session`
+    /// (before any agent exists, to hear seq 0).
+    pub async fn start<E: Send + 'static>(
+        session: &zenoh::Session,
+        keys: &Keys,
+        tx: &mpsc::UnboundedSender<Input<E>>,
+    ) -> Result<Monitor, String> {
+        let t = tx.clone();
+        let states = (session.declare_subscriber(keys.all_agent_states()))
+            .callback(move |s| {
+                let _ = t.send(Input::State(s.payload().to_bytes().into_owned()));
+            })
+            .await
+            .map_err(|e| format!("subscribing to agent states: {e}"))?;
+        let t = tx.clone();
+        let telemetry = (session.declare_subscriber(keys.all_agent_telemetry()))
+            .callback(move |s| {
+                let _ = t.send(Input::Telemetry(s.payload().to_bytes().into_owned()));
+            })
+            .await
+            .map_err(|e| format!("subscribing to telemetry: {e}"))?;
+        Ok(Monitor {
+            subscribers: vec![states, telemetry],
+        })
+    }
+
+    pub async fn close(self) {
+        for s in self.subscribers {
+            let _ = s.undeclare().await;
+        }
+    }
+}
+
+/// What the loop's owner hears as it runs.
+pub trait Listener<E> {
+    /// A tick report arrived (before it is counted).
+    fn tick(&mut self, _report: &TickReport) {}
+    /// Ticks were counted: the team events they made, and the ticks counted.
+    fn counted(&mut self, _events: &[TeamEvent], _ticks: u64) {}
+    /// Something of the owner's own arrived.
+    fn other(&mut self, _input: E, _stop: &StopHandle) {}
+}
+
+/// How the loop ended.
+pub struct Counted {
+    pub books: Collector,
+    /// States and telemetry decoded, and dropped as malformed.
+    pub decode: DecodeCounters,
+    /// The world node's summary, or why it failed.
+    pub world: Result<WorldRunSummary, String>,
+    /// Whether the stop request fired.
+    pub interrupted: bool,
+}
+
+/// Runs the books loop; see the module docs.
+pub async fn keep_books<E>(
+    mut books: Collector,
+    rx: &mut mpsc::UnboundedReceiver<Input<E>>,
+    mut world_task: JoinHandle<Result<WorldRunSummary, NodeError>>,
+    stop: &StopHandle,
+    stop_request: impl Future<Output = ()>,
+    listener: &mut dyn Listener<E>,
+) -> Counted {
+    let mut decode = DecodeCounters::default();
+    let mut ended: Option<Result<WorldRunSummary, String>> = None;
+    let mut interrupted = false;
+    let mut stop_request = std::pin::pin!(stop_request);
+    while books.end().is_none() {
+        let input = if ended.is_some() {
+            // The world is done: take what is still in flight.
+            match tokio::time::timeout(DRAIN, rx.recv()).await {
+                Ok(Some(input)) => input,
+                _ => break,
+            }
+        } else {
+            tokio::select! {
+                input = rx.recv() => match input {
+                    Some(input) => input,
+                    None => break,
+                },
+                done = &mut world_task => {
+                    ended = Some(world_result(done));
+                    continue;
+                }
+                () = &mut stop_request, if !interrupted => {
+                    interrupted = true;
+                    stop.stop();
+                    continue;
+                }
+            }
+        };
+        match input {
+            Input::Tick(r) => {
+                listener.tick(&r);
+                books.tick(r)
+            }
+            Input::State(b) => {
+                if let Some(s) = decode.decode::<AgentState>(&b) {
+                    books.state(&s);
+                }
+            }
+            Input::Telemetry(b) => {
+                if let Some(t) = decode.decode::<Telemetry>(&b) {
+                    books.telemetry(&t);
+                }
+            }
+            Input::Other(e) => listener.other(e, stop),
+        }
+        let before = books.ticks();
+        let events = books.advance();
+        if !events.is_empty() || books.ticks() > before {
+            listener.counted(&events, books.ticks());
+        }
+        if let Some(Ok(s)) = &ended
+            && books.ticks() >= s.ticks
+        {
+            break;
+        }
+    }
+    stop.stop();
+    let world = match ended {
+        Some(w) => w,
+        None => world_result(world_task.await),
+    };
+    Counted {
+        books,
+        decode,
+        world,
+        interrupted,
+    }
+}
+
+/// The world task's end: its summary, or what went wrong.
+fn world_result(
+    done: Result<Result<WorldRunSummary, NodeError>, tokio::task::JoinError>,
+) -> Result<WorldRunSummary, String> {
+    match done {
+        Ok(Ok(s)) => Ok(s),
+        Ok(Err(e)) => Err(e.to_string()),
+        Err(e) => Err(e.to_string()),
+    }
+}
