@@ -4,7 +4,8 @@ use crate::logging::{Progress, say};
 use crate::options::{RadioOpts, RecordOpts, build_scenario};
 use clap::{Args, ValueEnum};
 use engine::recording::how_to_open;
-use engine::{Clock, RunEvent, RunOptions, Transport};
+use engine::report::Entry;
+use engine::{Clock, RunEvent, RunOptions, TeamEvent, Transport};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -129,27 +130,12 @@ pub fn main(args: RunArgs) -> ExitCode {
         options.max_time,
         scenario.start.len()
     ));
-    let mut progress = Progress::new(options.max_time);
-    let phases = scenario.clone();
-    let outcome = engine::run(&scenario, &options, &mut |event| {
-        match event {
-        RunEvent::Team(e) => {
-            if e.mode == "assemble"
-                && e.entry != engine::report::Entry::Last
-                && let Some(phase) = phases.phase_starting_at(e.k)
-            {
-                progress.println(&format!("[{:8.3} s] ===== phase {phase} =====", e.time));
-                progress.phase(phase);
-            }
-            progress.println(&e.line());
-        }
-        RunEvent::Progress { time } => progress.time(time),
-        RunEvent::Swarm { name, endpoint } => progress.println(&format!(
-            "swarm {name} on {endpoint} (attach: baton viz {} --seed {} --swarm {name} --connect {endpoint})",
-            phases.name, phases.seed
-        )),
-    }
-    });
+    let mut shown = Shown {
+        progress: Progress::new(options.max_time),
+        scenario: &scenario,
+    };
+    let outcome = engine::run(&scenario, &options, &mut |event| shown.event(event));
+    let progress = shown.progress;
     progress.finish();
     let report = match outcome {
         Ok(r) => r,
@@ -175,5 +161,48 @@ pub fn main(args: RunArgs) -> ExitCode {
     match report.failure(options.max_time) {
         Some(msg) => fail(msg, 1),
         None => ExitCode::SUCCESS,
+    }
+}
+
+/// What `baton run` shows as the run goes: the team's phase changes (with
+/// a banner when a mission phase starts), the swarm's address, and the
+/// progress line (sim time, and the phase every agent has reached).
+struct Shown<'a> {
+    progress: Progress,
+    scenario: &'a engine::Scenario,
+}
+
+impl Shown<'_> {
+    fn event(&mut self, event: RunEvent<'_>) {
+        match event {
+            RunEvent::Team(e) => self.team(e),
+            RunEvent::Progress { time } => self.progress.time(time),
+            RunEvent::Swarm { name, endpoint } => {
+                let s = self.scenario;
+                self.progress.println(&format!(
+                    "swarm {name} on {endpoint} (attach: baton viz {} --seed {} \
+                     --swarm {name} --connect {endpoint})",
+                    s.name, s.seed
+                ));
+            }
+        }
+    }
+
+    fn team(&mut self, e: &TeamEvent) {
+        if e.mode == "assemble"
+            && e.entry != Entry::Last
+            && let Some(phase) = self.scenario.phase_starting_at(e.k)
+        {
+            let banner = format!("[{:8.3} s] ===== phase {phase} =====", e.time);
+            self.progress.println(&banner);
+        }
+        if e.entered == e.team {
+            // The line shows how far the whole team is.
+            self.progress.phase(&match self.scenario.phase_of(e.k) {
+                Some(p) => format!("{p}: {}", e.label),
+                None => e.label.clone(),
+            });
+        }
+        self.progress.println(&e.line());
     }
 }

@@ -116,6 +116,12 @@ impl NetConfig {
                 set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
                 set(&mut c, "scouting/multicast/enabled", "false")?;
                 set(&mut c, "scouting/gossip/enabled", "true")?;
+                // Do not hold `open` until every peer gossip names is
+                // connected: that wait ends by time-out (0.5 s and a
+                // warning per session) whenever a swarm is still starting,
+                // and every part waits for the peers it needs itself (the
+                // liveliness tokens).
+                set(&mut c, "open/return_conditions/connect_scouted", "false")?;
                 c
             }
         };

@@ -1,12 +1,15 @@
 //! The `baton` binary's tests, one binary: the command line as a user
 //! runs it, in separate processes.
 //!
+//! - `attach`: `baton viz` joins a running `baton run` from the line it
+//!   prints.
 //! - `processes`: `baton world`, five `baton agent`s and `baton router` as
 //!   processes; a killed agent is noticed by the world and its neighbours.
 //! - `recording`: the Rerun recording of `baton run` and of `baton viz`,
 //!   checked with Rerun's own tools.
 //! - `logging`: `RUST_LOG` shows Baton's and Zenoh's events.
 
+mod attach;
 mod logging;
 mod processes;
 mod recording;
