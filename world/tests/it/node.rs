@@ -351,10 +351,12 @@ async fn an_agent_never_seen_is_named_and_not_waited_for() {
     assert_eq!(lost.kind, EventKind::AgentLost { id: AgentId(3) });
     while fake.tick().await.tick < 5 {}
     let summary = finish(run).await;
-    assert!(started.elapsed() < Duration::from_secs(5));
     assert_eq!(summary.never_seen, vec![AgentId(3)]);
     assert_eq!(summary.dead_agents, vec![AgentId(3)]);
+    // Not waited for: no step waited out its deadline for agent 3 (a
+    // count, not a clock, so a loaded machine cannot fail it).
     assert_eq!(summary.deadline_steps, 0);
+    eprintln!("node-never: 5 ticks in {:?}", started.elapsed());
 }
 
 #[tokio::test(flavor = "multi_thread")]

@@ -10,9 +10,11 @@
 //! liveliness of every agent it declares `baton/S/ready/viz/<id>` and says
 //! `ready`: the world part's
 //! `wait_for_viz` N waits for N such tokens before its first tick, so a
-//! bridge started first records the whole run. It stops when the world's
-//! token goes away (the run ended), or when interrupted; then it flushes
-//! the recording and says the bridge's counters and how to open the file.
+//! bridge started first records the whole run. It stops once the world's
+//! token went (the run ended) and every agent's after it, or a few seconds
+//! after the world's (the agents' last states travel on other links than
+//! the world's token), or when interrupted; then it flushes the recording
+//! and says the bridge's counters and how to open the file.
 
 use super::{Interrupt, PartError, STARTUP, Say};
 use crate::recording::{Recorder, how_to_open, scene_of};
@@ -24,6 +26,10 @@ use tokio::sync::mpsc;
 use viz::{BridgeOptions, Target};
 use wire::{Keys, Role, Topic};
 use zenoh::sample::SampleKind;
+
+/// How long the bridge keeps recording after the world's node went, at
+/// most, for the agents' last messages.
+const AFTER_THE_WORLD: std::time::Duration = std::time::Duration::from_secs(5);
 
 /// What the viz part runs.
 #[derive(Clone, Debug)]
@@ -85,6 +91,10 @@ pub async fn run(part: VizPart, say: Say<'_>, mut interrupt: Interrupt) -> Resul
     // the world was heard at all (its part's ready token, or the node's).
     let mut world_seen = false;
     let mut world_heard = false;
+    // When the world's node went: the agents' last states may still be on
+    // their way (on other links than the world's), so the bridge records
+    // until every agent's token is gone too, or AFTER_THE_WORLD passed.
+    let mut world_gone: Option<tokio::time::Instant> = None;
     let mut ready = None;
     let until = tokio::time::Instant::now() + STARTUP;
     let outcome = loop {
@@ -94,8 +104,9 @@ pub async fn run(part: VizPart, say: Say<'_>, mut interrupt: Interrupt) -> Resul
                     if up {
                         world_seen = true;
                         world_heard = true;
+                        world_gone = None;
                     } else if world_seen {
-                        break Ok(());
+                        world_gone = Some(tokio::time::Instant::now() + AFTER_THE_WORLD);
                     }
                 }
                 Some((Topic::Ready(Role::World, _), true)) => world_heard = true,
@@ -108,7 +119,15 @@ pub async fn run(part: VizPart, say: Say<'_>, mut interrupt: Interrupt) -> Resul
             _ = tokio::time::sleep_until(until), if !world_heard => {
                 break Err(PartError::Unfinished(format!("no world of swarm {} heard within {} s", keys.swarm(), STARTUP.as_secs())));
             }
+            _ = tokio::time::sleep_until(world_gone.unwrap_or(until)), if world_gone.is_some() => {
+                break Ok(());
+            }
             _ = interrupt.wait() => break Err(PartError::Unfinished("interrupted".to_string())),
+        }
+        if world_gone.is_some() && agents.is_empty() {
+            // Every agent's last messages came before its token went (one
+            // link, in order): the recording is complete.
+            break Ok(());
         }
         if ready.is_none() && world_heard && robots.is_subset(&agents) {
             let token = (session
