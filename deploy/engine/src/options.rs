@@ -26,17 +26,6 @@ pub enum Transport {
     Kinematic,
 }
 
-impl Transport {
-    /// The name the command line and `docs/report.md` use.
-    pub fn name(self) -> &'static str {
-        match self {
-            Transport::Zenoh => "zenoh",
-            Transport::Local => "local",
-            Transport::Kinematic => "kinematic",
-        }
-    }
-}
-
 /// How the world's clock runs (Zenoh transport).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Clock {

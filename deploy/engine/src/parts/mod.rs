@@ -108,7 +108,7 @@ impl PartError {
 /// A request to stop, from outside the part (Ctrl-C in the command line).
 /// Cloned freely; every clone sees the same request.
 #[derive(Clone, Debug)]
-pub struct Interrupt(watch::Receiver<bool>);
+pub struct Interrupt(Option<watch::Receiver<bool>>);
 
 /// The sending side of an [`Interrupt`].
 #[derive(Debug)]
@@ -125,27 +125,27 @@ impl Interrupt {
     /// A new interrupt and its trigger.
     pub fn channel() -> (InterruptTrigger, Interrupt) {
         let (tx, rx) = watch::channel(false);
-        (InterruptTrigger(tx), Interrupt(rx))
+        (InterruptTrigger(tx), Interrupt(Some(rx)))
     }
 
     /// One that never fires.
     pub fn never() -> Interrupt {
-        let (tx, rx) = watch::channel(false);
-        // The sender lives on, forgotten: no one can fire it, and `wait`
-        // does not mistake a dropped sender for a request.
-        std::mem::forget(tx);
-        Interrupt(rx)
+        Interrupt(None)
     }
 
     /// Whether a stop was asked for.
     pub fn is_set(&self) -> bool {
-        *self.0.borrow()
+        self.0.as_ref().is_some_and(|rx| *rx.borrow())
     }
 
-    /// Waits until a stop is asked for.
+    /// Waits until a stop is asked for (forever if it never is, or if the
+    /// trigger is dropped without firing).
     pub async fn wait(&mut self) {
-        if self.0.wait_for(|&stop| stop).await.is_err() {
-            // The trigger was dropped without firing: never.
+        let fired = match &mut self.0 {
+            Some(rx) => rx.wait_for(|&stop| stop).await.is_ok(),
+            None => false,
+        };
+        if !fired {
             std::future::pending::<()>().await;
         }
     }
