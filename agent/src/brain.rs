@@ -95,6 +95,10 @@ pub struct Percept<'a> {
     pub neighbors: &'a [NeighborReport],
     /// Relayed positions of agents out of range (may be empty).
     pub estimates: &'a [PositionEstimate],
+    /// Robots whose agents are gone (liveliness lost) where the world holds
+    /// them still: obstacles, with a collision row each and no part in the
+    /// consensus or the behaviors (may be empty).
+    pub silent: &'a [NeighborState],
 }
 
 /// Per-step numbers for telemetry (the `counters` idea of rapier).
@@ -292,7 +296,10 @@ impl AgentBrain {
                 None => unheard_required.push(j),
             }
         }
-        for n in &states {
+        let silent = (percept.silent.iter())
+            .filter(|n| n.id != me && n.position.x.is_finite() && n.position.y.is_finite())
+            .filter(|n| states.iter().all(|s| s.id != n.id));
+        for n in states.iter().chain(silent) {
             self.rows.push(collision_row(
                 x,
                 n.position,

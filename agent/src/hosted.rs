@@ -24,8 +24,9 @@
 use crate::brain::{AgentBrain, NeighborReport, Percept, PositionEstimate};
 use crate::convert::{consensus_of, telemetry_of};
 use crate::radio::{EstimateTable, Radio, RadioConfig, RadioCounters, Sighting};
+use mission_kit::behavior::NeighborState;
 use mission_kit::{AgentId, Graph};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use wire::{AgentState, Command, Control, Event, EventKind, Telemetry, WorldTick};
 
 /// Relayed estimates are forgotten after this long by default (s, sim time).
@@ -57,6 +58,8 @@ pub struct HostedAgent {
     held: Vec<AgentState>,
     /// The last state delivered from each neighbour.
     recent: BTreeMap<AgentId, AgentState>,
+    /// Agents whose liveliness was lost: their robots are obstacles.
+    lost: BTreeSet<AgentId>,
     finished: bool,
     last_tick: Option<u64>,
 }
@@ -77,6 +80,7 @@ impl HostedAgent {
             brain,
             held: Vec::new(),
             recent: BTreeMap::new(),
+            lost: BTreeSet::new(),
             finished: false,
             last_tick: None,
         })
@@ -102,6 +106,20 @@ impl HostedAgent {
     /// The last tick stepped.
     pub fn last_tick(&self) -> Option<u64> {
         self.last_tick
+    }
+
+    /// Agent `id`'s liveliness was lost (its process or host is gone): from
+    /// now on its robot, which the world holds still, is an obstacle taken
+    /// from the tick's poses ([`Percept::silent`]).
+    pub fn mark_lost(&mut self, id: AgentId) {
+        if id != self.id() {
+            self.lost.insert(id);
+        }
+    }
+
+    /// Agent `id` is alive again: heard as a neighbour once more.
+    pub fn mark_alive(&mut self, id: AgentId) {
+        self.lost.remove(&id);
     }
 
     /// A shared state heard on the network (one's own is ignored).
@@ -172,11 +190,23 @@ impl HostedAgent {
             .into_iter()
             .filter(|e| e.id != me && neighbors.iter().all(|n| n.id != e.id))
             .collect();
+        // Lost agents' robots stand where the world holds them (its tick
+        // has every body's pose): obstacles, once their states stop.
+        let silent: Vec<NeighborState> = (self.lost.iter())
+            .filter(|id| neighbors.iter().all(|n| n.id != **id))
+            .filter_map(|&id| {
+                tick.pose_of(id).map(|p| NeighborState {
+                    id,
+                    position: p.position,
+                })
+            })
+            .collect();
         let out = self.brain.step(&Percept {
             time: now,
             pose,
             neighbors: &neighbors,
             estimates: &estimates,
+            silent: &silent,
         });
         self.finished = out.finished;
         self.last_tick = Some(t);
@@ -314,5 +344,22 @@ mod tests {
         a.step(&t1, &t1.link_graph()).unwrap();
         assert_eq!(a.radio_counters().delivered, 1);
         assert!(a.step(&WorldTick::default(), &Graph::default()).is_none());
+    }
+
+    #[test]
+    fn a_lost_agents_robot_is_an_obstacle_from_the_ticks_poses() {
+        // Agent 1 moving towards where agent 3's robot stands, 0.3 m away,
+        // unlinked (its states stopped): no row for it until it is lost.
+        let mut a = agent(1);
+        let t0 = tick(0, [0.0, -0.4, 0.3], &[(1, 2)]);
+        let rows = |o: &Outbox| o.telemetry.rows;
+        let before = rows(&a.step(&t0, &t0.link_graph()).unwrap());
+        a.mark_lost(AgentId(3));
+        let t1 = tick(1, [0.0, -0.4, 0.3], &[(1, 2)]);
+        let lost = rows(&a.step(&t1, &t1.link_graph()).unwrap());
+        assert_eq!(lost, before + 1, "one collision row for the lost robot");
+        a.mark_alive(AgentId(3));
+        let t2 = tick(2, [0.0, -0.4, 0.3], &[(1, 2)]);
+        assert_eq!(rows(&a.step(&t2, &t2.link_graph()).unwrap()), before);
     }
 }

@@ -2,9 +2,10 @@
 //!
 //! `--id N` (repeatable) or `--ids A..B` (A inclusive, B exclusive: `0..5`
 //! is agents 0 to 4; `A..=B` includes B) pick the agents; ids the scenario
-//! does not have are rejected before anything runs.
+//! does not have are rejected (before anything runs when a scenario is
+//! given, else once the world's plan arrived).
 
-use crate::options::{NetOpts, RadioOpts, ScenarioOpts};
+use crate::options::{JoinOpts, NetOpts, RadioOpts};
 use crate::parts;
 use clap::Args;
 use engine::parts::PartError;
@@ -14,7 +15,7 @@ use std::process::ExitCode;
 #[derive(Args, Clone, Debug)]
 pub struct AgentArgs {
     #[command(flatten)]
-    pub scenario: ScenarioOpts,
+    pub plan: JoinOpts,
     #[command(flatten)]
     pub net: NetOpts,
     #[command(flatten)]
@@ -53,19 +54,22 @@ pub fn parse_range(text: &str) -> Result<Vec<u32>, String> {
 /// Runs `baton agent`; returns the process's exit code.
 pub fn main(args: AgentArgs) -> ExitCode {
     parts::block_on("agent", |interrupt| async move {
-        let (scenario, keys) = args.scenario.build()?;
         let wanted = match &args.ids {
             Some(range) => parse_range(range).map_err(PartError::Setup)?,
             None => args.id.clone(),
         };
-        let ids = agents_of(&scenario, &wanted)?;
-        let radio = (args.radio.to_config(args.scenario.seed)).map_err(PartError::Setup)?;
+        let joining = args.plan.to_joining()?;
+        if let Some(scenario) = &joining.scenario {
+            // Checked before anything opens.
+            agents_of(scenario, &wanted)?;
+        }
+        // The radio's seed is the scenario's, set once the plan is known.
+        let radio = (args.radio.to_config(0)).map_err(PartError::Setup)?;
         let part = AgentPart {
-            scenario,
-            keys,
+            joining,
             net: args.net.to_net(),
             radio,
-            ids,
+            ids: wanted,
         };
         agent::run(part, &parts::stdout, interrupt).await
     })

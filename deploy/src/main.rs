@@ -59,33 +59,41 @@ enum Command {
     Run(run::RunArgs),
     /// Run only the world node of a scenario; agents join with `baton agent`.
     ///
-    /// Listens on --listen (default: a free tcp/127.0.0.1 port, printed
-    /// first as `listening on <endpoint>`), waits until every robot's agent
-    /// is ready, then steps (lockstep by default). Prints the team's phase
-    /// events, `tick <n>` every 100 ticks and a summary; exits 0 once every
-    /// agent is past its plan, 1 at --max-time, when every agent left
-    /// before finishing, or on Ctrl-C, 2 when it could not start.
+    /// With --connect (a router's endpoint) it is the router's client;
+    /// otherwise it listens on --listen (default: a free tcp/127.0.0.1
+    /// port) and prints `listening on <endpoint>` (with the addresses other
+    /// hosts reach for 0.0.0.0). It serves its plan to the parts that join
+    /// (baton/<swarm>/plan), waits until every robot's agent is ready, then
+    /// steps (lockstep by default). Prints the team's phase events, `tick
+    /// <n>` every 100 ticks and a summary; --report FILE.json writes the
+    /// report however it ends. Exits 0 once every agent is past its plan, 1
+    /// at --max-time, when every agent left before finishing, or on Ctrl-C
+    /// or SIGTERM, 2 when it could not start.
     ///
-    /// When an agent dies (its Zenoh session and liveliness token vanish),
-    /// the world logs `agent <id> lost` on stderr, publishes an AgentLost
-    /// event on baton/<swarm>/events, stops that robot (no command: zero
-    /// velocity) and stops waiting for it; the other agents drop it from
-    /// their waits and keep running, its consensus values no longer arrive
-    /// and count as not heard, so behaviors that need it do not complete
-    /// and the world runs on until --max-time.
+    /// When an agent dies or its host is cut off (its liveliness token
+    /// vanishes: at once for a dead process, within the 3 s Zenoh lease
+    /// for a cut link), the world logs `agent <id> lost`, publishes an
+    /// AgentLost event on baton/<swarm>/events, holds that robot still and
+    /// stops waiting for it; the other agents keep it as an obstacle and
+    /// drop it from their waits, its consensus values no longer arrive, so
+    /// behaviors that need it do not complete and the world runs on until
+    /// --max-time (docs/deploy.md).
     World(world::WorldArgs),
     /// Host some of a scenario's agents in one process and run them with
-    /// the world (`--connect` to its endpoint).
+    /// the world (`--connect` to its endpoint or its router's).
     ///
-    /// --ids A..B hosts agents A to B-1 (A..=B includes B); ids the
-    /// scenario does not have are rejected. Exits 0 when the world stopped
-    /// after every hosted agent finished the plan, 1 when it stopped (or
-    /// never ticked) before that, 2 when it could not start.
+    /// With no scenario it takes the world's plan (and seed); given one, it
+    /// refuses to run unless the world runs the same plan and seed. --ids
+    /// A..B hosts agents A to B-1 (A..=B includes B); ids the scenario does
+    /// not have are rejected. Exits 0 when the world stopped after every
+    /// hosted agent finished the plan, 1 when it stopped (or never ticked)
+    /// before that or on Ctrl-C/SIGTERM, 2 when it could not start.
     Agent(agent::AgentArgs),
     /// Record a running swarm with the Rerun bridge.
     ///
     /// Joins the swarm through --connect/--zenoh-config (the Zenoh
-    /// endpoints; e.g. the world's), subscribes to its ticks, states,
+    /// endpoints; e.g. the world's or its router's), takes the world's plan
+    /// (or checks its own against it like `baton agent`), subscribes to its ticks, states,
     /// telemetry and events, and records them: to --save FILE.rrd (the
     /// default: <scenario>.rrd), a --spawn'ed viewer, or the viewer at
     /// --viewer URL. Once it hears the world and every agent it declares
@@ -94,7 +102,9 @@ enum Command {
     /// flushes the recording and prints what it received.
     Viz(viz::VizArgs),
     /// Run an embedded Zenoh router (mode router, multicast scouting off)
-    /// until Ctrl-C; prints `listening on <endpoint>` when it chose it.
+    /// until Ctrl-C or SIGTERM; prints `listening on <endpoint>` (and the
+    /// addresses other hosts reach for 0.0.0.0). The world and the agents
+    /// --connect to it as its clients (docs/deploy.md).
     Router(router::RouterArgs),
 }
 

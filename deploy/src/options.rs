@@ -3,8 +3,9 @@
 
 use clap::Args;
 use engine::Scenario;
+use engine::parts::join::Joining;
 use engine::parts::{PartError, swarm_keys};
-use net::NetConfig;
+use net::{NetConfig, SessionMode};
 use std::path::PathBuf;
 use viz::Target;
 use wire::Keys;
@@ -20,18 +21,29 @@ pub struct NetOpts {
     #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
     /// A Zenoh JSON5 config file to start from (--listen/--connect are
-    /// added to it).
+    /// added to it; deploy/zenoh/ has one per topology).
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
+    /// Zenoh mode: `client` (talks through the router or world it
+    /// connects to; the default when it only connects) or `peer` (the
+    /// default when it listens: others and gossiped peers connect to its
+    /// --listen endpoints, which must be reachable from their hosts).
+    #[arg(long, value_name = "MODE", value_parser = ["peer", "client"])]
+    pub mode: Option<String>,
 }
 
 impl NetOpts {
     pub fn to_net(&self) -> NetConfig {
+        let mode = match self.mode.as_deref() {
+            Some("client") => SessionMode::Client,
+            Some(_) => SessionMode::Peer,
+            None => NetConfig::default_mode(&self.listen, &self.connect),
+        };
         NetConfig {
+            mode,
             listen: self.listen.clone(),
             connect: self.connect.clone(),
             config_file: self.zenoh_config.clone(),
-            ..NetConfig::default()
         }
     }
 }
@@ -106,6 +118,41 @@ impl ScenarioOpts {
         let scenario = build_scenario(&self.scenario, self.seed).map_err(PartError::Setup)?;
         let keys = swarm_keys(&scenario, self.swarm.as_deref())?;
         Ok((scenario, keys))
+    }
+}
+
+/// The plan options of a part that joins a world (agent, viz): the plan is
+/// optional, the world serves its own.
+#[derive(Args, Clone, Debug)]
+pub struct JoinOpts {
+    /// The scenario's name (e.g. robotarium-5) or a plan file (.toml); by
+    /// default the world's, fetched from it. Given, it is checked against
+    /// the world's (same plan and seed, or the part refuses to run).
+    pub scenario: Option<String>,
+    /// Seed of the scenario's random start (default: the world's; with a
+    /// scenario given, 0).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The swarm's name (default: the scenario's; with no scenario, the
+    /// one swarm whose world answers).
+    #[arg(long, value_name = "NAME")]
+    pub swarm: Option<String>,
+}
+
+impl JoinOpts {
+    /// What the part knows of the plan before it asks the world.
+    pub fn to_joining(&self) -> Result<Joining, PartError> {
+        let scenario = match &self.scenario {
+            Some(name) => {
+                Some(build_scenario(name, self.seed.unwrap_or(0)).map_err(PartError::Setup)?)
+            }
+            None => None,
+        };
+        Ok(Joining {
+            scenario,
+            swarm: self.swarm.clone(),
+            seed: self.seed,
+        })
     }
 }
 

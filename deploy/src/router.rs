@@ -10,11 +10,16 @@ pub struct RouterArgs {
     /// printed as `listening on <endpoint>`).
     #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
+    /// A Zenoh JSON5 config file to start from (e.g.
+    /// deploy/zenoh/router.json5; --listen replaces its endpoints).
+    #[arg(long, value_name = "FILE")]
+    pub zenoh_config: Option<std::path::PathBuf>,
 }
 
-/// Runs `baton router` until Ctrl-C; returns the process's exit code.
+/// Runs `baton router` until Ctrl-C or SIGTERM; returns the process's exit
+/// code.
 pub fn main(args: RouterArgs) -> ExitCode {
     parts::block_on("router", |interrupt| async move {
-        engine::parts::router::run(args.listen, &parts::stdout, interrupt).await
+        engine::parts::router::run(args.listen, args.zenoh_config, &parts::stdout, interrupt).await
     })
 }

@@ -67,14 +67,6 @@ pub struct RunArgs {
     pub record: RecordOpts,
 }
 
-fn write_report(path: &std::path::Path, json: &str) -> Result<(), String> {
-    // Written beside and renamed, so a reader never sees half a report.
-    let partial = path.with_extension("json.partial");
-    std::fs::write(&partial, json)
-        .and_then(|()| std::fs::rename(&partial, path))
-        .map_err(|e| format!("cannot write the report to {}: {e}", path.display()))
-}
-
 /// Runs `baton run`; returns the exit code (0 finished, 1 not finished or
 /// the report could not be written, 2 bad arguments or set-up failure).
 pub fn main(args: RunArgs) -> ExitCode {
@@ -91,7 +83,9 @@ pub fn main(args: RunArgs) -> ExitCode {
         Err(e) => return fail(e, 2),
     };
     let transport = Transport::from(args.transport);
-    let mut options = RunOptions::for_scenario(&scenario).with_transport(transport);
+    let mut options = RunOptions::for_scenario(&scenario)
+        .with_transport(transport)
+        .with_interrupt(crate::parts::interrupt_on_signals("baton run"));
     options.dt = args.dt.unwrap_or(options.dt);
     options.max_time = args.max_time.unwrap_or(options.max_time);
     options.radio = radio;
@@ -153,7 +147,7 @@ pub fn main(args: RunArgs) -> ExitCode {
         say(&how_to_open(target));
     }
     if let Some(path) = &args.report {
-        if let Err(e) = write_report(path, &report.to_json()) {
+        if let Err(e) = report.write(path) {
             return fail(e, 1);
         }
         say(&format!("report written to {}", path.display()));

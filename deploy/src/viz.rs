@@ -1,7 +1,7 @@
 //! `baton viz`: the Rerun bridge in a process of its own, joining a swarm
 //! that runs elsewhere.
 
-use crate::options::{NetOpts, ScenarioOpts};
+use crate::options::{JoinOpts, NetOpts};
 use crate::parts;
 use clap::Args;
 use engine::parts::viz::VizPart;
@@ -12,7 +12,7 @@ use viz::Target;
 #[derive(Args, Clone, Debug)]
 pub struct VizArgs {
     #[command(flatten)]
-    pub scenario: ScenarioOpts,
+    pub plan: JoinOpts,
     #[command(flatten)]
     pub net: NetOpts,
     /// Save the recording to this file (default: <scenario>.rrd).
@@ -32,20 +32,16 @@ pub struct VizArgs {
 /// Runs `baton viz`; returns the process's exit code.
 pub fn main(args: VizArgs) -> ExitCode {
     parts::block_on("viz", |interrupt| async move {
-        let (scenario, keys) = args.scenario.build()?;
+        let joining = args.plan.to_joining()?;
         let target = if args.spawn {
-            Target::Spawn
+            Some(Target::Spawn)
         } else if let Some(url) = &args.viewer {
-            Target::Connect(url.clone())
+            Some(Target::Connect(url.clone()))
         } else {
-            match &args.save {
-                Some(path) => Target::Save(path.clone()),
-                None => engine::recording::default_target(&scenario.name),
-            }
+            args.save.clone().map(Target::Save)
         };
         let part = VizPart {
-            scenario,
-            keys,
+            joining,
             net: args.net.to_net(),
             target,
             viz_id: args.viz_id,

@@ -5,6 +5,7 @@ use crate::parts;
 use clap::Args;
 use engine::Clock;
 use engine::parts::world::{self, WorldPart};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Args, Clone, Debug)]
@@ -26,6 +27,10 @@ pub struct WorldArgs {
     /// to be ready (so they record the whole run).
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub wait_for_viz: usize,
+    /// Write the run's report (JSON, docs/report.md) here when the world
+    /// stops, however it stops (its `stopped` says why).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Runs `baton world`; returns the process's exit code.
@@ -43,6 +48,7 @@ pub fn main(args: WorldArgs) -> ExitCode {
             },
             max_time: args.max_time,
             wait_for_viz: args.wait_for_viz,
+            report: args.report.clone(),
         };
         world::run(part, &parts::stdout, interrupt).await?.outcome()
     })

@@ -1,4 +1,5 @@
-//! Session configuration: explicit endpoints, gossip on, multicast off.
+//! Session configuration: explicit endpoints, gossip on, multicast off,
+//! and the rule for which mode a part takes (docs/deploy.md).
 
 use std::path::PathBuf;
 use thiserror::Error;
@@ -35,6 +36,20 @@ pub enum SessionMode {
     Router,
 }
 
+impl std::str::FromStr for SessionMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "peer" => Ok(SessionMode::Peer),
+            "client" => Ok(SessionMode::Client),
+            "router" => Ok(SessionMode::Router),
+            other => Err(format!(
+                "unknown zenoh mode {other:?} (expected peer, client or router)"
+            )),
+        }
+    }
+}
+
 impl SessionMode {
     /// Zenoh's name for the mode.
     pub fn as_str(self) -> &'static str {
@@ -61,7 +76,33 @@ pub struct NetConfig {
     pub config_file: Option<PathBuf>,
 }
 
+/// How long a Zenoh link may stay silent before the other side counts it
+/// as gone (Zenoh's `transport/link/tx/lease`, 10 s by default): with
+/// keep-alives every quarter of it, a host whose link is cut is noticed
+/// (its liveliness tokens vanish) within this bound.
+pub const LEASE_MS: u64 = 3000;
+
+/// How long a client keeps trying to reach the router or world it
+/// connects to at start (Zenoh's `connect/timeout_ms`; its default for
+/// clients is 0: one try).
+pub const CLIENT_CONNECT_MS: u64 = 60_000;
+
 impl NetConfig {
+    /// The mode of a part that was not told one: a part that only connects
+    /// (no endpoint of its own to listen on) is a **client** of the router
+    /// or world it connects to, which forwards for it, so it works from any
+    /// host that can reach that one address; a part that listens is a
+    /// **peer** (others connect to it, and peers that gossip about each
+    /// other connect directly: then every listening address must be
+    /// reachable from every host).
+    pub fn default_mode(listen: &[String], connect: &[String]) -> SessionMode {
+        if listen.is_empty() && !connect.is_empty() {
+            SessionMode::Client
+        } else {
+            SessionMode::Peer
+        }
+    }
+
     /// A peer on loopback listening on a system-chosen port.
     pub fn loopback() -> Self {
         NetConfig {
@@ -104,10 +145,14 @@ impl NetConfig {
                     path: path.clone(),
                     reason: e.to_string(),
                 })?;
-                // A file that says nothing of multicast keeps it off.
+                // A file that says nothing of multicast keeps it off, and
+                // one that names no mode takes this config's.
                 let text = std::fs::read_to_string(path).unwrap_or_default();
                 if !text.contains("multicast") {
                     set(&mut c, "scouting/multicast/enabled", "false")?;
+                }
+                if !text.contains("mode") {
+                    set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
                 }
                 c
             }
@@ -122,6 +167,13 @@ impl NetConfig {
                 // and every part waits for the peers it needs itself (the
                 // liveliness tokens).
                 set(&mut c, "open/return_conditions/connect_scouted", "false")?;
+                set(&mut c, "transport/link/tx/lease", &LEASE_MS.to_string())?;
+                if self.mode == SessionMode::Client {
+                    // Zenoh's clients give up at once when the router is
+                    // not (yet) there; a part started before its router
+                    // (compose, systemd) keeps trying for this long.
+                    set(&mut c, "connect/timeout_ms", &CLIENT_CONNECT_MS.to_string())?;
+                }
                 c
             }
         };
@@ -169,6 +221,71 @@ pub fn free_loopback_endpoint() -> Result<String, NetError> {
     Ok(format!("tcp/127.0.0.1:{port}"))
 }
 
+/// `endpoint` with a concrete port: `tcp/HOST:0` becomes `tcp/HOST:<a
+/// port free a moment ago>` (so it can be announced); others unchanged.
+/// Zenoh's own listener locators are an unstable API in 1.10.
+pub fn concrete_endpoint(endpoint: &str) -> Result<String, NetError> {
+    let Some((addr, None)) = socket_of(endpoint) else {
+        return Ok(endpoint.to_string());
+    };
+    if addr.port() != 0 {
+        return Ok(endpoint.to_string());
+    }
+    let listener = std::net::TcpListener::bind(addr)
+        .map_err(|e| NetError::NoPort(format!("{endpoint}: {e}")))?;
+    let port = (listener.local_addr())
+        .map_err(|e| NetError::NoPort(e.to_string()))?
+        .port();
+    let (proto, _) = endpoint.split_once('/').unwrap_or(("tcp", ""));
+    let mut bound = addr;
+    bound.set_port(port);
+    Ok(format!("{proto}/{bound}"))
+}
+
+/// The endpoints others can use to reach a session listening on
+/// `endpoint`: itself, or for an unspecified address (`0.0.0.0`, `[::]`)
+/// the same port on every address of this host's interfaces that are up
+/// (loopback last).
+pub fn reachable(endpoint: &str) -> Vec<String> {
+    let Some((addr, None)) = socket_of(endpoint) else {
+        return vec![endpoint.to_string()];
+    };
+    if !addr.ip().is_unspecified() {
+        return vec![endpoint.to_string()];
+    }
+    let (proto, _) = endpoint.split_once('/').unwrap_or(("tcp", ""));
+    let mut ips: Vec<std::net::IpAddr> = pnet_datalink::interfaces()
+        .into_iter()
+        .filter(|i| i.is_up())
+        .flat_map(|i| i.ips.into_iter().map(|n| n.ip()))
+        .filter(|ip| ip.is_ipv4() == addr.is_ipv4())
+        .filter(
+            |ip| !matches!(ip, std::net::IpAddr::V6(v6) if (v6.segments()[0] & 0xffc0) == 0xfe80),
+        )
+        .collect();
+    ips.sort_by_key(|ip| ip.is_loopback());
+    ips.dedup();
+    let port = addr.port();
+    ips.into_iter()
+        .map(|ip| format!("{proto}/{}", std::net::SocketAddr::new(ip, port)))
+        .collect()
+}
+
+/// The socket address of a `tcp/…` or `tls/…` endpoint with a numeric
+/// address (and its `?…`/`#…` tail), `None` for anything else.
+fn socket_of(endpoint: &str) -> Option<(std::net::SocketAddr, Option<&str>)> {
+    let (proto, rest) = endpoint.split_once('/')?;
+    if !matches!(proto, "tcp" | "tls" | "udp" | "quic") {
+        return None;
+    }
+    let (addr, tail) = match rest.find(['?', '#']) {
+        Some(i) => (&rest[..i], Some(&rest[i..])),
+        None => (rest, None),
+    };
+    let addr = addr.parse().ok()?;
+    Some((addr, tail.filter(|t| !t.is_empty())))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -179,6 +296,43 @@ mod tests {
         let json = format!("{cfg}");
         assert!(json.contains("\"peer\""), "{json}");
         assert!(json.contains("127.0.0.1:0"));
+    }
+
+    #[test]
+    fn a_part_that_only_connects_is_a_client() {
+        let ep = vec!["tcp/10.0.0.1:7447".to_string()];
+        assert_eq!(NetConfig::default_mode(&[], &ep), SessionMode::Client);
+        assert_eq!(NetConfig::default_mode(&ep, &ep), SessionMode::Peer);
+        assert_eq!(NetConfig::default_mode(&[], &[]), SessionMode::Peer);
+        assert_eq!("client".parse(), Ok(SessionMode::Client));
+        assert!(
+            "server"
+                .parse::<SessionMode>()
+                .unwrap_err()
+                .contains("server")
+        );
+    }
+
+    #[test]
+    fn endpoints_are_made_announceable() {
+        let ep = concrete_endpoint("tcp/127.0.0.1:0").unwrap();
+        assert!(
+            ep.starts_with("tcp/127.0.0.1:") && !ep.ends_with(":0"),
+            "{ep}"
+        );
+        assert_eq!(
+            concrete_endpoint("tcp/127.0.0.1:7447").unwrap(),
+            "tcp/127.0.0.1:7447"
+        );
+        assert_eq!(reachable("tcp/10.1.2.3:7447"), vec!["tcp/10.1.2.3:7447"]);
+        let all = reachable("tcp/0.0.0.0:7447");
+        assert!(all.contains(&"tcp/127.0.0.1:7447".to_string()), "{all:?}");
+        assert!(
+            all.iter()
+                .all(|e| e.ends_with(":7447") && !e.contains("0.0.0.0"))
+        );
+        // Names are left to Zenoh to resolve.
+        assert_eq!(reachable("tcp/router:7447"), vec!["tcp/router:7447"]);
     }
 
     #[test]

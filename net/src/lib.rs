@@ -5,12 +5,14 @@
 //! the only crate that knows Zenoh's configuration keys and put options
 //! (the wire itself is `wire`, which knows no Zenoh):
 //!
-//! - sessions are peers with explicit endpoints: each listens (in tests on
-//!   `tcp/127.0.0.1:0`, a port picked by the system) and connects to the
-//!   endpoints it is given; gossip scouting is on so peers find each other
-//!   through the first one they reach (Zenoh 1.10 peers do not relay for
-//!   each other, so they must connect directly); multicast scouting is off
-//!   unless a config file turns it on;
+//! - sessions have explicit endpoints: a part that only connects is a
+//!   client of the router or world it connects to (which forwards for it:
+//!   it works from any host that reaches that one address), one that
+//!   listens is a peer ([`NetConfig::default_mode`]); gossip scouting is
+//!   on so peers find each other through the first one they reach (Zenoh
+//!   1.10 peers do not relay for each other, so they must connect
+//!   directly); multicast scouting is off unless a config file turns it
+//!   on; a link silent for [`LEASE_MS`] counts as gone;
 //! - payloads are [`wire`] messages, CBOR-encoded, sent with
 //!   `Encoding::APPLICATION_CBOR.with_schema("baton.<Type>/v<N>")`;
 //! - a payload that does not decode is dropped and counted, never a panic;
@@ -26,4 +28,7 @@ pub mod codec;
 pub mod config;
 
 pub use codec::{decode_sample, encoding_of, put_message};
-pub use config::{NetConfig, NetError, SessionMode, free_loopback_endpoint, open_session};
+pub use config::{
+    LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
+    open_session, reachable,
+};

@@ -122,7 +122,13 @@ impl Engine {
                     let id = AgentId(id);
                     if alive || self.agents.contains_key(&id) {
                         self.alive.insert(id);
+                        for a in self.agents.values_mut() {
+                            a.mark_alive(id);
+                        }
                     } else if self.alive.remove(&id) {
+                        for a in self.agents.values_mut() {
+                            a.mark_lost(id);
+                        }
                         self.on_agent_lost(id).await;
                     }
                 }

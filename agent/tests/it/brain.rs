@@ -71,6 +71,7 @@ fn a_missing_edge_is_assembled_before_the_next_behavior_runs() {
                 },
                 neighbors: &heard,
                 estimates: &relayed,
+                silent: &[],
             });
             assert!(out.command.x.is_finite() && out.command.y.is_finite());
             assert!(out.command.norm() <= 0.2 + 1e-9);

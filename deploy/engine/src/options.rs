@@ -3,6 +3,7 @@
 //! error of a run, for set-up failures only: a run that starts and does
 //! not finish is an `Ok` report with `finished: false`.
 
+use crate::interrupt::Interrupt;
 use crate::scenario::Scenario;
 use agent::radio::RadioConfig;
 use thiserror::Error;
@@ -51,6 +52,8 @@ pub struct RunOptions {
     /// Where the Rerun bridge records (Zenoh transport only: the bridge
     /// listens on Zenoh), `None` for no recording.
     pub recording: Option<viz::Target>,
+    /// Stops the run early (its report says `stopped: interrupted`).
+    pub interrupt: Interrupt,
 }
 
 impl RunOptions {
@@ -67,7 +70,14 @@ impl RunOptions {
                 ..RadioConfig::default()
             },
             recording: None,
+            interrupt: Interrupt::never(),
         }
+    }
+
+    /// The same, stopped early by `interrupt`.
+    pub fn with_interrupt(mut self, interrupt: Interrupt) -> Self {
+        self.interrupt = interrupt;
+        self
     }
 
     /// The same, on `transport`.

@@ -21,8 +21,11 @@ use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
 use mission_kit::{AgentId, Map, Plan, Pose, Segment, TargetChoice};
 use plan_file::{Compiler, ConsensusSpec, FrameworkSpec, MissionPlan};
 use sha2::{Digest, Sha256};
+use std::cell::RefCell;
+use std::path::Path;
 use std::sync::Arc;
 use thiserror::Error;
+use wire::PlanMap;
 use world::{Arena, World, WorldConfig};
 
 /// Robot radius = Dₐ/2 minus this (m): bodies touch just inside Dₐ, so a
@@ -53,6 +56,8 @@ pub struct Scenario {
     /// SHA-256 of the plan file's text (hex): what every part of a swarm
     /// must agree on, and what a report names as its plan.
     pub plan_hash: String,
+    /// The texts it was compiled from (served to the parts that join).
+    pub source: PlanSource,
 }
 
 impl Scenario {
@@ -146,16 +151,48 @@ pub const MAPS: &[(&str, &str)] = &[(
     include_str!("../../../missions/maps/securing-a-building.toml"),
 )];
 
-/// A shipped map by the name a shipped plan gives it.
-fn shipped_map(name: &str) -> Result<Map, String> {
-    let Some((file, text)) = MAPS.iter().find(|(n, _)| *n == name) else {
-        let known: Vec<&str> = MAPS.iter().map(|(n, _)| *n).collect();
-        return Err(format!(
-            "no shipped map `{name}`; shipped: {}",
-            known.join(", ")
-        ));
-    };
-    Map::from_toml_str(&format!("missions/{file}"), text).map_err(|e| e.to_string())
+/// A shipped map's file and text by the name a shipped plan gives it.
+fn shipped_map_text(name: &str) -> Result<(&'static str, &'static str), String> {
+    match MAPS.iter().find(|(n, _)| *n == name) {
+        Some(&(file, text)) => Ok((file, text)),
+        None => {
+            let known: Vec<&str> = MAPS.iter().map(|(n, _)| *n).collect();
+            Err(format!(
+                "no shipped map `{name}`; shipped: {}",
+                known.join(", ")
+            ))
+        }
+    }
+}
+
+/// The texts a scenario is compiled from: its plan file and every map the
+/// plan loads. A part on another host compiles the same scenario from
+/// them ([`from_source`]), so only the world's host needs the files.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PlanSource {
+    /// The plan file's name (as given, or `missions/<name>.toml` for a
+    /// shipped one).
+    pub file: String,
+    pub text: String,
+    /// The maps the plan loads, in the order it loads them.
+    pub maps: Vec<PlanMap>,
+}
+
+impl PlanSource {
+    /// The content hash: SHA-256 (lower-case hex) of the plan's text,
+    /// followed for each map by a 0 byte, the map's name, a 0 byte and its
+    /// text. A plan that loads no map hashes to its text's SHA-256.
+    pub fn hash(&self) -> String {
+        let mut h = Sha256::new();
+        h.update(self.text.as_bytes());
+        for m in &self.maps {
+            h.update([0]);
+            h.update(m.name.as_bytes());
+            h.update([0]);
+            h.update(m.text.as_bytes());
+        }
+        hex(&h.finalize())
+    }
 }
 
 /// Why a scenario could not be built. Unknown names list the known ones,
@@ -181,18 +218,53 @@ pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
 
 /// [`build`] with `compiler`, which may know behaviors of the program's own.
 pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario, ScenarioError> {
-    let plan_error = |e: mission_kit::SourceError| ScenarioError::Plan(e.to_string());
     if let Some(info) = SCENARIOS.iter().find(|s| s.name == name) {
+        let loaded = RefCell::new(Vec::new());
         let plan = compiler
-            .compile_with_maps(info.file, info.text, &shipped_map)
+            .compile_with_maps(info.file, info.text, &|map: &str| {
+                let (file, text) = shipped_map_text(map)?;
+                loaded.borrow_mut().push(PlanMap {
+                    name: map.to_string(),
+                    text: text.to_string(),
+                });
+                Map::from_toml_str(&format!("missions/{file}"), text).map_err(|e| e.to_string())
+            })
             .map_err(plan_error)?;
-        return from_plan(plan, seed, info.text);
+        let source = PlanSource {
+            file: info.file.to_string(),
+            text: info.text.to_string(),
+            maps: loaded.into_inner(),
+        };
+        return from_plan(plan, seed, source);
     }
     if name.ends_with(".toml") {
         let text = std::fs::read_to_string(name)
             .map_err(|e| ScenarioError::Plan(format!("{name}: cannot read the plan file: {e}")))?;
-        let plan = compiler.compile(name, &text).map_err(plan_error)?;
-        return from_plan(plan, seed, &text);
+        let folder = Path::new(name)
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default();
+        let loaded = RefCell::new(Vec::new());
+        let plan = compiler
+            .compile_with_maps(name, &text, &|map: &str| {
+                let path = folder.join(map);
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| format!("{}: cannot read the map file: {e}", path.display()))?;
+                let parsed = Map::from_toml_str(&path.display().to_string(), &text)
+                    .map_err(|e| e.to_string())?;
+                loaded.borrow_mut().push(PlanMap {
+                    name: map.to_string(),
+                    text,
+                });
+                Ok(parsed)
+            })
+            .map_err(plan_error)?;
+        let source = PlanSource {
+            file: name.to_string(),
+            text,
+            maps: loaded.into_inner(),
+        };
+        return from_plan(plan, seed, source);
     }
     Err(ScenarioError::Unknown {
         name: name.to_string(),
@@ -202,6 +274,29 @@ pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario
             .collect::<Vec<_>>()
             .join(", "),
     })
+}
+
+/// The scenario another part serves (its plan's texts and seed), compiled
+/// here with `compiler`; maps come from the source, never from disk.
+pub fn from_source(
+    source: PlanSource,
+    seed: u64,
+    compiler: &Compiler,
+) -> Result<Scenario, ScenarioError> {
+    let plan = compiler
+        .compile_with_maps(&source.file, &source.text, &|map: &str| {
+            let found = source.maps.iter().find(|m| m.name == map).ok_or_else(|| {
+                format!("the served plan names map `{map}`, which was not served with it")
+            })?;
+            Map::from_toml_str(&format!("{} (served)", found.name), &found.text)
+                .map_err(|e| e.to_string())
+        })
+        .map_err(plan_error)?;
+    from_plan(plan, seed, source)
+}
+
+fn plan_error(e: mission_kit::SourceError) -> ScenarioError {
+    ScenarioError::Plan(e.to_string())
 }
 
 /// The agent crate's settings for a plan's framework parameters. The
@@ -246,8 +341,13 @@ pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, Strin
     Ok(BrainConfig::new(barrier, consensus))
 }
 
-/// A scenario from a checked plan file and its text (hashed).
-pub fn from_plan(plan: MissionPlan, seed: u64, text: &str) -> Result<Scenario, ScenarioError> {
+/// A scenario from a checked plan and the texts it was compiled from
+/// (hashed, [`PlanSource::hash`]).
+pub fn from_plan(
+    plan: MissionPlan,
+    seed: u64,
+    source: PlanSource,
+) -> Result<Scenario, ScenarioError> {
     let invalid = |reason: String| ScenarioError::Invalid {
         name: plan.name.clone(),
         reason,
@@ -283,16 +383,19 @@ pub fn from_plan(plan: MissionPlan, seed: u64, text: &str) -> Result<Scenario, S
         arena,
         dt: plan.dt,
         max_time: plan.max_time,
-        plan_hash: plan_hash(text),
+        plan_hash: source.hash(),
+        source,
     })
 }
 
-/// SHA-256 of a plan file's text, as lower-case hex.
+/// SHA-256 of a plan file's text, as lower-case hex (the hash of a plan
+/// that loads no map).
 pub fn plan_hash(text: &str) -> String {
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
+    hex(&Sha256::digest(text.as_bytes()))
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
 }
 
 #[cfg(test)]
@@ -332,10 +435,27 @@ mod tests {
         assert_eq!(s.plan_hash.len(), 64);
         // Another seed, same plan; another plan, another hash.
         assert_eq!(build("robotarium-5", 3).unwrap().plan_hash, s.plan_hash);
-        assert_ne!(
-            build("securing-a-building", 0).unwrap().plan_hash,
-            s.plan_hash
-        );
+        let b = build("securing-a-building", 0).unwrap();
+        assert_ne!(b.plan_hash, s.plan_hash);
+        // A plan with a map hashes the map too.
+        assert_eq!(b.source.maps.len(), 1);
+        assert_ne!(b.plan_hash, plan_hash(SCENARIOS[1].text));
+    }
+
+    #[test]
+    fn a_scenario_compiled_from_its_served_source_is_the_same() {
+        for name in ["robotarium-5", "securing-a-building"] {
+            let here = build(name, 4).unwrap();
+            let there = from_source(here.source.clone(), 4, &Compiler::new()).unwrap();
+            assert_eq!(there.plan_hash, here.plan_hash);
+            assert_eq!(there.start, here.start);
+            assert_eq!(there.ids(), here.ids());
+            assert_eq!(there.phases, here.phases);
+        }
+        let mut missing = build("securing-a-building", 0).unwrap().source;
+        missing.maps.clear();
+        let err = from_source(missing, 0, &Compiler::new()).unwrap_err();
+        assert!(err.to_string().contains("not served with it"), "{err}");
     }
 
     #[test]

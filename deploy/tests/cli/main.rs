@@ -8,8 +8,16 @@
 //! - `recording`: the Rerun recording of `baton run` and of `baton viz`,
 //!   checked with Rerun's own tools.
 //! - `logging`: `RUST_LOG` shows Baton's and Zenoh's events.
+//! - `multi_host`: router, world and agents on three hosts (network
+//!   namespaces), with latency, loss and a cut cable.
+//! - `signals`: SIGTERM and Ctrl-C end every part cleanly, reports written.
+//! - `plans`: parts with another plan or seed are refused; a plan-less
+//!   agent takes the world's.
 
 mod attach;
 mod logging;
+mod multi_host;
+mod plans;
 mod processes;
 mod recording;
+mod signals;

@@ -92,9 +92,22 @@ fn a_real_time_multi_process_run_through_baton_router() {
     let mut router = Part::spawn(BATON, "router", &["router"]);
     let hub = router.wait_line("listening on", Duration::from_secs(20));
     assert!(hub.starts_with("tcp/127.0.0.1:"), "{hub}");
-    let (mut world, _own) = world(
-        &swarm,
-        &["--connect", &hub, "--realtime", "--max-time", "5"],
+    // Connecting to the router only, the world is its client: it listens
+    // nowhere and announces nothing.
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &[
+            "world",
+            SCENARIO,
+            "--swarm",
+            &swarm,
+            "--connect",
+            &hub,
+            "--realtime",
+            "--max-time",
+            "5",
+        ],
     );
     let radio = [
         "--delay-min",

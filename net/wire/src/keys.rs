@@ -12,6 +12,7 @@
 //! | `baton/S/events`                 | [`Event`]                  |
 //! | `baton/S/alive/<role>/<id>`      | liveliness token, no payload |
 //! | `baton/S/ready/<role>/<id>`      | liveliness token, no payload |
+//! | `baton/S/plan`                   | queryable: [`PlanOffer`] for a [`PlanAsk`] |
 //!
 //! `alive` says a part is there; `ready` says it is ready for the first
 //! tick (an agent sees every agent's `alive` token; a viz bridge hears the
@@ -27,6 +28,8 @@
 //! [`Telemetry`]: super::Telemetry
 //! [`WorldTick`]: super::WorldTick
 //! [`Event`]: super::Event
+//! [`PlanOffer`]: super::PlanOffer
+//! [`PlanAsk`]: super::PlanAsk
 
 use mission_kit::ids::AgentId;
 use std::fmt;
@@ -96,6 +99,8 @@ pub enum Topic {
     Alive(Role, u32),
     /// A ready token (see the module docs).
     Ready(Role, u32),
+    /// The world's plan (a queryable).
+    Plan,
 }
 
 impl Topic {
@@ -176,6 +181,27 @@ impl Keys {
         format!("{}/agent/*/telemetry", self.prefix)
     }
 
+    /// `baton/S/plan`: the world's plan, answered by its queryable.
+    pub fn plan(&self) -> String {
+        format!("{}/plan", self.prefix)
+    }
+
+    /// `baton/*/plan`: the plan of every swarm on the network (a part that
+    /// knows no swarm name asks this; [`Keys::swarm_of_plan`] reads the
+    /// answers' keys).
+    pub fn any_plan() -> String {
+        format!("{ROOT}/*/plan")
+    }
+
+    /// The swarm a concrete `baton/<swarm>/plan` key belongs to.
+    pub fn swarm_of_plan(key: &str) -> Option<Keys> {
+        let swarm = key
+            .strip_prefix(ROOT)?
+            .strip_prefix('/')?
+            .strip_suffix("/plan")?;
+        Keys::new(swarm).ok()
+    }
+
     /// `baton/S/alive/<role>/*`: liveliness of one role.
     pub fn alive_of_role(&self, role: Role) -> String {
         format!("{}/alive/{role}/*", self.prefix)
@@ -218,6 +244,7 @@ impl Keys {
             }
             ["world", "tick"] => Some(Topic::WorldTick),
             ["events"] => Some(Topic::Events),
+            ["plan"] => Some(Topic::Plan),
             ["alive", role, id] => Some(Topic::Alive(Role::from_chunk(role)?, parse_id(id)?)),
             ["ready", role, id] => Some(Topic::Ready(Role::from_chunk(role)?, parse_id(id)?)),
             _ => None,
@@ -283,6 +310,12 @@ mod tests {
         assert_eq!(k.ready(Role::Agent, 3), "baton/demo/ready/agent/3");
         assert_eq!(k.ready_of_role(Role::Viz), "baton/demo/ready/viz/*");
         assert_eq!(k.swarm(), "demo");
+        assert_eq!(k.plan(), "baton/demo/plan");
+        assert_eq!(k.parse(&k.plan()), Some(Topic::Plan));
+        assert_eq!(Keys::any_plan(), "baton/*/plan");
+        assert_eq!(Keys::swarm_of_plan("baton/demo/plan"), Some(k.clone()));
+        assert_eq!(Keys::swarm_of_plan("baton/a/b/plan"), None);
+        assert_eq!(Keys::swarm_of_plan("baton/demo/plans"), None);
     }
 
     #[test]

@@ -41,12 +41,15 @@
 //!   teach an agent, carried in its [`WorldTick`].
 //! - [`telemetry`]: [`Telemetry`], one step of the safety filter.
 //! - [`event`]: [`Event`] with [`EventKind`].
+//! - [`plan`]: [`PlanOffer`] and [`PlanAsk`], the world's plan served to
+//!   the parts that join it.
 
 pub mod codec;
 pub mod command;
 pub mod counters;
 pub mod event;
 pub mod keys;
+pub mod plan;
 pub mod sensed;
 pub mod state;
 pub mod telemetry;
@@ -59,6 +62,7 @@ pub use event::{Event, EventKind};
 pub use keys::{KeyError, Keys, Role, Topic};
 /// The phase in `AgentState` and `Event` is the vocabulary's own type.
 pub use mission_kit::phase::{Mode, Phase};
+pub use plan::{PlanAsk, PlanMap, PlanOffer};
 pub use sensed::{Sensed, SensedFact};
 pub use state::{AgentState, RelayedEstimate};
 pub use telemetry::{FILTER_STATUSES, Telemetry};

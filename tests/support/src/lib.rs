@@ -11,10 +11,15 @@
 //! - [`rng`]: [`rng::seeded`], the one seeded generator of the tests
 //!   (`rand`'s ChaCha8, documented as portable: a seed means the same
 //!   numbers on every machine and after a `rand` upgrade).
+//! - [`netns`]: [`netns::Hosts`], hosts made of network namespaces on one
+//!   switch (root only), with a cable to cut.
+//! - [`relay`]: [`relay::DelayRelay`], a TCP relay adding latency.
 //! - [`fixtures`]: where the recorded Robotarium fixtures live
 //!   (`tests/fixtures/`, or `$BATON_FIXTURES`).
 
 pub mod fixtures;
+pub mod netns;
 pub mod process;
 pub mod python;
+pub mod relay;
 pub mod rng;

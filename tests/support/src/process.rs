@@ -102,6 +102,50 @@ impl Part {
         }
     }
 
+    /// Waits for a stderr line containing `text` (from the start of the
+    /// transcript); returns the line.
+    pub fn wait_err_line(&mut self, text: &str, within: Duration) -> String {
+        let until = Instant::now() + within;
+        loop {
+            if let Some(l) = self.err.iter().find(|l| l.contains(text)) {
+                return l.clone();
+            }
+            let left = until.saturating_duration_since(Instant::now());
+            assert!(
+                !left.is_zero() && self.pump(left.min(Duration::from_millis(200))),
+                "{}: no stderr line with {text:?} within {within:?}\n{}",
+                self.name,
+                self.transcript()
+            );
+        }
+    }
+
+    /// Sends SIGTERM (what `docker stop` sends).
+    pub fn terminate(&mut self) {
+        // SAFETY: kill(2) on our own child's pid.
+        let rc = unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGTERM) };
+        assert_eq!(
+            rc,
+            0,
+            "{}: SIGTERM: {}",
+            self.name,
+            std::io::Error::last_os_error()
+        );
+    }
+
+    /// Sends SIGINT (Ctrl-C).
+    pub fn interrupt(&mut self) {
+        // SAFETY: kill(2) on our own child's pid.
+        let rc = unsafe { libc::kill(self.child.id() as libc::pid_t, libc::SIGINT) };
+        assert_eq!(
+            rc,
+            0,
+            "{}: SIGINT: {}",
+            self.name,
+            std::io::Error::last_os_error()
+        );
+    }
+
     /// Waits for the process to exit, at most `within`.
     pub fn wait_exit(&mut self, within: Duration) -> ExitStatus {
         let until = Instant::now() + within;

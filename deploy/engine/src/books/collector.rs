@@ -15,7 +15,7 @@
 //!
 //! Tick t is handled once reports t and t + 1 are in and every agent has
 //! been heard at seq t (state and telemetry) or later (an agent that
-//! skipped t keeps its phase). The run is over at the first tick after
+//! skipped t keeps its phase), or is lost ([`Collector::lost`]). The run is over at the first tick after
 //! which every agent is past its plan; what the world does after that
 //! (it runs on until it is stopped) is not counted, so a lockstep run's
 //! books do not depend on when the stop arrived.
@@ -45,6 +45,8 @@ pub struct Collector {
     reports: BTreeMap<u64, TickReport>,
     heard: BTreeMap<u64, BTreeMap<AgentId, Heard>>,
     latest_seq: BTreeMap<AgentId, u64>,
+    /// Agents gone (liveliness lost): not waited for any more.
+    lost: BTreeSet<AgentId>,
     /// The next tick whose phases are to be observed.
     next: u64,
     end: Option<u64>,
@@ -64,6 +66,7 @@ impl Collector {
             reports: BTreeMap::new(),
             heard: BTreeMap::new(),
             latest_seq: BTreeMap::new(),
+            lost: BTreeSet::new(),
             next: 0,
             end: None,
             contacts: WorldContacts::default(),
@@ -152,12 +155,21 @@ impl Collector {
         self.touching = report.contacts.iter().copied().collect();
     }
 
+    /// Agent `id` is gone (its liveliness token went): ticks are counted
+    /// without it from now on, its phase stays the last one heard (so the
+    /// plan cannot count as finished).
+    pub fn lost(&mut self, id: AgentId) {
+        self.lost.insert(id);
+    }
+
     fn complete(&self, t: u64) -> bool {
         let heard = self.heard.get(&t);
         self.ids.iter().all(|id| {
-            let h = heard.and_then(|h| h.get(id));
-            h.is_some_and(|h| h.phase.is_some() && h.filter.is_some())
-                || self.latest_seq.get(id).is_some_and(|&s| s > t)
+            self.lost.contains(id) || {
+                let h = heard.and_then(|h| h.get(id));
+                h.is_some_and(|h| h.phase.is_some() && h.filter.is_some())
+                    || self.latest_seq.get(id).is_some_and(|&s| s > t)
+            }
         })
     }
 

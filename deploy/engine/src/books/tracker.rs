@@ -5,7 +5,7 @@
 
 use crate::report::{
     AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters, Provenance,
-    REPORT_SCHEMA_VERSION, RunReport, TeamEvent, TransitionReport,
+    REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent, TransitionReport,
 };
 use crate::scenario::Scenario;
 use agent::consensus::ConsensusRule;
@@ -434,6 +434,12 @@ impl Tracker {
             provenance: provenance(scenario),
             transport: String::new(),
             unfinished,
+            stopped: if finished {
+                Stopped::Finished
+            } else {
+                Stopped::MaxTime
+            },
+            lost: Vec::new(),
             timelines,
             world: None,
             messages: None,

@@ -1,14 +1,17 @@
 //! The agent part (`baton agent`): one Zenoh session hosting some of a
 //! scenario's agents.
 //!
-//! The agents are checked against the scenario before anything runs
-//! ([`agents_of`]). The host connects where its [`NetConfig`] says (the
-//! world's endpoint), listens on `tcp/127.0.0.1:0` unless told otherwise
-//! (other agents reach it through gossip), waits to see every agent of the
-//! scenario, declares its ready tokens and then steps its agents on every
-//! world tick until the world stops (its token vanishes or it goes silent
-//! for 5 s). `Ok` if all its agents finished the plan by then.
+//! The host connects where its [`NetConfig`] says (the world's or a
+//! router's endpoint; a client unless it listens, see
+//! [`super::default_listen`]), takes the world's plan or checks its own
+//! against it ([`super::join::join`]), checks its agents against the
+//! scenario ([`agents_of`]), waits to see every agent of the scenario,
+//! declares its ready tokens and then steps its agents on every world tick
+//! until the world stops (its token vanishes or it goes silent for 5 s).
+//! `Ok` if all its agents finished the plan by then. Interrupted, every
+//! hosted agent brakes (a zero command) before the host leaves.
 
+use super::join::Joining;
 use super::{Interrupt, PartError, STARTUP, Say};
 use crate::scenario::Scenario;
 use crate::transport::zenoh::HOST_WAIT_DEADLINE;
@@ -16,19 +19,20 @@ use agent::node::{AgentHost, HostConfig};
 use agent::radio::RadioConfig;
 use mission_kit::AgentId;
 use net::NetConfig;
-use wire::{Keys, Role};
+use wire::Role;
 
 /// What the agent part runs.
 #[derive(Clone, Debug)]
 pub struct AgentPart {
-    pub scenario: Scenario,
-    pub keys: Keys,
-    /// Its session; with no `listen` endpoint `tcp/127.0.0.1:0`.
+    /// The plan it was given, if any, and the swarm.
+    pub joining: Joining,
+    /// Its session ([`super::default_listen`] when it names no endpoint).
     pub net: NetConfig,
-    /// The hosted agents' radio (delay and loss on top of range).
+    /// The hosted agents' radio (delay and loss on top of range); its seed
+    /// is set to the scenario's (as in `baton run`).
     pub radio: RadioConfig,
     /// The agents to host ([`agents_of`] checks them).
-    pub ids: Vec<AgentId>,
+    pub ids: Vec<u32>,
 }
 
 /// `wanted`, checked: every id is one of the scenario's, none twice.
@@ -59,19 +63,34 @@ pub fn agents_of(scenario: &Scenario, wanted: &[u32]) -> Result<Vec<AgentId>, Pa
 /// Runs the agent part until the world stops or `interrupt` fires.
 pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Result<(), PartError> {
     let AgentPart {
-        scenario,
-        keys,
+        joining,
         mut net,
-        radio,
-        ids: mine,
+        mut radio,
+        ids: wanted,
     } = part;
-    let all = scenario.ids();
-    if net.listen.is_empty() {
-        net.listen = vec!["tcp/127.0.0.1:0".to_string()];
-    }
+    net.listen = super::default_listen(&net);
     let session = net::open_session(&net)
         .await
         .map_err(|e| PartError::Setup(e.to_string()))?;
+    let label = format!(
+        "agents {}",
+        wanted
+            .iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let joined = super::join::join(&session, joining, &label, say).await;
+    let (scenario, keys) = match joined {
+        Ok(j) => j,
+        Err(e) => {
+            let _ = session.close().await;
+            return Err(e);
+        }
+    };
+    let mine = agents_of(&scenario, &wanted)?;
+    radio.seed = scenario.seed;
+    let all = scenario.ids();
     let mut config = HostConfig::new(keys.clone());
     config.wait_deadline = HOST_WAIT_DEADLINE;
     config.radio = radio;

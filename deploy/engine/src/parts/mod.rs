@@ -11,8 +11,10 @@
 //!
 //! # Startup
 //! The world part ([`world`]) says `listening on <endpoint>` first when it
-//! chose its endpoint itself; agents connect to it (gossip makes them
-//! peers of each other). Each agent part ([`agent`]) starts an
+//! listens (unless it is a client of a router); agents connect to it or to
+//! the router, as clients unless they listen themselves
+//! ([`net::NetConfig::default_mode`]; docs/deploy.md gives the
+//! topologies). Each agent part ([`agent`]) starts an
 //! [`agent::node::AgentHost`] for its agents, waits until it sees the
 //! liveliness token of every agent of the scenario, and then declares
 //! `baton/<swarm>/ready/agent/<id>` for each of its agents. The world
@@ -33,18 +35,20 @@
 //! # When an agent dies
 //! An agent process that dies (crash, SIGKILL) loses its Zenoh session;
 //! its liveliness tokens vanish within the TCP link's close (well under a
-//! second on loopback). Then:
+//! second on loopback); a host cut off, within the Zenoh lease
+//! (`net::LEASE_MS`, 3 s). Then:
 //! - the world logs `agent <id> lost …` (a `tracing` warning), publishes
 //!   `Event{AgentLost{id}}` on `baton/<swarm>/events`, stops waiting for
 //!   the agent's commands and stops its robot (no command: zero velocity;
 //!   the body stays in the world as an obstacle);
 //! - the other agents drop it from their waits at once and keep running;
 //!   its consensus values and sightings stop arriving and count as not
-//!   heard. Required edges to it can no longer be kept by it: the
-//!   survivors' safety filters still treat its last estimate as an
-//!   obstacle, but a behavior that needs it (a consensus, a formation
-//!   including it) does not complete, so the plan usually stops short of
-//!   the end and the world runs on until its time limit;
+//!   heard. Its robot, held still by the world, stays in every survivor's
+//!   safety filter as an obstacle (a collision row from the tick's poses,
+//!   `agent::HostedAgent::mark_lost`), but a behavior that needs it (a
+//!   consensus, a formation including it) does not complete, so the plan
+//!   usually stops short of the end and the world runs on until its time
+//!   limit;
 //! - the world stops early when every agent is gone.
 //!
 //! # Ends
@@ -55,22 +59,28 @@
 //! them into exit codes 0, 1 and 2 ([`PartError::exit_code`]).
 //!
 //! # Layout
-//! - this file: what the parts share ([`Interrupt`], [`Say`],
-//!   [`PartError`], [`STARTUP`], [`listen_or_free`], [`swarm_keys`]).
+//! - this file: what the parts share ([`Say`],
+//!   [`PartError`], [`STARTUP`], [`default_listen`], [`announced_listen`],
+//!   [`swarm_keys`]).
 //! - [`world`]: the world node and the run's books.
 //! - [`agent`]: a host of some agents.
 //! - [`viz`]: the Rerun bridge joining a running swarm.
+//! - [`join`]: the plan a joining part (agent, viz) runs: the world's, or
+//!   its own checked against the world's ([`crate::plan`]).
 //! - [`router`]: an embedded Zenoh router.
 
 pub mod agent;
+pub mod join;
 pub mod router;
 pub mod viz;
 pub mod world;
 
 use crate::scenario::{Scenario, default_swarm_name};
+use net::{NetConfig, SessionMode};
 use std::time::Duration;
 use thiserror::Error;
-use tokio::sync::watch;
+
+pub use crate::interrupt::{Interrupt, InterruptTrigger};
 use wire::Keys;
 
 /// How long parts wait for each other at startup.
@@ -105,82 +115,55 @@ impl PartError {
     }
 }
 
-/// A request to stop, from outside the part (Ctrl-C in the command line).
-/// Cloned freely; every clone sees the same request.
-#[derive(Clone, Debug)]
-pub struct Interrupt(Option<watch::Receiver<bool>>);
-
-/// The sending side of an [`Interrupt`].
-#[derive(Debug)]
-pub struct InterruptTrigger(watch::Sender<bool>);
-
-impl InterruptTrigger {
-    /// Asks every part holding the interrupt to stop.
-    pub fn interrupt(&self) {
-        let _ = self.0.send(true);
+/// Where a part with nothing to announce listens when not told: nowhere
+/// as a client; as a peer on a system-chosen port of loopback when every
+/// endpoint it connects to is on loopback, else of every interface (so the
+/// peers gossip tells about it can reach it from other hosts).
+pub fn default_listen(net: &NetConfig) -> Vec<String> {
+    if net.mode == SessionMode::Client || !net.listen.is_empty() {
+        return net.listen.clone();
+    }
+    let local = |ep: &String| ep.contains("/127.") || ep.contains("/localhost:");
+    if net.connect.iter().all(local) {
+        vec!["tcp/127.0.0.1:0".to_string()]
+    } else {
+        vec!["tcp/0.0.0.0:0".to_string()]
     }
 }
 
-impl Interrupt {
-    /// A new interrupt and its trigger.
-    pub fn channel() -> (InterruptTrigger, Interrupt) {
-        let (tx, rx) = watch::channel(false);
-        (InterruptTrigger(tx), Interrupt(Some(rx)))
+/// Where a part others connect to (world, router) listens: nowhere as a
+/// client; the endpoints given with their ports made concrete; with none
+/// given, a free loopback port. Returns the endpoints and the lines that
+/// announce them (`listening on EP`, `(reachable as …)` for `0.0.0.0`).
+pub fn announced_listen(net: &NetConfig) -> Result<(Vec<String>, Vec<String>), PartError> {
+    if net.mode == SessionMode::Client {
+        return Ok((Vec::new(), Vec::new()));
     }
-
-    /// One that never fires.
-    pub fn never() -> Interrupt {
-        Interrupt(None)
-    }
-
-    /// Whether a stop was asked for.
-    pub fn is_set(&self) -> bool {
-        self.0.as_ref().is_some_and(|rx| *rx.borrow())
-    }
-
-    /// Waits until a stop is asked for (forever if it never is, or if the
-    /// trigger is dropped without firing).
-    pub async fn wait(&mut self) {
-        let fired = match &mut self.0 {
-            Some(rx) => rx.wait_for(|&stop| stop).await.is_ok(),
-            None => false,
-        };
-        if !fired {
-            std::future::pending::<()>().await;
-        }
-    }
-}
-
-/// `listen`, or a free loopback endpoint (also returned, to be announced)
-/// when `listen` is empty.
-pub fn listen_or_free(listen: Vec<String>) -> Result<(Vec<String>, Option<String>), PartError> {
-    if !listen.is_empty() {
-        return Ok((listen, None));
-    }
-    let ep = net::free_loopback_endpoint().map_err(PartError::setup("a free loopback port"))?;
-    Ok((vec![ep.clone()], Some(ep)))
+    let listen = if net.listen.is_empty() {
+        vec![net::free_loopback_endpoint().map_err(PartError::setup("a free loopback port"))?]
+    } else {
+        let concrete: Result<Vec<String>, _> = net
+            .listen
+            .iter()
+            .map(|ep| net::concrete_endpoint(ep))
+            .collect();
+        concrete.map_err(PartError::setup("--listen"))?
+    };
+    let lines = (listen.iter())
+        .map(|ep| {
+            let reach = net::reachable(ep);
+            if reach.len() == 1 && &reach[0] == ep {
+                format!("listening on {ep}")
+            } else {
+                format!("listening on {ep} (reachable as {})", reach.join(", "))
+            }
+        })
+        .collect();
+    Ok((listen, lines))
 }
 
 /// The keys of the swarm `swarm` (default: the scenario's name).
 pub fn swarm_keys(scenario: &Scenario, swarm: Option<&str>) -> Result<Keys, PartError> {
     let name = swarm.map_or_else(|| default_swarm_name(&scenario.name), str::to_string);
     Keys::new(&name).map_err(|e| PartError::Setup(format!("swarm name {name:?}: {e}")))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[tokio::test]
-    async fn an_interrupt_reaches_every_clone() {
-        let (trigger, mut a) = Interrupt::channel();
-        let mut b = a.clone();
-        assert!(!a.is_set());
-        trigger.interrupt();
-        a.wait().await;
-        b.wait().await;
-        assert!(b.is_set());
-        let never = Interrupt::never();
-        assert!(!never.is_set());
-    }
 }

@@ -1,24 +1,35 @@
 //! An embedded Zenoh router (`baton router`): mode router, multicast
 //! scouting off, listening on the endpoints given (default: a free
-//! loopback port, announced as `listening on <endpoint>`), until
-//! interrupted. Its Zenoh configuration is `net::NetConfig::router`'s, the
+//! loopback port; each announced as `listening on <endpoint>`, with the
+//! addresses it is reachable at for `0.0.0.0`), until interrupted. Its Zenoh configuration is `net::NetConfig::router`'s, the
 //! same rules as every other part's.
 
-use super::{Interrupt, PartError, Say, listen_or_free};
+use super::{Interrupt, PartError, Say, announced_listen};
 use net::NetConfig;
 
-/// Runs the router until `interrupt` fires.
+/// Runs the router until `interrupt` fires; `config_file` is a Zenoh
+/// config to start from (e.g. `deploy/zenoh/router.json5`).
 pub async fn run(
     listen: Vec<String>,
+    config_file: Option<std::path::PathBuf>,
     say: Say<'_>,
     mut interrupt: Interrupt,
 ) -> Result<(), PartError> {
-    let (listen, chosen) = listen_or_free(listen)?;
-    let session = net::open_session(&NetConfig::router(listen))
+    let net = NetConfig {
+        config_file,
+        ..NetConfig::router(listen)
+    };
+    // A file's own endpoints are its listeners; they are not announced.
+    let (listen, lines) = if net.config_file.is_some() && net.listen.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        announced_listen(&net)?
+    };
+    let session = net::open_session(&NetConfig { listen, ..net })
         .await
         .map_err(PartError::setup("opening the zenoh router"))?;
-    if let Some(ep) = chosen {
-        say(&format!("listening on {ep}"));
+    for line in &lines {
+        say(line);
     }
     tracing::info!(target: "baton::router", zid = %session.zid(), "router up");
     interrupt.wait().await;

@@ -1,9 +1,9 @@
 //! The viz part (`baton viz`): the Rerun bridge in a process of its own,
 //! joining a swarm that runs elsewhere.
 //!
-//! It opens its session (listening on `tcp/127.0.0.1:0` by default, so
-//! agents reach it through gossip), builds the scenario's scene (same name
-//! and seed as the other parts), starts the bridge (subscribers, then
+//! It opens its session (a client of the world or router it connects to,
+//! unless it listens), takes the world's plan or checks its own against it
+//! ([`super::join::join`]), builds the scenario's scene, starts the bridge (subscribers, then
 //! `baton/S/alive/viz/<id>`) and says `recording to <target>`. Once it has
 //! heard the world (the world part's `baton/S/ready/world/0`, declared
 //! while it waits for its parts, or the node's `alive/world/0`) and the
@@ -16,15 +16,15 @@
 //! the world's token), or when interrupted; then it flushes the recording
 //! and says the bridge's counters and how to open the file.
 
+use super::join::Joining;
 use super::{Interrupt, PartError, STARTUP, Say};
-use crate::recording::{Recorder, how_to_open, scene_of};
-use crate::scenario::Scenario;
+use crate::recording::{Recorder, default_target, how_to_open, scene_of};
 use mission_kit::AgentId;
 use net::NetConfig;
 use std::collections::BTreeSet;
 use tokio::sync::mpsc;
 use viz::{BridgeOptions, Target};
-use wire::{Keys, Role, Topic};
+use wire::{Role, Topic};
 use zenoh::sample::SampleKind;
 
 /// How long the bridge keeps recording after the world's node went, at
@@ -34,12 +34,12 @@ const AFTER_THE_WORLD: std::time::Duration = std::time::Duration::from_secs(5);
 /// What the viz part runs.
 #[derive(Clone, Debug)]
 pub struct VizPart {
-    pub scenario: Scenario,
-    pub keys: Keys,
-    /// Its session; with no `listen` endpoint `tcp/127.0.0.1:0`.
+    /// The plan it was given, if any, and the swarm.
+    pub joining: Joining,
+    /// Its session ([`super::default_listen`] when it names no endpoint).
     pub net: NetConfig,
-    /// Where to record.
-    pub target: Target,
+    /// Where to record (default: `<scenario>.rrd`).
+    pub target: Option<Target>,
     /// This bridge's id in its tokens (several bridges may record a swarm).
     pub viz_id: u32,
 }
@@ -47,19 +47,25 @@ pub struct VizPart {
 /// Runs the viz part until the world's token goes or `interrupt` fires.
 pub async fn run(part: VizPart, say: Say<'_>, mut interrupt: Interrupt) -> Result<(), PartError> {
     let VizPart {
-        scenario,
-        keys,
+        joining,
         mut net,
         target,
         viz_id,
     } = part;
     let setup = PartError::Setup;
-    if net.listen.is_empty() {
-        net.listen = vec!["tcp/127.0.0.1:0".to_string()];
-    }
+    net.listen = super::default_listen(&net);
     let session = net::open_session(&net)
         .await
         .map_err(|e| setup(e.to_string()))?;
+    let (scenario, keys) =
+        match super::join::join(&session, joining, &format!("viz {viz_id}"), say).await {
+            Ok(j) => j,
+            Err(e) => {
+                let _ = session.close().await;
+                return Err(e);
+            }
+        };
+    let target = target.unwrap_or_else(|| default_target(&scenario.name));
     let options = BridgeOptions {
         id: viz_id,
         ..BridgeOptions::default()

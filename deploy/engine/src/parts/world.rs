@@ -3,7 +3,8 @@
 //!
 //! It builds the scenario's world ([`Scenario::world`]), opens a session
 //! listening on the endpoints given (default: a free `tcp/127.0.0.1`
-//! port, announced first as `listening on <endpoint>`), waits until every
+//! port, announced first as `listening on <endpoint>`; none as a client of
+//! a router), serves its plan ([`crate::plan::serve`]), waits until every
 //! robot's agent is ready (see the [parent module](super)) and, with
 //! `wait_for_viz` N, until N viz bridges are ready (their
 //! `baton/S/ready/viz/<id>` tokens), and runs the [`WorldNode`] in lockstep
@@ -11,21 +12,24 @@
 //! (team phase events said as they happen, a summary at the end), says
 //! `tick <n> (t = <s> s)` every 100 ticks, and stops when every agent is
 //! past its plan, at the time limit, when every agent is gone, or when
-//! interrupted.
+//! interrupted; the report (its `stopped` says which, `lost` names the
+//! agents lost on the way) is written to `report` if given, in every case.
 
-use super::{Interrupt, PartError, STARTUP, Say, listen_or_free};
+use super::{Interrupt, PartError, STARTUP, Say, announced_listen};
 use crate::books::Collector;
 use crate::options::Clock;
-use crate::report::{RunReport, TeamEvent};
+use crate::report::{LostAgent, RunReport, Stopped, TeamEvent};
 use crate::scenario::Scenario;
 use crate::transport::books_loop::{self, Counted, Input, Listener, Monitor};
 use crate::transport::zenoh::WORLD_DEADLINE;
 use mission_kit::AgentId;
 use net::NetConfig;
 use std::collections::BTreeSet;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use wire::{Keys, Role, Topic};
+use world::node::RunEnd;
 use world::{NodeOptions, StopHandle, TickReport, WorldNode};
 use zenoh::sample::SampleKind;
 
@@ -41,6 +45,9 @@ pub struct WorldPart {
     pub max_time: Option<f64>,
     /// Before the first tick, also wait for this many viz bridges.
     pub wait_for_viz: usize,
+    /// Write the run's report here when it ends, however it ends
+    /// (finished, time limit, everyone left, interrupted).
+    pub report: Option<PathBuf>,
 }
 
 /// Why the world stopped.
@@ -141,6 +148,7 @@ pub async fn run(
         clock,
         max_time,
         wait_for_viz,
+        report: report_path,
     } = part;
     let dt = scenario.dt;
     let max_time = max_time.unwrap_or(scenario.max_time);
@@ -152,12 +160,12 @@ pub async fn run(
     let max_ticks = (max_time / dt).ceil() as u64;
     let ids: BTreeSet<AgentId> = scenario.ids().into_iter().collect();
     let world = (scenario.world(dt)).map_err(PartError::setup("the scenario's world"))?;
-    let (listen, chosen) = listen_or_free(net.listen.clone())?;
+    let (listen, lines) = announced_listen(&net)?;
     let session = net::open_session(&NetConfig { listen, ..net })
         .await
         .map_err(|e| PartError::Setup(e.to_string()))?;
-    if let Some(ep) = chosen {
-        say(&format!("listening on {ep}"));
+    for line in &lines {
+        say(line);
     }
     tracing::info!(
         target: "baton::world",
@@ -166,6 +174,8 @@ pub async fn run(
         "session open; waiting for {} agents",
         ids.len()
     );
+    let plan_served =
+        (crate::plan::serve(&session, &keys, &scenario).await).map_err(PartError::Setup)?;
     let (tx, mut rx) = mpsc::unbounded_channel::<Input<Token>>();
     let zerr = PartError::setup;
     let monitor = (Monitor::start(&session, &keys, &tx).await).map_err(PartError::Setup)?;
@@ -182,6 +192,7 @@ pub async fn run(
                 .callback(move |s| {
                     if let Some(topic) = parse.parse(s.key_expr().as_str()) {
                         let up = s.kind() == SampleKind::Put;
+                        tracing::debug!(target: "baton::world", key = %s.key_expr(), up, "token");
                         let _ = t.send(Input::Other(Token { topic, up }));
                     }
                 })
@@ -278,9 +289,11 @@ pub async fn run(
         let _ = sub.undeclare().await;
     }
     let _ = world_ready.undeclare().await;
+    let _ = plan_served.undeclare().await;
     monitor.close().await;
     let _ = session.close().await;
     let summary = node_end.map_err(|e| PartError::Setup(format!("the world node failed: {e}")))?;
+    tracing::info!(target: "baton::world", end = ?summary.end, ticks = summary.ticks, "the world node stopped");
     if decode.dropped() > 0 {
         tracing::warn!(
             target: "baton::world",
@@ -292,14 +305,21 @@ pub async fn run(
         Clock::Lockstep => "zenoh-lockstep (world process)",
         Clock::Realtime => "zenoh-realtime (world process)",
     };
-    let report = books.finish(
+    let mut report = books.finish(
         dt,
         wall.elapsed().as_secs_f64(),
         &Default::default(),
         transport,
     );
-    say(&report.summary());
     let lost: Vec<(AgentId, u64)> = summary.lost.iter().map(|l| (l.id, l.tick)).collect();
+    report.lost = (lost.iter())
+        .map(|&(id, tick)| LostAgent {
+            id: id.0,
+            tick,
+            time: tick as f64 * dt,
+        })
+        .collect();
+    say(&report.summary());
     if !lost.is_empty() {
         let list: Vec<String> = (lost.iter())
             .map(|(id, tick)| format!("{} (tick {tick})", id.0))
@@ -310,11 +330,25 @@ pub async fn run(
         WorldStop::Finished
     } else if interrupted {
         WorldStop::Interrupted
+    } else if summary.end == RunEnd::MaxTicks {
+        // Agents leaving after that (the world's token went) are the end
+        // of the run, not its cause.
+        WorldStop::MaxTime
     } else if everyone_left {
         WorldStop::EveryoneLeft
     } else {
         WorldStop::MaxTime
     };
+    report.stopped = match stop {
+        WorldStop::Finished => Stopped::Finished,
+        WorldStop::Interrupted => Stopped::Interrupted,
+        WorldStop::EveryoneLeft => Stopped::EveryoneLeft,
+        WorldStop::MaxTime => Stopped::MaxTime,
+    };
+    if let Some(path) = &report_path {
+        report.write(path).map_err(PartError::Unfinished)?;
+        say(&format!("report written to {}", path.display()));
+    }
     Ok(WorldEnd {
         stop,
         report,

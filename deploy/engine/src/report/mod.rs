@@ -50,6 +50,30 @@ pub struct FrameworkParameters {
     pub consensus: String,
 }
 
+/// Why a run stopped (the report's `stopped`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stopped {
+    /// Every agent finished the plan.
+    Finished,
+    /// The time limit (`--max-time`) came first.
+    #[default]
+    MaxTime,
+    /// Every agent left (or was lost) before the plan finished.
+    EveryoneLeft,
+    /// Interrupted from outside (Ctrl-C, SIGTERM).
+    Interrupted,
+}
+
+/// An agent the world lost during a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct LostAgent {
+    pub id: u32,
+    /// The tick and simulated time at which the world noticed.
+    pub tick: u64,
+    pub time: f64,
+}
+
 /// Whether a team event marks the first agent entering a phase or the last.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -240,6 +264,11 @@ pub struct RunReport {
     /// `agent(s) 1, 2 in execute 1 (formation-with-leader)`; `null` when
     /// the run finished.
     pub unfinished: Option<String>,
+    /// Why the run stopped.
+    pub stopped: Stopped,
+    /// Agents the world lost during the run (their liveliness token went:
+    /// a process that died or a host cut off), in the order lost.
+    pub lost: Vec<LostAgent>,
     pub sim_time: f64,
     pub ticks: u64,
     pub wall_time: f64,
@@ -448,12 +477,25 @@ impl RunReport {
 
     /// The line `baton run` ends with when the run did not finish.
     pub fn failure(&self, max_time: f64) -> Option<String> {
-        (!self.finished).then(|| {
-            format!(
-                "the run did not finish within --max-time {max_time} s: {}",
-                self.unfinished.as_deref().unwrap_or("no tick was counted")
-            )
+        let at = self.unfinished.as_deref().unwrap_or("no tick was counted");
+        (!self.finished).then(|| match self.stopped {
+            Stopped::Interrupted => format!("interrupted at t = {:.2} s: {at}", self.sim_time),
+            Stopped::EveryoneLeft => {
+                format!("every agent left before the plan finished: {at}")
+            }
+            _ => format!("the run did not finish within --max-time {max_time} s: {at}"),
         })
+    }
+
+    /// Writes the report as JSON to `path`: beside it first, then renamed,
+    /// so a reader never sees half a report.
+    pub fn write(&self, path: &std::path::Path) -> Result<(), String> {
+        let mut partial = path.as_os_str().to_owned();
+        partial.push(".partial");
+        let partial = std::path::PathBuf::from(partial);
+        std::fs::write(&partial, self.to_json())
+            .and_then(|()| std::fs::rename(&partial, path))
+            .map_err(|e| format!("cannot write the report to {}: {e}", path.display()))
     }
 
     /// The report as pretty JSON.

@@ -12,13 +12,15 @@
 
 use crate::books::Collector;
 use crate::report::TeamEvent;
+use mission_kit::AgentId;
 use std::future::Future;
 use std::time::Duration;
 use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
-use wire::{AgentState, DecodeCounters, Keys, Telemetry};
+use wire::{AgentState, DecodeCounters, Keys, Role, Telemetry, Topic};
 use world::node::NodeError;
 use world::{StopHandle, TickReport, WorldRunSummary};
+use zenoh::sample::SampleKind;
 
 /// How long, after the world stopped, to wait for messages still in flight.
 pub const DRAIN: Duration = Duration::from_secs(2);
@@ -31,11 +33,15 @@ pub enum Input<E> {
     State(Vec<u8>),
     /// A `Telemetry` payload, as heard.
     Telemetry(Vec<u8>),
+    /// An agent's liveliness token went: its states are no longer waited
+    /// for (the books count on without it).
+    Lost(AgentId),
     /// Whatever else the loop's owner listens to.
     Other(E),
 }
 
-/// The subscribers that feed the loop the agents' states and telemetry.
+/// The subscribers that feed the loop the agents' states, telemetry and
+/// losses.
 pub struct Monitor {
     subscribers: Vec<zenoh::pubsub::Subscriber<()>>,
 }
@@ -62,8 +68,21 @@ impl Monitor {
             })
             .await
             .map_err(|e| format!("subscribing to telemetry: {e}"))?;
+        let (t, parse) = (tx.clone(), keys.clone());
+        let lost = (session
+            .liveliness()
+            .declare_subscriber(keys.alive_of_role(Role::Agent)))
+        .callback(move |s| {
+            if s.kind() == SampleKind::Delete
+                && let Some(Topic::Alive(Role::Agent, id)) = parse.parse(s.key_expr().as_str())
+            {
+                let _ = t.send(Input::Lost(AgentId(id)));
+            }
+        })
+        .await
+        .map_err(|e| format!("subscribing to the agents' liveliness: {e}"))?;
         Ok(Monitor {
-            subscribers: vec![states, telemetry],
+            subscribers: vec![states, telemetry, lost],
         })
     }
 
@@ -147,6 +166,7 @@ pub async fn keep_books<E>(
                     books.telemetry(&t);
                 }
             }
+            Input::Lost(id) => books.lost(id),
             Input::Other(e) => listener.other(e, stop),
         }
         let before = books.ticks();

@@ -21,7 +21,7 @@
 
 use crate::books::{Tracker, brain_counters};
 use crate::options::{RunError, RunOptions};
-use crate::report::{RunEvent, RunReport};
+use crate::report::{RunEvent, RunReport, Stopped};
 use crate::scenario::Scenario;
 use agent::{AgentBrain, NeighborReport, Percept, PositionEstimate};
 use mission_kit::{AgentId, Phase, Pose, Vec2};
@@ -146,6 +146,7 @@ pub fn run(
                 },
                 neighbors: &heard,
                 estimates: &relayed,
+                silent: &[],
             });
             commands[i] = out.command;
             all_finished &= out.finished;
@@ -170,6 +171,9 @@ pub fn run(
             finished = true;
             break;
         }
+        if options.interrupt.is_set() {
+            break;
+        }
     }
     let mut report = tracker.finish(
         scenario,
@@ -179,5 +183,8 @@ pub fn run(
         brain_counters(&brains),
     );
     report.transport = options.report_name().to_string();
+    if !finished && options.interrupt.is_set() {
+        report.stopped = Stopped::Interrupted;
+    }
     Ok(report)
 }

@@ -23,7 +23,7 @@
 
 use crate::books::Collector;
 use crate::options::{RunError, RunOptions};
-use crate::report::{RunEvent, RunReport};
+use crate::report::{RunEvent, RunReport, Stopped};
 use crate::scenario::Scenario;
 use agent::AgentBrain;
 use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent};
@@ -86,7 +86,7 @@ pub fn run(
         on_event(RunEvent::Progress {
             time: books.ticks() as f64 * options.dt,
         });
-        if books.end().is_some() || world.tick() >= max_ticks {
+        if books.end().is_some() || world.tick() >= max_ticks || options.interrupt.is_set() {
             break;
         }
         report = world.step(&commands);
@@ -94,10 +94,14 @@ pub fn run(
     let solver_faults: BTreeMap<AgentId, u64> = (agents.iter())
         .map(|(&id, a)| (id, a.brain().counters().solver_faults))
         .collect();
-    Ok(books.finish(
+    let mut report = books.finish(
         options.dt,
         wall.elapsed().as_secs_f64(),
         &solver_faults,
         options.report_name(),
-    ))
+    );
+    if !report.finished && options.interrupt.is_set() {
+        report.stopped = Stopped::Interrupted;
+    }
+    Ok(report)
 }

@@ -26,7 +26,7 @@ use crate::books::Collector;
 use crate::options::{Clock, RunError, RunOptions};
 use crate::recording::{Recorder, scene_of};
 use crate::report::{
-    MessageCounters, RadioSettings, RecordingSummary, RunEvent, RunReport, TeamEvent,
+    MessageCounters, RadioSettings, RecordingSummary, RunEvent, RunReport, Stopped, TeamEvent,
 };
 use crate::scenario::{Scenario, default_swarm_name};
 use agent::node::{AgentHost, HostConfig, HostReport};
@@ -74,6 +74,9 @@ pub async fn run(
     let session = open_session(&NetConfig::listening_on(&endpoint))
         .await
         .map_err(RunError::setup("world session"))?;
+    // Parts that join (`baton viz --connect …`) check their plan against it.
+    let plan_served =
+        (crate::plan::serve(&session, &keys, scenario).await).map_err(RunError::Setup)?;
     on_event(RunEvent::Swarm {
         name: keys.swarm(),
         endpoint: &endpoint,
@@ -142,17 +145,18 @@ pub async fn run(
     let stop = node.stop_handle();
     let world_task = tokio::spawn(node.run(Some(options.max_ticks())));
     let mut listener = Events { on_event, dt };
+    let mut interrupt = options.interrupt.clone();
     let Counted {
         books,
         decode,
         world: node_end,
-        ..
+        interrupted,
     } = books_loop::keep_books(
         Collector::new(scenario),
         &mut rx,
         world_task,
         &stop,
-        std::future::pending(),
+        interrupt.wait(),
         &mut listener,
     )
     .await;
@@ -164,6 +168,7 @@ pub async fn run(
         Some(r) => Some(r.finish().await),
         None => None,
     };
+    let _ = plan_served.undeclare().await;
     monitor.close().await;
     for s in sessions {
         let _ = s.close().await;
@@ -185,6 +190,9 @@ pub async fn run(
         loss: options.radio.loss,
     });
     report.recording = recorded.map(|(r, target)| RecordingSummary::new(&r, &target));
+    if !report.finished && interrupted {
+        report.stopped = Stopped::Interrupted;
+    }
     Ok(report)
 }
 

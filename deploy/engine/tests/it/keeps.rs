@@ -8,12 +8,17 @@
 //! 2. An unsafe area: a robot sent through a square stops `away` short of
 //!    it and never gets closer.
 
-use engine::{RunOptions, RunReport, Transport, scenario};
-use plan_file::MissionPlan;
+use engine::scenario::{self, PlanSource};
+use engine::{RunOptions, RunReport, Transport};
+use plan_file::Compiler;
 
 fn run(text: &str, max_time: f64) -> RunReport {
-    let plan = MissionPlan::from_toml_str("keeps.toml", text).unwrap();
-    let scenario = scenario::from_plan(plan, 0, text).unwrap();
+    let source = PlanSource {
+        file: "keeps.toml".into(),
+        text: text.into(),
+        maps: Vec::new(),
+    };
+    let scenario = scenario::from_source(source, 0, &Compiler::new()).unwrap();
     let options = RunOptions {
         max_time,
         ..RunOptions::for_scenario(&scenario).with_transport(Transport::Local)
