@@ -141,20 +141,15 @@ impl NetConfig {
     pub fn to_zenoh(&self) -> Result<zenoh::Config, NetError> {
         let mut cfg = match &self.config_file {
             Some(path) => {
-                let mut c = zenoh::Config::from_file(path).map_err(|e| NetError::ConfigFile {
+                let text = std::fs::read_to_string(path).map_err(|e| NetError::ConfigFile {
                     path: path.clone(),
                     reason: e.to_string(),
                 })?;
-                // A file that says nothing of multicast keeps it off, and
-                // one that names no mode takes this config's.
-                let text = std::fs::read_to_string(path).unwrap_or_default();
-                if !text.contains("multicast") {
-                    set(&mut c, "scouting/multicast/enabled", "false")?;
-                }
-                if !text.contains("mode") {
-                    set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
-                }
-                c
+                self.file_text_to_zenoh(&text)
+                    .map_err(|reason| NetError::ConfigFile {
+                        path: path.clone(),
+                        reason,
+                    })?
             }
             None => {
                 let mut c = zenoh::Config::default();
@@ -184,6 +179,24 @@ impl NetConfig {
             set(&mut cfg, "connect/endpoints", &json_list(&self.connect))?;
         }
         Ok(cfg)
+    }
+}
+
+impl NetConfig {
+    /// The Zenoh config of a config file's text (JSON5): Zenoh's own
+    /// parser, then multicast scouting off unless the text names it and
+    /// this config's mode unless the text names one. `Err` says what is
+    /// wrong (the caller adds the file's name). Fuzzed (`tests/fuzz`).
+    pub fn file_text_to_zenoh(&self, text: &str) -> Result<zenoh::Config, String> {
+        let mut c = zenoh::Config::from_json5(text).map_err(|e| e.to_string())?;
+        let setting = |e: NetError| e.to_string();
+        if !text.contains("multicast") {
+            set(&mut c, "scouting/multicast/enabled", "false").map_err(setting)?;
+        }
+        if !text.contains("mode") {
+            set(&mut c, "mode", &format!("{:?}", self.mode.as_str())).map_err(setting)?;
+        }
+        Ok(c)
     }
 }
 

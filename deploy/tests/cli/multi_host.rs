@@ -285,6 +285,58 @@ fn securing_a_building_on_three_hosts_with_20_ms_and_5_percent_loss() {
     );
 }
 
+/// The other two documented topologies on the same three hosts, with no
+/// router: the world as the hub (agents its clients, `--listen
+/// tcp/0.0.0.0:7447` on the world), and peers that meet by gossip
+/// (`--mode peer` on the agents: they listen on every interface and
+/// connect to each other directly). robotarium-5, agents without a plan.
+#[test]
+fn robotarium_5_on_three_hosts_without_a_router() {
+    for peers in [false, true] {
+        let hosts = Hosts::create(3).unwrap_or_else(|e| panic!("{e}"));
+        let h1 = hosts.host(1).ip.clone();
+        let listen = format!("tcp/0.0.0.0:{ROUTER_PORT}");
+        let mut world = Part::spawn_command(
+            "world",
+            &mut hosts.command(1, BATON, &["world", "robotarium-5", "--listen", &listen]),
+        );
+        let line = world.wait_line("listening on", Duration::from_secs(20));
+        assert!(line.contains(&format!("tcp/{h1}:{ROUTER_PORT}")), "{line}");
+        let hub = format!("tcp/{h1}:{ROUTER_PORT}");
+        let mut agents: Vec<Part> = [(2, "1..=3"), (3, "4..=5")]
+            .into_iter()
+            .map(|(host, ids)| {
+                let mut args = vec!["agent", "--connect", &hub, "--ids", ids];
+                if peers {
+                    args.extend(["--mode", "peer"]);
+                }
+                Part::spawn_command(
+                    &format!("agents {ids}"),
+                    &mut hosts.command(host, BATON, &args),
+                )
+            })
+            .collect();
+        let status = world.wait_exit(Duration::from_secs(300));
+        let all = || {
+            let mut t = world.transcript();
+            for a in &agents {
+                t += &format!("\n== {}\n{}", a.name, a.transcript());
+            }
+            t
+        };
+        assert!(status.success(), "peers {peers}: world {status}\n{}", all());
+        assert!(
+            world.out.iter().any(|l| l.contains("collisions: 0 ticks")),
+            "{}",
+            all()
+        );
+        for a in &mut agents {
+            let status = a.wait_exit(Duration::from_secs(30));
+            assert!(status.success(), "peers {peers}: {}: {status}", a.name);
+        }
+    }
+}
+
 /// How long after the cut the world may take to report the agents lost:
 /// Zenoh's lease (`net::LEASE_MS`, 3 s), one world deadline for the tick
 /// in flight (4 s), and slack for a loaded machine.

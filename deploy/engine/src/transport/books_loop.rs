@@ -128,6 +128,14 @@ pub async fn keep_books<E>(
     let mut interrupted = false;
     let mut stop_request = std::pin::pin!(stop_request);
     while books.end().is_none() {
+        // The world is done and every tick it took is counted, or it was
+        // interrupted (its books need not be complete): no need to wait
+        // for more.
+        match &ended {
+            Some(Ok(s)) if interrupted || books.ticks() >= s.ticks => break,
+            Some(Err(_)) => break,
+            _ => {}
+        }
         let input = if ended.is_some() {
             // The world is done: take what is still in flight.
             match tokio::time::timeout(DRAIN, rx.recv()).await {
@@ -173,11 +181,6 @@ pub async fn keep_books<E>(
         let events = books.advance();
         if !events.is_empty() || books.ticks() > before {
             listener.counted(&events, books.ticks());
-        }
-        if let Some(Ok(s)) = &ended
-            && books.ticks() >= s.ticks
-        {
-            break;
         }
     }
     stop.stop();
