@@ -13,6 +13,13 @@
 //! and delivers at the tick's time against the tick's link graph, so range,
 //! delay and loss act in sim time.
 //!
+//! A state the radio delayed past the previous tick (seq < t − 1) is moved
+//! along the sender's velocity up to that tick's time (at most
+//! [`NEIGHBOR_HOLD`]), so the collision rows see where the neighbour is,
+//! not where it was: without it, U[0, 100 ms] delays with 20 % loss let
+//! securing-a-building robots dip below Dₐ (deploy/engine/tests/it/
+//! radio_faults.rs). On time (a perfect radio) nothing moves.
+//!
 //! A neighbour that is still linked but whose state was lost or is late
 //! this tick is taken from its last delivered state, extrapolated along its
 //! velocity, for up to [`NEIGHBOR_HOLD`] seconds: one lost packet must not
@@ -62,6 +69,9 @@ pub struct HostedAgent {
     lost: BTreeSet<AgentId>,
     finished: bool,
     last_tick: Option<u64>,
+    /// The time of the last tick stepped: a neighbour's state from then is
+    /// on time (the team at t − 1); an older one was delayed.
+    last_time: Option<f64>,
 }
 
 impl HostedAgent {
@@ -83,6 +93,7 @@ impl HostedAgent {
             lost: BTreeSet::new(),
             finished: false,
             last_tick: None,
+            last_time: None,
         })
     }
 
@@ -162,12 +173,20 @@ impl HostedAgent {
         for (id, s) in &latest {
             self.recent.insert(*id, s.clone());
         }
+        // A state the radio delayed past the previous tick is brought up to
+        // it along the sender's velocity (its command), so the agent sees
+        // every neighbour as of t − 1, as with a perfect radio (where this
+        // moves nothing).
+        let on_time = self.last_time;
         let mut neighbors: Vec<NeighborReport> = latest
             .values()
-            .map(|s| NeighborReport {
-                id: s.id,
-                position: s.pose.position,
-                consensus: consensus_of(s),
+            .map(|s| {
+                let late = on_time.map_or(0.0, |t| (t - s.time).clamp(0.0, NEIGHBOR_HOLD));
+                NeighborReport {
+                    id: s.id,
+                    position: s.pose.position + late * s.velocity,
+                    consensus: consensus_of(s),
+                }
             })
             .collect();
         for (id, s) in &self.recent {
@@ -210,6 +229,7 @@ impl HostedAgent {
         });
         self.finished = out.finished;
         self.last_tick = Some(t);
+        self.last_time = Some(now);
 
         let own = Sighting {
             id: me,

@@ -14,5 +14,6 @@
 mod golden;
 mod keeps;
 mod local;
+mod radio_faults;
 mod robotarium_5;
 mod swarm_run;
