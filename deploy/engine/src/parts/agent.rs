@@ -8,8 +8,9 @@
 //! scenario ([`agents_of`]), waits to see every agent of the scenario,
 //! declares its ready tokens and then steps its agents on every world tick
 //! until the world stops (its token vanishes or it goes silent for 5 s).
-//! `Ok` if all its agents finished the plan by then. Interrupted, every
-//! hosted agent brakes (a zero command) before the host leaves.
+//! `Ok` if all its agents finished the plan by then. Interrupted (Ctrl-C,
+//! SIGTERM), the host leaves at once: its liveliness tokens go, and the
+//! world holds its robots still (no command: zero velocity).
 
 use super::join::Joining;
 use super::{Interrupt, PartError, STARTUP, Say};
