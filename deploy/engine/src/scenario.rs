@@ -219,23 +219,11 @@ pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
 /// [`build`] with `compiler`, which may know behaviors of the program's own.
 pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario, ScenarioError> {
     if let Some(info) = SCENARIOS.iter().find(|s| s.name == name) {
-        let loaded = RefCell::new(Vec::new());
-        let plan = compiler
-            .compile_with_maps(info.file, info.text, &|map: &str| {
-                let (file, text) = shipped_map_text(map)?;
-                loaded.borrow_mut().push(PlanMap {
-                    name: map.to_string(),
-                    text: text.to_string(),
-                });
-                Map::from_toml_str(&format!("missions/{file}"), text).map_err(|e| e.to_string())
-            })
-            .map_err(plan_error)?;
-        let source = PlanSource {
-            file: info.file.to_string(),
-            text: info.text.to_string(),
-            maps: loaded.into_inner(),
+        let read = |map: &str| {
+            let (file, text) = shipped_map_text(map)?;
+            Ok((format!("missions/{file}"), text.to_string()))
         };
-        return from_plan(plan, seed, source);
+        return compile(compiler, info.file, info.text.to_string(), seed, &read);
     }
     if name.ends_with(".toml") {
         let text = std::fs::read_to_string(name)
@@ -244,27 +232,13 @@ pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario
             .parent()
             .map(Path::to_path_buf)
             .unwrap_or_default();
-        let loaded = RefCell::new(Vec::new());
-        let plan = compiler
-            .compile_with_maps(name, &text, &|map: &str| {
-                let path = folder.join(map);
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| format!("{}: cannot read the map file: {e}", path.display()))?;
-                let parsed = Map::from_toml_str(&path.display().to_string(), &text)
-                    .map_err(|e| e.to_string())?;
-                loaded.borrow_mut().push(PlanMap {
-                    name: map.to_string(),
-                    text,
-                });
-                Ok(parsed)
-            })
-            .map_err(plan_error)?;
-        let source = PlanSource {
-            file: name.to_string(),
-            text,
-            maps: loaded.into_inner(),
+        let read = |map: &str| {
+            let path = folder.join(map);
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("{}: cannot read the map file: {e}", path.display()))?;
+            Ok((path.display().to_string(), text))
         };
-        return from_plan(plan, seed, source);
+        return compile(compiler, name, text, seed, &read);
     }
     Err(ScenarioError::Unknown {
         name: name.to_string(),
@@ -283,15 +257,45 @@ pub fn from_source(
     seed: u64,
     compiler: &Compiler,
 ) -> Result<Scenario, ScenarioError> {
+    let read = |map: &str| {
+        let found = source.maps.iter().find(|m| m.name == map).ok_or_else(|| {
+            format!("the served plan names map `{map}`, which was not served with it")
+        })?;
+        Ok((format!("{} (served)", found.name), found.text.clone()))
+    };
+    compile(compiler, &source.file, source.text.clone(), seed, &read)
+}
+
+/// Finds a map by the name a plan gives it: the name errors show and its
+/// text.
+type ReadMap<'a> = dyn Fn(&str) -> Result<(String, String), String> + 'a;
+
+/// Compiles the plan `text` (named `file`), loading its maps with `read`
+/// and keeping every map's text in the scenario's [`PlanSource`].
+fn compile(
+    compiler: &Compiler,
+    file: &str,
+    text: String,
+    seed: u64,
+    read: &ReadMap<'_>,
+) -> Result<Scenario, ScenarioError> {
+    let loaded = RefCell::new(Vec::new());
     let plan = compiler
-        .compile_with_maps(&source.file, &source.text, &|map: &str| {
-            let found = source.maps.iter().find(|m| m.name == map).ok_or_else(|| {
-                format!("the served plan names map `{map}`, which was not served with it")
-            })?;
-            Map::from_toml_str(&format!("{} (served)", found.name), &found.text)
-                .map_err(|e| e.to_string())
+        .compile_with_maps(file, &text, &|map: &str| {
+            let (shown, map_text) = read(map)?;
+            let parsed = Map::from_toml_str(&shown, &map_text).map_err(|e| e.to_string())?;
+            loaded.borrow_mut().push(PlanMap {
+                name: map.to_string(),
+                text: map_text,
+            });
+            Ok(parsed)
         })
         .map_err(plan_error)?;
+    let source = PlanSource {
+        file: file.to_string(),
+        text,
+        maps: loaded.into_inner(),
+    };
     from_plan(plan, seed, source)
 }
 

@@ -1,6 +1,7 @@
 //! The `baton` binary's tests, one binary: the command line as a user
 //! runs it, in separate processes.
 //!
+//! - `common`: the binary, swarm names, scratch folders, reports.
 //! - `attach`: `baton viz` joins a running `baton run` from the line it
 //!   prints.
 //! - `processes`: `baton world`, five `baton agent`s and `baton router` as
@@ -15,6 +16,7 @@
 //!   agent takes the world's.
 
 mod attach;
+mod common;
 mod logging;
 mod multi_host;
 mod plans;

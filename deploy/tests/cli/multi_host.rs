@@ -23,14 +23,13 @@
 //!    world falls silent (exit 1), the others when the world stops (exit
 //!    1: the plan did not finish); no process hangs.
 
+use crate::common::{BATON, read_report, scratch};
 use serde_json::Value;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use test_support::netns::{Hosts, spawn_in};
 use test_support::process::Part;
 use test_support::relay::DelayRelay;
-
-const BATON: &str = env!("CARGO_BIN_EXE_baton");
 const ROUTER_PORT: u16 = 7447;
 const RELAY_PORT: u16 = 7448;
 
@@ -55,12 +54,6 @@ struct Setup<'a> {
     delay: Option<Duration>,
     agent_args: &'a [&'a str],
     world_args: &'a [&'a str],
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("baton-multi-host-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn start(name: &str, setup: &Setup<'_>) -> Run {
@@ -90,7 +83,7 @@ fn start(name: &str, setup: &Setup<'_>) -> Run {
         Some(_) => format!("tcp/{h1}:{RELAY_PORT}"),
         None => direct.clone(),
     };
-    let report = scratch(name).join("report.json");
+    let report = scratch(&format!("multi-host-{name}")).join("report.json");
     let report_arg = report.display().to_string();
     let mut args = vec![
         "world",
@@ -124,9 +117,7 @@ fn start(name: &str, setup: &Setup<'_>) -> Run {
 
 impl Run {
     fn report(&self) -> Value {
-        let text = std::fs::read_to_string(&self.report)
-            .unwrap_or_else(|e| panic!("{}: {e}", self.report.display()));
-        serde_json::from_str(&text).unwrap()
+        read_report(&self.report)
     }
 
     /// Every part's transcript, for a failed assertion.

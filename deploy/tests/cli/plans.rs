@@ -4,13 +4,12 @@
 //! agent given only the world's address fetches the plan, a custom plan
 //! file on the world's host included, and completes it.
 
+use crate::common::{BATON, scratch};
 use std::time::Duration;
 use test_support::process::Part;
 
-const BATON: &str = env!("CARGO_BIN_EXE_baton");
-
 fn swarm(test: &str) -> String {
-    format!("plans-{test}-{}", std::process::id())
+    crate::common::swarm(&format!("plans-{test}"))
 }
 
 /// An agent process of `swarm` at `endpoint` with `args` in front.
@@ -96,8 +95,7 @@ fn a_part_with_another_plan_or_seed_is_refused_naming_both() {
 #[test]
 fn an_agent_given_only_the_address_runs_a_custom_plan_from_the_world() {
     // A plan file only the world's host has: robotarium-5 renamed.
-    let dir = std::env::temp_dir().join(format!("baton-plans-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("plans");
     let text = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../missions/robotarium-5.toml"

@@ -20,13 +20,9 @@ use test_support::process::Part;
 use wire::{DecodeCounters, Event, EventKind, Keys, WorldTick};
 use world::node::WORLD_REPORTER;
 
-const BATON: &str = env!("CARGO_BIN_EXE_baton");
-const SCENARIO: &str = "robotarium-5";
+use crate::common::{BATON, swarm};
 
-/// A swarm name no other test run uses.
-fn swarm(test: &str) -> String {
-    format!("{test}-{}", std::process::id())
-}
+const SCENARIO: &str = "robotarium-5";
 
 fn world(swarm: &str, extra: &[&str]) -> (Part, String) {
     let mut args = vec!["world", SCENARIO, "--swarm", swarm];

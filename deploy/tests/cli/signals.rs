@@ -3,34 +3,17 @@
 //! (`stopped: interrupted`), agents leave (the world stops their robots),
 //! a viz bridge flushes its recording, the router closes.
 
-use serde_json::Value;
-use std::path::PathBuf;
+use crate::common::{BATON, read_report, scratch, swarm};
 use std::time::{Duration, Instant};
 use test_support::process::Part;
 
-const BATON: &str = env!("CARGO_BIN_EXE_baton");
 /// The promise: a clean exit within this long of the signal.
 const CLEAN_EXIT: Duration = Duration::from_secs(2);
-
-fn swarm(test: &str) -> String {
-    format!("sig-{test}-{}", std::process::id())
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("baton-signals-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn read_report(path: &PathBuf) -> Value {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    serde_json::from_str(&text).unwrap()
-}
 
 /// A world of robotarium-5 on loopback (extra flags after the swarm), its
 /// endpoint, and five agents (one process, no plan: the world's).
 fn swarm_of(name: &str, world_extra: &[&str]) -> (Part, String, Part) {
-    let swarm = swarm(name);
+    let swarm = swarm(&format!("sig-{name}"));
     let mut args = vec!["world", "robotarium-5", "--swarm", &swarm];
     args.extend_from_slice(world_extra);
     let mut world = Part::spawn(BATON, "world", &args);
@@ -61,7 +44,7 @@ fn terminate(part: &mut Part) -> (std::process::ExitStatus, Duration) {
 
 #[test]
 fn sigterm_stops_the_world_with_its_report_written() {
-    let report = scratch("world").join("report.json");
+    let report = scratch("signals-world").join("report.json");
     let (mut world, _, mut agents) =
         swarm_of("world", &["--report", &report.display().to_string()]);
     world.wait_line("tick 300", Duration::from_secs(120));
@@ -102,24 +85,12 @@ fn sigterm_stops_an_agent_host_and_the_world_stops_its_robots() {
 
 #[test]
 fn sigterm_stops_a_viz_bridge_with_its_recording_flushed() {
-    let dir = scratch("viz");
-    let rrd = dir.join("r.rrd");
-    let swarm = swarm("viz");
-    let mut world = Part::spawn(
-        BATON,
-        "world",
-        &[
-            "world",
-            "robotarium-5",
-            "--swarm",
-            &swarm,
-            "--wait-for-viz",
-            "1",
-            "--max-time",
-            "30",
-        ],
-    );
-    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let rrd = scratch("signals-viz").join("r.rrd");
+    // The world waits for the viz, which declares itself ready once it
+    // hears the world and every agent.
+    let (mut world, endpoint, _agents) =
+        swarm_of("viz", &["--wait-for-viz", "1", "--max-time", "30"]);
+    let swarm = swarm("sig-viz");
     let mut viz = Part::spawn(
         BATON,
         "viz",
@@ -131,19 +102,6 @@ fn sigterm_stops_a_viz_bridge_with_its_recording_flushed() {
             &endpoint,
             "--save",
             &rrd.display().to_string(),
-        ],
-    );
-    let _agents = Part::spawn(
-        BATON,
-        "agents",
-        &[
-            "agent",
-            "--swarm",
-            &swarm,
-            "--connect",
-            &endpoint,
-            "--ids",
-            "1..=5",
         ],
     );
     viz.wait_line("ready", Duration::from_secs(60));
@@ -179,7 +137,7 @@ fn sigterm_stops_the_router() {
 #[test]
 fn sigterm_and_ctrl_c_stop_baton_run_with_its_report_written() {
     for (signal, name) in [(true, "term"), (false, "int")] {
-        let report = scratch(&format!("run-{name}")).join("report.json");
+        let report = scratch(&format!("signals-run-{name}")).join("report.json");
         let mut run = Part::spawn(
             BATON,
             "baton run",
