@@ -67,7 +67,11 @@ pub fn main(args: AgentArgs) -> ExitCode {
         let radio = (args.radio.to_config(0)).map_err(PartError::Setup)?;
         let part = AgentPart {
             joining,
-            net: args.net.to_net(),
+            // In secure mode the part opens one session per agent, each
+            // with that agent's certificate (`AgentPart::run`).
+            net: args.net.to_net(net::Identity::Agent(mission_kit::AgentId(
+                wanted.first().copied().unwrap_or_default(),
+            ))),
             radio,
             ids: wanted,
         };

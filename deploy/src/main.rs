@@ -7,11 +7,13 @@
 //!   `--transport local|kinematic`, recorded for Rerun);
 //! - `world.rs`, `agent.rs`, `viz.rs`, `router.rs`: the swarm's parts as
 //!   separate processes, run by `parts.rs`;
+//! - `certs.rs`: `baton certs`, the certificates of secure mode;
 //! - `options.rs`: flags several subcommands share;
 //! - `logging.rs`: the log subscriber (`RUST_LOG`, `-v`, `-q`) and the
 //!   progress line.
 
 mod agent;
+mod certs;
 mod logging;
 mod options;
 mod parts;
@@ -106,6 +108,12 @@ enum Command {
     /// addresses other hosts reach for 0.0.0.0). The world and the agents
     /// --connect to it as its clients (docs/deploy.md).
     Router(router::RouterArgs),
+    /// Make the certificates of a secure swarm: a CA and one key pair per
+    /// part (router, world, viz, agent-K) plus the access-control rules,
+    /// in DIR. Every part then runs with --secure DIR: mutual TLS on every
+    /// link, and agent K's certificate may publish only agent K's state,
+    /// telemetry and commands (docs/security.md).
+    Certs(certs::CertsArgs),
 }
 
 fn main() -> ExitCode {
@@ -117,5 +125,6 @@ fn main() -> ExitCode {
         Command::Agent(args) => agent::main(args),
         Command::Viz(args) => viz::main(args),
         Command::Router(args) => router::main(args),
+        Command::Certs(args) => certs::main(args),
     }
 }

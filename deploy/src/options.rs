@@ -5,7 +5,7 @@ use clap::Args;
 use engine::Scenario;
 use engine::parts::join::Joining;
 use engine::parts::{PartError, swarm_keys};
-use net::{NetConfig, SessionMode};
+use net::{Identity, NetConfig, Secure, SessionMode};
 use std::path::PathBuf;
 use viz::Target;
 use wire::Keys;
@@ -30,10 +30,17 @@ pub struct NetOpts {
     /// --listen endpoints, which must be reachable from their hosts).
     #[arg(long, value_name = "MODE", value_parser = ["peer", "client"])]
     pub mode: Option<String>,
+    /// Secure mode: mutual TLS and access control with the certificates
+    /// `baton certs DIR` wrote (this part's own, the CA's, access.json5);
+    /// every endpoint is then tls/… (docs/security.md).
+    #[arg(long, value_name = "DIR")]
+    pub secure: Option<PathBuf>,
 }
 
 impl NetOpts {
-    pub fn to_net(&self) -> NetConfig {
+    /// The session settings of part `who` (in secure mode its certificate;
+    /// an agent host opens one session per agent, each its own).
+    pub fn to_net(&self, who: Identity) -> NetConfig {
         let mode = match self.mode.as_deref() {
             Some("client") => SessionMode::Client,
             Some(_) => SessionMode::Peer,
@@ -44,6 +51,7 @@ impl NetOpts {
             listen: self.listen.clone(),
             connect: self.connect.clone(),
             config_file: self.zenoh_config.clone(),
+            secure: self.secure.as_ref().map(|dir| Secure::new(dir, who)),
         }
     }
 }

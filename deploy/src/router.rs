@@ -14,12 +14,22 @@ pub struct RouterArgs {
     /// deploy/zenoh/router.json5; --listen replaces its endpoints).
     #[arg(long, value_name = "FILE")]
     pub zenoh_config: Option<std::path::PathBuf>,
+    /// Secure mode: mutual TLS with `DIR/router.pem` and the swarm's
+    /// access control (`baton certs DIR`); --listen must be tls/….
+    #[arg(long, value_name = "DIR")]
+    pub secure: Option<std::path::PathBuf>,
 }
 
 /// Runs `baton router` until Ctrl-C or SIGTERM; returns the process's exit
 /// code.
 pub fn main(args: RouterArgs) -> ExitCode {
     parts::block_on("router", |interrupt| async move {
-        engine::parts::router::run(args.listen, args.zenoh_config, &parts::stdout, interrupt).await
+        let secure = (args.secure).map(|dir| net::Secure::new(dir, net::Identity::Router));
+        let config = engine::parts::router::RouterConfig {
+            listen: args.listen,
+            config_file: args.zenoh_config,
+            secure,
+        };
+        engine::parts::router::run(config, &parts::stdout, interrupt).await
     })
 }

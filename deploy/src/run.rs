@@ -62,6 +62,10 @@ pub struct RunArgs {
     pub realtime: bool,
     #[command(flatten)]
     pub radio: RadioOpts,
+    /// Zenoh: secure mode with the certificates `baton certs DIR` wrote
+    /// (mutual TLS on every link, access control by certificate).
+    #[arg(long, value_name = "DIR")]
+    pub secure: Option<PathBuf>,
     /// Rerun recording (Zenoh runs): by default saved to <scenario>.rrd.
     #[command(flatten)]
     pub record: RecordOpts,
@@ -89,6 +93,7 @@ pub fn main(args: RunArgs) -> ExitCode {
     options.dt = args.dt.unwrap_or(options.dt);
     options.max_time = args.max_time.unwrap_or(options.max_time);
     options.radio = radio;
+    options.secure = args.secure.clone();
     if args.realtime {
         options.clock = Clock::Realtime;
     }

@@ -42,7 +42,7 @@ pub fn main(args: VizArgs) -> ExitCode {
         };
         let part = VizPart {
             joining,
-            net: args.net.to_net(),
+            net: args.net.to_net(net::Identity::Viz),
             target,
             viz_id: args.viz_id,
         };

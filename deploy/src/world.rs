@@ -40,7 +40,7 @@ pub fn main(args: WorldArgs) -> ExitCode {
         let part = WorldPart {
             scenario,
             keys,
-            net: args.net.to_net(),
+            net: args.net.to_net(net::Identity::World),
             clock: if args.realtime {
                 Clock::Realtime
             } else {

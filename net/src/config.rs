@@ -1,6 +1,7 @@
 //! Session configuration: explicit endpoints, gossip on, multicast off,
 //! and the rule for which mode a part takes (docs/deploy.md).
 
+use crate::secure::{Secure, SecureError};
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -20,6 +21,18 @@ pub enum NetError {
     Open(String),
     #[error("no free loopback port: {0}")]
     NoPort(String),
+    #[error("secure mode: {0}")]
+    Secure(#[from] SecureError),
+    #[error(
+        "secure mode: endpoint {endpoint} (--{flag}) is not QUIC; write it quic/{rest} \
+         (every link of a secure swarm is mutual TLS inside QUIC; Zenoh 1.10's tls/ \
+         link drops under load, docs/security.md)"
+    )]
+    NotQuic {
+        flag: &'static str,
+        endpoint: String,
+        rest: String,
+    },
 }
 
 /// What a session is in the Zenoh network.
@@ -74,6 +87,9 @@ pub struct NetConfig {
     /// are added to it. Multicast scouting stays off unless the file
     /// turns it on.
     pub config_file: Option<PathBuf>,
+    /// Secure mode (mutual TLS, access control): the certificates' folder
+    /// and who this part is; `None` for the open mode.
+    pub secure: Option<Secure>,
 }
 
 /// How long a Zenoh link may stay silent before the other side counts it
@@ -101,6 +117,18 @@ impl NetConfig {
         } else {
             SessionMode::Peer
         }
+    }
+
+    /// The link protocol of this part's endpoints: `quic` in secure mode
+    /// (TLS 1.3 inside QUIC; why not `tls`: [`crate::secure`]), else `tcp`.
+    pub fn scheme(&self) -> &'static str {
+        if self.secure.is_some() { "quic" } else { "tcp" }
+    }
+
+    /// The same settings in secure mode as `secure` (endpoints untouched).
+    pub fn with_secure(mut self, secure: Option<Secure>) -> Self {
+        self.secure = secure;
+        self
     }
 
     /// A peer on loopback listening on a system-chosen port.
@@ -156,6 +184,16 @@ impl NetConfig {
                 set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
                 set(&mut c, "scouting/multicast/enabled", "false")?;
                 set(&mut c, "scouting/gossip/enabled", "true")?;
+                // Of two peers that hear of each other, only the one with
+                // the greater Zenoh id connects: with both connecting at
+                // once, Zenoh keeps one link and closes the other, and
+                // with TLS (slower handshakes) that race sometimes closed
+                // both, leaving two agents deaf to each other for good.
+                set(
+                    &mut c,
+                    "scouting/gossip/autoconnect_strategy",
+                    r#"{ peer: { to_peer: "greater-zid" } }"#,
+                )?;
                 // Do not hold `open` until every peer gossip names is
                 // connected: that wait ends by time-out (0.5 s and a
                 // warning per session) whenever a swarm is still starting,
@@ -172,6 +210,23 @@ impl NetConfig {
                 c
             }
         };
+        if let Some(secure) = &self.secure {
+            for (flag, list) in [("listen", &self.listen), ("connect", &self.connect)] {
+                for ep in list {
+                    let rest = ep.strip_prefix("tcp/").or_else(|| ep.strip_prefix("tls/"));
+                    if let Some(rest) = rest {
+                        return Err(NetError::NotQuic {
+                            flag,
+                            endpoint: ep.clone(),
+                            rest: rest.to_string(),
+                        });
+                    }
+                }
+            }
+            for (key, value) in secure.settings()? {
+                set(&mut cfg, key, &value)?;
+            }
+        }
         if !self.listen.is_empty() {
             set(&mut cfg, "listen/endpoints", &json_list(&self.listen))?;
         }
@@ -225,13 +280,27 @@ pub async fn open_session(config: &NetConfig) -> Result<zenoh::Session, NetError
 /// peer of a loopback swarm). Zenoh's own listener locators are an unstable
 /// API in 1.10, so the port is found by binding and releasing it.
 pub fn free_loopback_endpoint() -> Result<String, NetError> {
-    let listener =
-        std::net::TcpListener::bind("127.0.0.1:0").map_err(|e| NetError::NoPort(e.to_string()))?;
-    let port = listener
-        .local_addr()
-        .map_err(|e| NetError::NoPort(e.to_string()))?
-        .port();
-    Ok(format!("tcp/127.0.0.1:{port}"))
+    free_loopback_endpoint_for("tcp")
+}
+
+/// [`free_loopback_endpoint`] for link protocol `scheme` (`tcp`, `tls` or
+/// `quic`, [`NetConfig::scheme`]).
+pub fn free_loopback_endpoint_for(scheme: &str) -> Result<String, NetError> {
+    let addr = "127.0.0.1:0"
+        .parse()
+        .map_err(|_| NetError::NoPort(String::new()))?;
+    let port = free_port(scheme, addr).map_err(|e| NetError::NoPort(e.to_string()))?;
+    Ok(format!("{scheme}/127.0.0.1:{port}"))
+}
+
+/// A port of `addr`'s host free a moment ago, for `scheme`'s socket kind
+/// (UDP for `quic`, else TCP).
+fn free_port(scheme: &str, addr: std::net::SocketAddr) -> std::io::Result<u16> {
+    Ok(if scheme == "quic" {
+        std::net::UdpSocket::bind(addr)?.local_addr()?.port()
+    } else {
+        std::net::TcpListener::bind(addr)?.local_addr()?.port()
+    })
 }
 
 /// `endpoint` with a concrete port: `tcp/HOST:0` becomes `tcp/HOST:<a
@@ -244,12 +313,8 @@ pub fn concrete_endpoint(endpoint: &str) -> Result<String, NetError> {
     if addr.port() != 0 {
         return Ok(endpoint.to_string());
     }
-    let listener = std::net::TcpListener::bind(addr)
-        .map_err(|e| NetError::NoPort(format!("{endpoint}: {e}")))?;
-    let port = (listener.local_addr())
-        .map_err(|e| NetError::NoPort(e.to_string()))?
-        .port();
     let (proto, _) = endpoint.split_once('/').unwrap_or(("tcp", ""));
+    let port = free_port(proto, addr).map_err(|e| NetError::NoPort(format!("{endpoint}: {e}")))?;
     let mut bound = addr;
     bound.set_port(port);
     Ok(format!("{proto}/{bound}"))

@@ -23,12 +23,16 @@
 //! - [`config`]: [`NetConfig`] (listen, connect, optional Zenoh config
 //!   file) and its translation into a `zenoh::Config`.
 //! - [`codec`]: typed `put` and decode of wire messages on Zenoh samples.
+//! - [`secure`]: secure mode (mutual TLS, access control by certificate,
+//!   `baton certs`).
 
 pub mod codec;
 pub mod config;
+pub mod secure;
 
 pub use codec::{decode_sample, encoding_of, put_message};
 pub use config::{
     LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
-    open_session, reachable,
+    free_loopback_endpoint_for, open_session, reachable,
 };
+pub use secure::{Identity, Secure};

@@ -54,6 +54,10 @@ pub struct RunOptions {
     pub recording: Option<viz::Target>,
     /// Stops the run early (its report says `stopped: interrupted`).
     pub interrupt: Interrupt,
+    /// Secure mode (Zenoh transport only): the folder `baton certs` wrote;
+    /// every session links by mutual TLS with its part's certificate and
+    /// enforces the access control (docs/security.md).
+    pub secure: Option<std::path::PathBuf>,
 }
 
 impl RunOptions {
@@ -71,6 +75,7 @@ impl RunOptions {
             },
             recording: None,
             interrupt: Interrupt::never(),
+            secure: None,
         }
     }
 
@@ -100,6 +105,9 @@ impl RunOptions {
                 "max-time must be a positive number of seconds, got {}",
                 self.max_time
             ));
+        }
+        if self.secure.is_some() && self.transport != Transport::Zenoh {
+            return bad("secure mode needs the zenoh transport (it secures Zenoh's links)".into());
         }
         if self.clock == Clock::Realtime && self.transport != Transport::Zenoh {
             return bad("real time needs the zenoh transport".into());

@@ -132,6 +132,17 @@ impl Keys {
         })
     }
 
+    /// The keys of every swarm at once: each key here is a key
+    /// expression with `*` for the swarm chunk (`baton/*/agent/3/cmd`),
+    /// for rules that hold in any swarm (access control). Its
+    /// [`Keys::parse`] answers `None` for every concrete key.
+    pub fn any_swarm() -> Keys {
+        Keys {
+            swarm: "*".to_owned(),
+            prefix: format!("{ROOT}/*"),
+        }
+    }
+
     pub fn swarm(&self) -> &str {
         &self.swarm
     }
@@ -154,6 +165,11 @@ impl Keys {
     /// `baton/S/world/tick`
     pub fn world_tick(&self) -> String {
         format!("{}/world/tick", self.prefix)
+    }
+
+    /// `baton/S/world/**`: everything the world publishes.
+    pub fn all_world(&self) -> String {
+        format!("{}/world/**", self.prefix)
     }
 
     /// `baton/S/events`

@@ -1,5 +1,6 @@
 //! The agent part (`baton agent`): one Zenoh session hosting some of a
-//! scenario's agents.
+//! scenario's agents (in secure mode one session per agent, each with its
+//! own certificate).
 //!
 //! The host connects where its [`NetConfig`] says (the world's or a
 //! router's endpoint; a client unless it listens, see
@@ -19,7 +20,10 @@ use crate::transport::zenoh::HOST_WAIT_DEADLINE;
 use agent::node::{AgentHost, HostConfig};
 use agent::radio::RadioConfig;
 use mission_kit::AgentId;
-use net::NetConfig;
+use net::{Identity, NetConfig};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+use tokio::sync::Notify;
 use wire::Role;
 
 /// What the agent part runs.
@@ -95,37 +99,124 @@ pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Res
     let mut config = HostConfig::new(keys.clone());
     config.wait_deadline = HOST_WAIT_DEADLINE;
     config.radio = radio;
-    let host = AgentHost::start(
-        session.clone(),
-        config,
-        scenario.plan.clone(),
-        scenario.config.clone(),
-        &mine,
-    )
-    .await
-    .map_err(|e| PartError::Setup(e.to_string()))?;
-    let names: Vec<String> = mine.iter().map(|i| i.0.to_string()).collect();
-    let names = names.join(", ");
-    if !host.wait_for_peers(&all, STARTUP).await {
-        tracing::warn!(
-            target: "baton::agent",
-            "agents {names}: not every agent seen within {} s; going on",
-            STARTUP.as_secs()
+    // Open mode: one session hosts every agent. Secure mode: one session
+    // per agent, each presenting its own certificate (the access control
+    // lets agent K's certificate publish only agent K's keys).
+    let groups: Vec<Vec<AgentId>> = if net.secure.is_some() {
+        mine.iter().map(|&id| vec![id]).collect()
+    } else {
+        vec![mine.clone()]
+    };
+    let mut hosts: Vec<(AgentHost, zenoh::Session)> = Vec::new();
+    for (n, group) in groups.iter().enumerate() {
+        let s = if n == 0 {
+            session.clone()
+        } else {
+            let own = NetConfig {
+                secure: (net.secure.as_ref()).map(|s| s.as_part(Identity::Agent(group[0]))),
+                ..net.clone()
+            };
+            net::open_session(&own)
+                .await
+                .map_err(|e| PartError::Setup(format!("agent {}: {e}", group[0].0)))?
+        };
+        let host = AgentHost::start(
+            s.clone(),
+            config.clone(),
+            scenario.plan.clone(),
+            scenario.config.clone(),
+            group,
+        )
+        .await
+        .map_err(|e| PartError::Setup(e.to_string()))?;
+        hosts.push((host, s));
+    }
+    let outcome = steer(&hosts, &all, &keys, &mut interrupt).await;
+    let mut finished = BTreeMap::new();
+    for (host, s) in hosts {
+        let report = host.shutdown().await;
+        let _ = s.close().await;
+        finished.extend(
+            report
+                .agents
+                .into_iter()
+                .map(|(id, a)| (id, (a.finished, a.phase))),
         );
     }
+    outcome?;
+    let unfinished: Vec<String> = (finished.iter())
+        .filter(|(_, (done, _))| !done)
+        .map(|(id, (_, phase))| {
+            let (_, label) = scenario.plan.phase_label(*phase);
+            format!("{} ({label})", id.0)
+        })
+        .collect();
+    let names = names_of(&mine);
+    if unfinished.is_empty() {
+        say(&format!("agents {names} finished; the world stopped"));
+        Ok(())
+    } else {
+        Err(PartError::Unfinished(format!(
+            "the world stopped before agents {} finished the plan",
+            unfinished.join(", ")
+        )))
+    }
+}
+
+fn names_of(ids: &[AgentId]) -> String {
+    let names: Vec<String> = ids.iter().map(|i| i.0.to_string()).collect();
+    names.join(", ")
+}
+
+/// Declares the hosts' ready tokens once every agent of the scenario is
+/// seen, then follows their reports (logging lost neighbours) until the
+/// world stops or `interrupt` fires.
+async fn steer(
+    hosts: &[(AgentHost, zenoh::Session)],
+    all: &[AgentId],
+    keys: &wire::Keys,
+    interrupt: &mut Interrupt,
+) -> Result<(), PartError> {
+    let mine: Vec<AgentId> = hosts.iter().flat_map(|(h, _)| h.ids().to_vec()).collect();
+    let names = names_of(&mine);
+    for (host, _) in hosts {
+        if !host.wait_for_peers(all, STARTUP).await {
+            tracing::warn!(
+                target: "baton::agent",
+                "agents {names}: not every agent seen within {} s; going on",
+                STARTUP.as_secs()
+            );
+            break;
+        }
+    }
     let mut ready = Vec::new();
-    for id in &mine {
-        let token = (session
-            .liveliness()
-            .declare_token(keys.ready(Role::Agent, id.0)))
-        .await
-        .map_err(|e| PartError::Setup(format!("declaring the ready token: {e}")))?;
-        ready.push(token);
+    for (host, s) in hosts {
+        for id in host.ids() {
+            let token = (s.liveliness().declare_token(keys.ready(Role::Agent, id.0)))
+                .await
+                .map_err(|e| PartError::Setup(format!("declaring the ready token: {e}")))?;
+            ready.push(token);
+        }
     }
     tracing::info!(target: "baton::agent", agents = %names, "ready");
+    // Every host's report change wakes the loop below.
+    let changed = Arc::new(Notify::new());
+    let forwarders: Vec<_> = (hosts.iter())
+        .map(|(host, _)| {
+            let mut rx = host.watch();
+            let changed = changed.clone();
+            tokio::spawn(async move {
+                while rx.changed().await.is_ok() {
+                    changed.notify_one();
+                }
+                changed.notify_one();
+            })
+        })
+        .collect();
+    let first = &hosts[0].0;
     // The world's first tick, then its end.
     let started = tokio::select! {
-        r = host.wait_for(STARTUP, |r| r.last_tick.is_some() || r.world_stopped) => r,
+        r = first.wait_for(STARTUP, |r| r.last_tick.is_some() || r.world_stopped) => r,
         _ = interrupt.wait() => None,
     };
     let outcome = match started {
@@ -137,26 +228,29 @@ pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Res
             STARTUP.as_secs()
         ))),
         Some(_) => {
-            let mut rx = host.watch();
-            let mut said = 0;
+            let mut said = vec![0; hosts.len()];
             loop {
-                let report = rx.borrow_and_update().clone();
-                for (by, lost) in &report.lost_neighbors[said..] {
-                    tracing::warn!(
-                        target: "baton::agent",
-                        agent = by.0,
-                        neighbour = lost.0,
-                        "agent {}: neighbour {} lost (liveliness token gone); it is no longer waited for",
-                        by.0,
-                        lost.0
-                    );
+                let mut stopped = false;
+                for ((host, _), said) in hosts.iter().zip(&mut said) {
+                    let report = host.report();
+                    for (by, lost) in &report.lost_neighbors[*said..] {
+                        tracing::warn!(
+                            target: "baton::agent",
+                            agent = by.0,
+                            neighbour = lost.0,
+                            "agent {}: neighbour {} lost (liveliness token gone); it is no longer waited for",
+                            by.0,
+                            lost.0
+                        );
+                    }
+                    *said = report.lost_neighbors.len();
+                    stopped |= report.world_stopped;
                 }
-                said = report.lost_neighbors.len();
-                if report.world_stopped {
+                if stopped {
                     break Ok(());
                 }
                 tokio::select! {
-                    changed = rx.changed() => if changed.is_err() { break Ok(()) },
+                    _ = changed.notified() => {}
                     _ = interrupt.wait() => {
                         break Err(PartError::Unfinished(format!("agents {names}: interrupted")))
                     }
@@ -164,28 +258,13 @@ pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Res
             }
         }
     };
+    for f in forwarders {
+        f.abort();
+    }
     for token in ready {
         let _ = token.undeclare().await;
     }
-    let report = host.shutdown().await;
-    let _ = session.close().await;
-    outcome?;
-    let unfinished: Vec<String> = (report.agents.iter())
-        .filter(|(_, a)| !a.finished)
-        .map(|(id, a)| {
-            let (_, label) = scenario.plan.phase_label(a.phase);
-            format!("{} ({label})", id.0)
-        })
-        .collect();
-    if unfinished.is_empty() {
-        say(&format!("agents {names} finished; the world stopped"));
-        Ok(())
-    } else {
-        Err(PartError::Unfinished(format!(
-            "the world stopped before agents {} finished the plan",
-            unfinished.join(", ")
-        )))
-    }
+    outcome
 }
 
 #[cfg(test)]

@@ -124,10 +124,11 @@ pub fn default_listen(net: &NetConfig) -> Vec<String> {
         return net.listen.clone();
     }
     let local = |ep: &String| ep.contains("/127.") || ep.contains("/localhost:");
+    let scheme = net.scheme();
     if net.connect.iter().all(local) {
-        vec!["tcp/127.0.0.1:0".to_string()]
+        vec![format!("{scheme}/127.0.0.1:0")]
     } else {
-        vec!["tcp/0.0.0.0:0".to_string()]
+        vec![format!("{scheme}/0.0.0.0:0")]
     }
 }
 
@@ -140,7 +141,10 @@ pub fn announced_listen(net: &NetConfig) -> Result<(Vec<String>, Vec<String>), P
         return Ok((Vec::new(), Vec::new()));
     }
     let listen = if net.listen.is_empty() {
-        vec![net::free_loopback_endpoint().map_err(PartError::setup("a free loopback port"))?]
+        vec![
+            net::free_loopback_endpoint_for(net.scheme())
+                .map_err(PartError::setup("a free loopback port"))?,
+        ]
     } else {
         let concrete: Result<Vec<String>, _> = net
             .listen

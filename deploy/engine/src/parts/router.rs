@@ -5,19 +5,29 @@
 //! same rules as every other part's.
 
 use super::{Interrupt, PartError, Say, announced_listen};
-use net::NetConfig;
+use net::{NetConfig, Secure};
 
-/// Runs the router until `interrupt` fires; `config_file` is a Zenoh
-/// config to start from (e.g. `deploy/zenoh/router.json5`).
+/// What the router runs with.
+#[derive(Clone, Debug, Default)]
+pub struct RouterConfig {
+    /// Endpoints to listen on (default: a free loopback port).
+    pub listen: Vec<String>,
+    /// A Zenoh config to start from (e.g. `deploy/zenoh/router.json5`).
+    pub config_file: Option<std::path::PathBuf>,
+    /// Secure mode (`router.pem`, the access control; docs/security.md).
+    pub secure: Option<Secure>,
+}
+
+/// Runs the router until `interrupt` fires.
 pub async fn run(
-    listen: Vec<String>,
-    config_file: Option<std::path::PathBuf>,
+    config: RouterConfig,
     say: Say<'_>,
     mut interrupt: Interrupt,
 ) -> Result<(), PartError> {
     let net = NetConfig {
-        config_file,
-        ..NetConfig::router(listen)
+        config_file: config.config_file,
+        secure: config.secure,
+        ..NetConfig::router(config.listen)
     };
     // A file's own endpoints are its listeners; they are not announced.
     let (listen, lines) = if net.config_file.is_some() && net.listen.is_empty() {

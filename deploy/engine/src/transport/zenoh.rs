@@ -3,7 +3,10 @@
 //! [`run`] builds the scenario's rapier world ([`Scenario::world`]), opens
 //! the world's session listening on a free `tcp/127.0.0.1` port, and one
 //! [`AgentHost`] per agent, each on its own session connecting to the
-//! world's endpoint (gossip makes the hosts peers of each other). Once
+//! world's endpoint (gossip makes the hosts peers of each other). In
+//! secure mode ([`RunOptions::secure`]) a router session listens on a
+//! `quic/` port instead and the world and every agent are its clients,
+//! each with its own certificate. Once
 //! every host sees every agent's token, the [`WorldNode`] starts (so no
 //! host misses tick 0) and runs in lockstep ([`Clock::Lockstep`]:
 //! deterministic, as fast as the CPU allows) or on the wall clock
@@ -31,7 +34,7 @@ use crate::report::{
 use crate::scenario::{Scenario, default_swarm_name};
 use agent::node::{AgentHost, HostConfig, HostReport};
 use mission_kit::AgentId;
-use net::{NetConfig, free_loopback_endpoint, open_session};
+use net::{Identity, NetConfig, Secure, SessionMode, free_loopback_endpoint_for, open_session};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -70,8 +73,41 @@ pub async fn run(
     let ids: Vec<AgentId> = scenario.ids();
     let world = (scenario.world(dt)).map_err(RunError::setup("the scenario's world"))?;
     let keys = Keys::new(&swarm_name(&scenario.name)).map_err(RunError::setup("swarm keys"))?;
-    let endpoint = free_loopback_endpoint().map_err(RunError::setup("world endpoint"))?;
-    let session = open_session(&NetConfig::listening_on(&endpoint))
+    // Secure mode: TLS links, each session with its part's certificate.
+    let secure = |who| (options.secure.as_ref()).map(|dir| Secure::new(dir, who));
+    let scheme = if options.secure.is_some() {
+        "quic"
+    } else {
+        "tcp"
+    };
+    let endpoint = free_loopback_endpoint_for(scheme).map_err(RunError::setup("world endpoint"))?;
+    // Secure mode: a router session is the hub everyone is a client of
+    // (the deployment docs/security.md describes: per-link access control
+    // is only sound with one hub, since peers pass on what they heard from
+    // others).
+    let router = match options.secure {
+        None => None,
+        Some(_) => Some(
+            open_session(
+                &NetConfig::router(vec![endpoint.clone()]).with_secure(secure(Identity::Router)),
+            )
+            .await
+            .map_err(RunError::setup("router session"))?,
+        ),
+    };
+    let client_of = |who| {
+        NetConfig {
+            mode: SessionMode::Client,
+            connect: vec![endpoint.clone()],
+            ..NetConfig::default()
+        }
+        .with_secure(secure(who))
+    };
+    let world_net = match options.secure {
+        None => NetConfig::listening_on(&endpoint),
+        Some(_) => client_of(Identity::World),
+    };
+    let session = open_session(&world_net)
         .await
         .map_err(RunError::setup("world session"))?;
     // Parts that join (`baton viz --connect …`) check their plan against it.
@@ -112,7 +148,13 @@ pub async fn run(
     let mut hosts = Vec::with_capacity(ids.len());
     let mut sessions = vec![session.clone()];
     for &id in &ids {
-        let s = open_session(&NetConfig::loopback_connecting_to(&endpoint))
+        // Open mode: peers of each other (gossip); secure mode: clients
+        // of the router.
+        let agent_net = match options.secure {
+            None => NetConfig::loopback_connecting_to(&endpoint),
+            Some(_) => client_of(Identity::Agent(id)),
+        };
+        let s = open_session(&agent_net)
             .await
             .map_err(RunError::setup("agent session"))?;
         sessions.push(s.clone());
@@ -172,6 +214,9 @@ pub async fn run(
     monitor.close().await;
     for s in sessions {
         let _ = s.close().await;
+    }
+    if let Some(router) = router {
+        let _ = router.close().await;
     }
     let summary = node_end.map_err(|e| RunError::Setup(format!("the world node failed: {e}")))?;
     let solver_faults: BTreeMap<AgentId, u64> = (reports.iter())

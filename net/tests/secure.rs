@@ -1,0 +1,113 @@
+//! Secure mode on Zenoh itself (docs/security.md): certificates from
+//! [`net::secure::certs::issue`], a router, the world and agent 2 as
+//! clients, all on `quic/` loopback links (TLS 1.3 inside QUIC).
+//!
+//! - agent 2's own command reaches the world; the same session's command
+//!   on agent 3's key, published first, never does (the router's access
+//!   control drops it: one link keeps order, so had it passed it would
+//!   have arrived first);
+//! - a session that trusts the CA but has no certificate of its own
+//!   cannot link to the router;
+//! - a plain `tcp/` endpoint in secure mode is refused, naming it.
+
+use mission_kit::AgentId;
+use net::secure::{Identity, Secure, certs};
+use net::{NetConfig, SessionMode, free_loopback_endpoint_for, open_session};
+use std::path::PathBuf;
+use std::time::Duration;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("baton-secure-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn part(dir: &PathBuf, who: Identity, hub: &str) -> NetConfig {
+    NetConfig {
+        mode: SessionMode::Client,
+        connect: vec![hub.to_string()],
+        ..NetConfig::default()
+    }
+    .with_secure(Some(Secure::new(dir, who)))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn access_control_keeps_agent_2_off_agent_3s_keys_and_strangers_out() {
+    let dir = scratch("acl");
+    certs::issue(&dir, &[AgentId(2), AgentId(3)], false).unwrap();
+    let hub = free_loopback_endpoint_for("quic").unwrap();
+    let router = open_session(
+        &NetConfig::router(vec![hub.clone()])
+            .with_secure(Some(Secure::new(&dir, Identity::Router))),
+    )
+    .await
+    .unwrap();
+    let world = open_session(&part(&dir, Identity::World, &hub))
+        .await
+        .unwrap();
+    let cmds = world
+        .declare_subscriber("baton/t/agent/*/cmd")
+        .await
+        .unwrap();
+    let _token = world
+        .liveliness()
+        .declare_token("baton/t/alive/world/0")
+        .await
+        .unwrap();
+
+    let agent2 = open_session(&part(&dir, Identity::Agent(AgentId(2)), &hub))
+        .await
+        .unwrap();
+    // The world's token comes after its subscription on the same link, so
+    // once agent 2 sees it the router knows where commands go.
+    let seen = agent2
+        .liveliness()
+        .declare_subscriber("baton/t/alive/world/*")
+        .history(true)
+        .await
+        .unwrap();
+    tokio::time::timeout(Duration::from_secs(20), seen.recv_async())
+        .await
+        .expect("agent 2 sees the world")
+        .unwrap();
+    agent2.put("baton/t/agent/3/cmd", "spoofed").await.unwrap();
+    agent2.put("baton/t/agent/2/cmd", "own").await.unwrap();
+    let first = tokio::time::timeout(Duration::from_secs(20), cmds.recv_async())
+        .await
+        .expect("agent 2's own command arrives")
+        .unwrap();
+    assert_eq!(first.key_expr().as_str(), "baton/t/agent/2/cmd");
+    assert_eq!(first.payload().try_to_string().unwrap(), "own");
+    assert!(cmds.try_recv().unwrap().is_none());
+
+    // Trusts the CA, presents no certificate: the router refuses the link.
+    let mut stranger = zenoh::Config::default();
+    for (k, v) in [
+        ("mode", "\"client\"".to_string()),
+        ("scouting/multicast/enabled", "false".to_string()),
+        ("connect/endpoints", format!("[{hub:?}]")),
+        (
+            "transport/link/tls/root_ca_certificate",
+            format!("{:?}", dir.join("ca.pem").display().to_string()),
+        ),
+        ("transport/link/tls/verify_name_on_connect", "false".into()),
+    ] {
+        stranger.insert_json5(k, &v).unwrap();
+    }
+    assert!(
+        zenoh::open(stranger).await.is_err(),
+        "a client without a certificate must not get a session"
+    );
+
+    let plain = part(&dir, Identity::Viz, "tcp/127.0.0.1:7447");
+    let e = plain.to_zenoh().map(|_| ()).unwrap_err().to_string();
+    assert!(
+        e.contains("tcp/127.0.0.1:7447") && e.contains("quic/127.0.0.1:7447"),
+        "{e}"
+    );
+
+    for s in [agent2, world, router] {
+        s.close().await.unwrap();
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
