@@ -43,6 +43,6 @@ pub mod transport;
 
 pub use interrupt::{Interrupt, InterruptTrigger};
 pub use options::{Clock, RunError, RunOptions, Transport};
-pub use report::{LostAgent, RunEvent, RunReport, Stopped, TeamEvent};
+pub use report::{LostAgent, RunEvent, RunReport, Stopped, SwitchSpread, TeamEvent};
 pub use scenario::{SCENARIOS, Scenario, ScenarioError, build};
 pub use transport::run;

@@ -19,7 +19,7 @@
 use agent::consensus::ConsensusRule;
 use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
 use mission_kit::{AgentId, Map, Plan, Pose, Segment, TargetChoice};
-use plan_file::{Compiler, ConsensusSpec, FrameworkSpec, MissionPlan};
+use plan_file::{Compiler, ConsensusSpec, FrameworkSpec, MissionPlan, StageTeam};
 use sha2::{Digest, Sha256};
 use std::cell::RefCell;
 use std::path::Path;
@@ -53,6 +53,10 @@ pub struct Scenario {
     pub map: Option<(Arc<Map>, TargetChoice)>,
     /// Each stage's mission phase (`FIND`, …), in stage order.
     pub phases: Vec<Option<String>>,
+    /// Each stage's teams and their members, in stage order (what
+    /// [`RunReport::switch_spreads`](crate::RunReport::switch_spreads)
+    /// measures by).
+    pub stage_teams: Vec<Vec<StageTeam>>,
     /// SHA-256 of the plan file's text (hex): what every part of a swarm
     /// must agree on, and what a report names as its plan.
     pub plan_hash: String,
@@ -378,6 +382,7 @@ pub fn from_plan(
     Ok(Scenario {
         map,
         phases: plan.phases.clone(),
+        stage_teams: plan.stage_teams.clone(),
         start: plan.start.poses(&plan.agents, seed),
         name: plan.name,
         seed,

@@ -5,7 +5,7 @@
 use super::behavior::{behavior_of, point};
 use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
 use super::places::Places;
-use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StartSpec};
+use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StageTeam, StartSpec};
 use crate::entry::{BehaviorArgs, Entries, Resolved};
 use behaviors::{ByFact, Stage, TeamPart};
 use mission_kit::behavior::{Behavior, Keep};
@@ -62,15 +62,18 @@ pub(super) fn build(
         ));
     }
     let mut behaviors: Vec<Arc<dyn Behavior>> = Vec::new();
+    let mut stage_teams = Vec::new();
     for stage in &doc.stages {
-        behaviors.push(Arc::new(stage_of(
-            src,
-            stage,
-            &teams,
-            &framework,
-            map.as_deref(),
-            compiler,
-        )?));
+        let stage = stage_of(src, stage, &teams, &framework, map.as_deref(), compiler)?;
+        stage_teams.push(
+            (stage.parts().iter())
+                .map(|p| StageTeam {
+                    name: p.team.clone(),
+                    members: p.members.iter().copied().collect(),
+                })
+                .collect(),
+        );
+        behaviors.push(Arc::new(stage));
     }
     let phases = doc
         .stages
@@ -120,6 +123,7 @@ pub(super) fn build(
         arena,
         map,
         phases,
+        stage_teams,
     })
 }
 

@@ -167,6 +167,14 @@ impl StartSpec {
     }
 }
 
+/// One team of one stage: the team's name (`teams.NAME` of the
+/// `[[stage]]`) and its members, in id order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StageTeam {
+    pub name: String,
+    pub members: Vec<AgentId>,
+}
+
 /// A checked plan file.
 #[derive(Clone, Debug)]
 pub struct MissionPlan {
@@ -186,6 +194,10 @@ pub struct MissionPlan {
     pub map: Option<Arc<Map>>,
     /// Each stage's mission phase (`phase = "FIND"`), in stage order.
     pub phases: Vec<Option<String>>,
+    /// Each stage's teams, in stage order (within a stage, by team name):
+    /// who runs which part of it. Agents in none of a stage's teams hold
+    /// still through it.
+    pub stage_teams: Vec<Vec<StageTeam>>,
 }
 
 /// Loads the map a plan names (`mission.map`, as written).

@@ -72,6 +72,15 @@ fn a_small_two_team_plan_loads() {
         Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)]))
     );
     assert_eq!(m.start.poses(&m.agents, 0).len(), 3);
+    // Which team runs which part of each stage.
+    let team = |name: &str, ids: &[u32]| StageTeam {
+        name: name.into(),
+        members: ids.iter().copied().map(AgentId).collect(),
+    };
+    assert_eq!(
+        m.stage_teams,
+        vec![vec![team("blue", &[3]), team("red", &[1, 2])]]
+    );
 }
 
 #[test]

@@ -1,15 +1,18 @@
 //! What a run reports: the team's phase changes as they happen, and a final
 //! summary (times, transitions against their finite-time bounds, safety and
-//! connectivity, filter counters), printable and serialisable as JSON.
+//! connectivity, filter counters), printable and serialisable as JSON;
+//! from it, each team's switch spreads ([`RunReport::switch_spreads`]).
 //!
 //! Behaviors are numbered from 0 here, as in the code (`Phase::k`); the
 //! text adds each behavior's name so nobody has to count.
 
 mod mission;
 mod recording;
+mod spread;
 
 pub use mission::{MissionOutcome, PhaseSpan};
 pub use recording::RecordingSummary;
+pub use spread::{SwitchSpread, switch_spreads};
 
 use serde::Serialize;
 use std::fmt::Write as _;
