@@ -16,7 +16,13 @@
 # It exits 0 only when the world exited 0 and the output folder holds the
 # recording and a report that says "finished": true.
 #
+# With SECURE=1 it runs the secure variant (docker-compose.secure.yml on top):
+# `baton certs` makes a CA and every part's key pair in $OUT/certs, each
+# service gets a folder with only its own (BATON_CERTS/<service>), and every
+# link is mutual TLS inside QUIC with access control (docs/security.md).
+#
 # Environment:
+#   SECURE           1 for the secure variant (default 0)
 #   BATON_BIN        use this baton binary instead of building one
 #   OUT              output folder (default deploy/compose/out)
 #   BATON_IMAGE      image tag (default baton:local)
@@ -180,6 +186,26 @@ OUT="$(cd "$OUT" && pwd)"
 rm -f "$OUT/$SCENARIO.rrd" "$OUT/report.json" "$OUT"/*.log
 
 FILES=(-f "$HERE/docker-compose.yml")
+if [ "${SECURE:-0}" = 1 ]; then
+  # A fresh CA and key pairs for this run; each service sees only its own.
+  CERTS="$OUT/certs"
+  rm -rf "$CERTS"
+  "$BIN" certs "$CERTS/all" --agents 1..=8 >/dev/null
+  part_files() {   # service, then the identities it holds
+    local dir="$CERTS/$1"; shift
+    mkdir -p "$dir"
+    cp "$CERTS/all/ca.pem" "$CERTS/all/access.json5" "$dir/"
+    for who in "$@"; do cp -p "$CERTS/all/$who.pem" "$CERTS/all/$who.key" "$dir/"; done
+  }
+  part_files router router
+  part_files world world
+  part_files viz viz
+  part_files agents-a agent-1 agent-2 agent-3 agent-4
+  part_files agents-b agent-5 agent-6 agent-7 agent-8
+  export BATON_CERTS="$CERTS"
+  FILES+=(-f "$HERE/docker-compose.secure.yml")
+  say "secure variant: certificates in $CERTS (one folder per service)"
+fi
 IFS=: read -r -a extra <<<"${COMPOSE_OVERRIDE:-}"
 for f in "${extra[@]}"; do [ -n "$f" ] && FILES+=(-f "$f"); done
 export BATON_IMAGE BATON_OUT="$OUT" RUST_LOG="${RUST_LOG:-info}"
@@ -249,7 +275,7 @@ echo "  report     $REPORT"
 echo "  logs       $OUT/<service>.log (${SERVICES[*]})"
 echo "image build $IMAGE_TIME, run $RUN_TIME, total $(since "$T_START")"
 if [ "$ok" = 1 ]; then
-  echo "OK: the world finished $SCENARIO"
+  echo "OK: the world finished $SCENARIO$([ "${SECURE:-0}" = 1 ] && echo ' (secure variant)')"
 else
   echo "the demo FAILED (see the logs above)"
   exit 1

@@ -11,14 +11,23 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use tracing_subscriber::EnvFilter;
 
+/// Zenoh warnings that secure mode raises on every link by design, kept
+/// below `-vv`: "Skipping name verification of QUIC server" (secure mode
+/// turns name checks off, docs/security.md) and the access control's
+/// "Transport returned multiple network interfaces" (its rules match
+/// certificate names, not interfaces). A refused handshake ("QUIC
+/// acceptor failed: …") is still shown.
+const QUIET_ZENOH: &str =
+    "zenoh_link_commons::quic::utils=error,zenoh::net::routing::interceptor::access_control=error";
+
 /// Installs the log subscriber (once, at start-up).
 pub fn init(verbose: u8, quiet: bool) {
     let fallback = match (quiet, verbose) {
-        (true, _) => "error",
-        (false, 0) => "warn",
-        (false, 1) => "warn,baton=info",
-        (false, 2) => "info,baton=debug",
-        _ => "debug",
+        (true, _) => "error".to_string(),
+        (false, 0) => format!("warn,{QUIET_ZENOH}"),
+        (false, 1) => format!("warn,baton=info,{QUIET_ZENOH}"),
+        (false, 2) => "info,baton=debug".to_string(),
+        _ => "debug".to_string(),
     };
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new(fallback));
     let _ = tracing_subscriber::fmt()

@@ -184,16 +184,6 @@ impl NetConfig {
                 set(&mut c, "mode", &format!("{:?}", self.mode.as_str()))?;
                 set(&mut c, "scouting/multicast/enabled", "false")?;
                 set(&mut c, "scouting/gossip/enabled", "true")?;
-                // Of two peers that hear of each other, only the one with
-                // the greater Zenoh id connects: with both connecting at
-                // once, Zenoh keeps one link and closes the other, and
-                // with TLS (slower handshakes) that race sometimes closed
-                // both, leaving two agents deaf to each other for good.
-                set(
-                    &mut c,
-                    "scouting/gossip/autoconnect_strategy",
-                    r#"{ peer: { to_peer: "greater-zid" } }"#,
-                )?;
                 // Do not hold `open` until every peer gossip names is
                 // connected: that wait ends by time-out (0.5 s and a
                 // warning per session) whenever a swarm is still starting,

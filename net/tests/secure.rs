@@ -111,3 +111,119 @@ async fn access_control_keeps_agent_2_off_agent_3s_keys_and_strangers_out() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Why secure mode links by QUIC and not by Zenoh's `tls/` (see
+/// `net::secure`): zenoh-link-tls 1.10.2 lets a link's reader and writer
+/// work on one rustls connection at once, and under traffic both ways a
+/// write meets the state the reader parked ("handshake not complete"):
+/// the link closes. Two sessions over mutual TLS echo puts back and forth;
+/// the test passes when the link drops (the client's liveliness token
+/// vanishes at the router) within 60 s, and prints when. Should it fail,
+/// a newer Zenoh has fixed the race and `tls/` may come back.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn zenoh_tls_links_drop_under_duplex_load() {
+    let dir = scratch("tls-race");
+    certs::issue(&dir, &[AgentId(1)], false).unwrap();
+    let tls = |who: Identity, mode: SessionMode, ep: &str| {
+        let mut cfg = zenoh::Config::default();
+        let (cert, key) = who.files(&dir);
+        let q = |p: &std::path::Path| format!("{:?}", p.display().to_string());
+        for (k, v) in [
+            ("mode", format!("{:?}", mode.as_str())),
+            ("scouting/multicast/enabled", "false".into()),
+            (
+                "transport/link/tls/root_ca_certificate",
+                q(&dir.join("ca.pem")),
+            ),
+            ("transport/link/tls/listen_certificate", q(&cert)),
+            ("transport/link/tls/listen_private_key", q(&key)),
+            ("transport/link/tls/connect_certificate", q(&cert)),
+            ("transport/link/tls/connect_private_key", q(&key)),
+            ("transport/link/tls/enable_mtls", "true".into()),
+            ("transport/link/tls/verify_name_on_connect", "false".into()),
+        ] {
+            cfg.insert_json5(k, &v).unwrap();
+        }
+        let which = if mode == SessionMode::Router {
+            "listen/endpoints"
+        } else {
+            "connect/endpoints"
+        };
+        cfg.insert_json5(which, &format!("[{ep:?}]")).unwrap();
+        cfg
+    };
+    let ep = free_loopback_endpoint_for("tls").unwrap();
+    let router = zenoh::open(tls(Identity::Router, SessionMode::Router, &ep))
+        .await
+        .unwrap();
+    let gone = router
+        .liveliness()
+        .declare_subscriber("race/alive")
+        .await
+        .unwrap();
+    let client = zenoh::open(tls(Identity::Agent(AgentId(1)), SessionMode::Client, &ep))
+        .await
+        .unwrap();
+    let _token = client
+        .liveliness()
+        .declare_token("race/alive")
+        .await
+        .unwrap();
+    let up = tokio::time::timeout(Duration::from_secs(20), gone.recv_async())
+        .await
+        .expect("the token arrives")
+        .unwrap();
+    assert_eq!(up.kind(), zenoh::sample::SampleKind::Put);
+    // Both ends answer every sample they hear, and keep a stream of their
+    // own going, so reads and writes overlap on both ends of the link.
+    async fn echo(
+        s: &zenoh::Session,
+        hear: &'static str,
+        say: &'static str,
+    ) -> zenoh::pubsub::Subscriber<()> {
+        let t = s.clone();
+        s.declare_subscriber(hear)
+            .callback(move |_| {
+                use zenoh::Wait;
+                let _ = t.put(say, vec![0u8; 512]).wait();
+            })
+            .await
+            .unwrap()
+    }
+    let _a = echo(&router, "race/up", "race/down").await;
+    let _b = echo(&client, "race/down", "race/up").await;
+    let started = std::time::Instant::now();
+    let pump = |s: zenoh::Session, key: &'static str| {
+        tokio::spawn(async move {
+            loop {
+                if s.put(key, vec![1u8; 2048]).await.is_err() {
+                    break;
+                }
+                tokio::task::yield_now().await;
+            }
+        })
+    };
+    let p1 = pump(router.clone(), "race/down");
+    let p2 = pump(client.clone(), "race/up");
+    let dropped = tokio::time::timeout(Duration::from_secs(60), async {
+        loop {
+            match gone.recv_async().await {
+                Ok(s) if s.kind() == zenoh::sample::SampleKind::Delete => break,
+                Ok(_) => {}
+                Err(_) => break,
+            }
+        }
+    })
+    .await;
+    p1.abort();
+    p2.abort();
+    eprintln!(
+        "tls/ link under duplex load: dropped after {:?}",
+        started.elapsed()
+    );
+    assert!(
+        dropped.is_ok(),
+        "the tls/ link held for 60 s under duplex load: Zenoh's TLS race may be fixed"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -11,14 +11,23 @@
 //! with Δ = 0.5 m (4-neighbour links) and run a long Hold on that grid
 //! graph, so every tick carries real rows and consensus.
 //!
-//! Run: `cargo bench -p baton-tests --bench lockstep_loop`.
+//! What secure mode costs (docs/security.md), at N = 5 and 8 in one run:
+//! the open swarm (TCP, peers of each other), the same through a router
+//! (TCP, everyone its client: the hop secure mode adds), and secure (a
+//! router, QUIC with mutual TLS, access control by certificate), with the
+//! ratios of their p50 and p99 to the open swarm's.
+//!
+//! Run: `cargo bench --workspace --bench lockstep_loop` (the workspace's
+//! features: `-p baton-tests` alone leaves the agent's `node` off).
 
 use agent::consensus::ConsensusRule;
 use agent::node::{AgentHost, HostConfig};
 use agent::{BarrierParams, BrainConfig};
 use behaviors::Hold;
 use mission_kit::{AgentId, Behavior, Graph, Plan, Pose};
-use net::{NetConfig, free_loopback_endpoint, open_session};
+use net::secure::{Identity, Secure, certs};
+use net::{NetConfig, SessionMode, free_loopback_endpoint_for, open_session};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 use wire::Keys;
@@ -33,7 +42,28 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i.min(sorted.len() - 1)]
 }
 
-async fn measure(n: usize, per_host: usize) -> Vec<f64> {
+/// How the sessions link.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Topology {
+    /// TCP; agents connect to the world and gossip makes them peers.
+    Open,
+    /// TCP; a router session, the world and every host its clients.
+    Router,
+    /// QUIC with mutual TLS and access control; a router as the hub.
+    Secure,
+}
+
+impl Topology {
+    fn name(self) -> &'static str {
+        match self {
+            Topology::Open => "open (tcp peers)",
+            Topology::Router => "open via a router (tcp)",
+            Topology::Secure => "secure (quic mTLS + ACL, router)",
+        }
+    }
+}
+
+async fn measure(n: usize, per_host: usize, topology: Topology, certs: &Path) -> Vec<f64> {
     let ids: Vec<AgentId> = (1..=n as u32).map(AgentId).collect();
     let side = (n as f64).sqrt().ceil() as usize;
     let robots: Vec<(AgentId, Pose)> = ids
@@ -70,16 +100,44 @@ async fn measure(n: usize, per_host: usize) -> Vec<f64> {
         BarrierParams::default(),
         ConsensusRule::MinPlus { n: n as u32 },
     );
-    let keys = Keys::new(&format!("bench-{n}")).unwrap();
-    let endpoint = free_loopback_endpoint().unwrap();
-    let world_session = open_session(&NetConfig::listening_on(&endpoint))
-        .await
-        .unwrap();
+    let keys = Keys::new(&format!("bench-{n}-{topology:?}")).unwrap();
+    let secure = |who| (topology == Topology::Secure).then(|| Secure::new(certs, who));
+    let scheme = if topology == Topology::Secure {
+        "quic"
+    } else {
+        "tcp"
+    };
+    let endpoint = free_loopback_endpoint_for(scheme).unwrap();
+    let client = |who| {
+        NetConfig {
+            mode: SessionMode::Client,
+            connect: vec![endpoint.clone()],
+            ..NetConfig::default()
+        }
+        .with_secure(secure(who))
+    };
+    let router = match topology {
+        Topology::Open => None,
+        _ => Some(
+            open_session(
+                &NetConfig::router(vec![endpoint.clone()]).with_secure(secure(Identity::Router)),
+            )
+            .await
+            .unwrap(),
+        ),
+    };
+    let world_net = match topology {
+        Topology::Open => NetConfig::listening_on(&endpoint),
+        _ => client(Identity::World),
+    };
+    let world_session = open_session(&world_net).await.unwrap();
     let mut hosts = Vec::new();
     for chunk in ids.chunks(per_host) {
-        let session = open_session(&NetConfig::loopback_connecting_to(&endpoint))
-            .await
-            .unwrap();
+        let net = match topology {
+            Topology::Open => NetConfig::loopback_connecting_to(&endpoint),
+            _ => client(Identity::Agent(chunk[0])),
+        };
+        let session = open_session(&net).await.unwrap();
         hosts.push(
             AgentHost::start(
                 session,
@@ -107,6 +165,9 @@ async fn measure(n: usize, per_host: usize) -> Vec<f64> {
     for h in hosts {
         h.shutdown().await;
     }
+    if let Some(r) = router {
+        let _ = r.close().await;
+    }
     let stamps = stamps.lock().unwrap();
     let mut gaps: Vec<f64> = stamps
         .windows(2)
@@ -124,16 +185,38 @@ fn main() {
         .enable_all()
         .build()
         .unwrap();
+    let certs = std::env::temp_dir().join(format!("baton-bench-certs-{}", std::process::id()));
+    let ids: Vec<AgentId> = (1..=8).map(AgentId).collect();
+    certs::issue(&certs, &ids, false).unwrap();
     println!("lockstep loop over Zenoh on 127.0.0.1 ({TICKS} ticks, first {WARM_UP} dropped)");
-    for (n, per_host) in [(5, 1), (8, 1), (64, 8)] {
-        let gaps = rt.block_on(measure(n, per_host));
+    let line = |n: usize, hosts: usize, topology: Topology, gaps: &[f64]| {
         println!(
-            "N = {n:>2} ({} hosts): p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms, {:.0} ticks/s",
-            n.div_ceil(per_host),
-            percentile(&gaps, 0.50),
-            percentile(&gaps, 0.99),
+            "N = {n:>2} ({hosts} hosts), {}: p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms, {:.0} ticks/s",
+            topology.name(),
+            percentile(gaps, 0.50),
+            percentile(gaps, 0.99),
             gaps.last().copied().unwrap_or(0.0),
-            1e3 / percentile(&gaps, 0.50)
+            1e3 / percentile(gaps, 0.50)
         );
+    };
+    for n in [5, 8] {
+        let mut open = None;
+        for topology in [Topology::Open, Topology::Router, Topology::Secure] {
+            let gaps = rt.block_on(measure(n, 1, topology, &certs));
+            line(n, n, topology, &gaps);
+            let (p50, p99) = (percentile(&gaps, 0.50), percentile(&gaps, 0.99));
+            match open {
+                None => open = Some((p50, p99)),
+                Some((o50, o99)) => println!(
+                    "        {} / open: p50 {:.2}x, p99 {:.2}x",
+                    topology.name(),
+                    p50 / o50,
+                    p99 / o99
+                ),
+            }
+        }
     }
+    let gaps = rt.block_on(measure(64, 8, Topology::Open, &certs));
+    line(64, 8, Topology::Open, &gaps);
+    let _ = std::fs::remove_dir_all(&certs);
 }

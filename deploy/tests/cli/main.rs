@@ -14,6 +14,8 @@
 //! - `signals`: SIGTERM and Ctrl-C end every part cleanly, reports written.
 //! - `plans`: parts with another plan or seed are refused; a plan-less
 //!   agent takes the world's.
+//! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
+//!   cannot drive agent 3 (`rogue`: the spoofing session).
 
 mod attach;
 mod common;
@@ -22,4 +24,6 @@ mod multi_host;
 mod plans;
 mod processes;
 mod recording;
+mod rogue;
+mod secure;
 mod signals;

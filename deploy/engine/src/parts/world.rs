@@ -311,6 +311,7 @@ pub async fn run(
         &Default::default(),
         transport,
     );
+    report.messages = Some(crate::transport::zenoh::messages(&summary, &[], decode));
     let lost: Vec<(AgentId, u64)> = summary.lost.iter().map(|l| (l.id, l.tick)).collect();
     report.lost = (lost.iter())
         .map(|&(id, tick)| LostAgent {

@@ -442,17 +442,24 @@ impl RunReport {
             self.relaxed, self.braked, self.solver_faults
         );
         if let Some(m) = &self.messages {
+            // A world process hosts no agents: their counters are theirs.
+            let hosts = if m.host_received == 0 && m.radio_sent == 0 {
+                String::new()
+            } else {
+                format!(
+                    "hosts received {} ({} dropped); radio {} sent, {} delivered, {} lost, {} out of range; ",
+                    m.host_received,
+                    m.host_dropped,
+                    m.radio_sent,
+                    m.radio_delivered,
+                    m.radio_lost,
+                    m.radio_out_of_range,
+                )
+            };
             let _ = write!(
                 s,
-                "\nmessages: hosts received {} ({} dropped); radio {} sent, {} delivered, {} lost, {} out of range; \
-                 world commands {} received, {} accepted, {} ignored, {} dropped; \
+                "\nmessages: {hosts}world commands {} received, {} accepted, {} ignored, {} dropped; \
                  deadline steps: world {} ({} answers missing), hosts {}; {} world ticks published",
-                m.host_received,
-                m.host_dropped,
-                m.radio_sent,
-                m.radio_delivered,
-                m.radio_lost,
-                m.radio_out_of_range,
                 m.world_commands_received,
                 m.world_commands_accepted,
                 m.world_commands_ignored,

@@ -258,7 +258,9 @@ impl Listener<()> for Events<'_, '_> {
     }
 }
 
-fn messages(
+/// The report's message counters: the world's, the monitor's and every
+/// host's (none for a world process: its agents run elsewhere).
+pub(crate) fn messages(
     world: &WorldRunSummary,
     hosts: &[HostReport],
     monitor: DecodeCounters,

@@ -8,6 +8,8 @@
 //! - `keeps`: Section IV-B's extra constraints in a run.
 //! - `swarm_run`: the Zenoh transport in lockstep (reproducible) and real
 //!   time, and with the paper's radio delay and loss.
+//! - `secure`: secure mode (QUIC, mutual TLS, access control) runs both
+//!   missions and equals the local run.
 //! - `golden`: the deterministic part of robotarium-5's and
 //!   securing-a-building's reports equals the recorded one.
 
@@ -16,4 +18,5 @@ mod keeps;
 mod local;
 mod radio_faults;
 mod robotarium_5;
+mod secure;
 mod swarm_run;

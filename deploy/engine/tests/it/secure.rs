@@ -1,0 +1,42 @@
+//! Secure mode end to end (`baton run --secure DIR`, docs/security.md):
+//! a router session as the hub, the world and every agent its clients
+//! over QUIC with mutual TLS, each with its own certificate, and the
+//! access control on. Both shipped missions finish with 0 collisions, and
+//! the run is the local transport's bit for bit (secure mode changes the
+//! links, never the mission).
+
+use engine::{RunOptions, RunReport, Transport, scenario};
+use mission_kit::AgentId;
+
+fn comparable(mut r: RunReport) -> RunReport {
+    r.transport = String::new();
+    r.radio = None;
+    r.real_time_factor = 0.0;
+    r.deterministic_part()
+}
+
+#[test]
+fn both_missions_run_secure_and_equal_the_local_run() {
+    let dir = std::env::temp_dir().join(format!("baton-secure-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let ids: Vec<AgentId> = (1..=8).map(AgentId).collect();
+    net::secure::certs::issue(&dir, &ids, false).unwrap();
+    for name in ["robotarium-5", "securing-a-building"] {
+        let s = scenario::build(name, 0).unwrap();
+        let mut secure = RunOptions::for_scenario(&s);
+        secure.secure = Some(dir.clone());
+        let r = engine::run(&s, &secure, &mut |_| {}).unwrap();
+        assert!(r.finished, "{name}: {}", r.summary());
+        assert_eq!(r.collision_ticks, 0, "{name}");
+        let m = r.messages.expect("a zenoh run counts messages");
+        assert_eq!(m.world_deadline_steps, 0, "{name}: a link stalled");
+        let local = RunOptions::for_scenario(&s).with_transport(Transport::Local);
+        let l = engine::run(&s, &local, &mut |_| {}).unwrap();
+        println!(
+            "{name}: secure {:.1}x real time, local {:.1}x",
+            r.real_time_factor, l.real_time_factor
+        );
+        assert_eq!(comparable(r), comparable(l), "{name}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
