@@ -79,7 +79,9 @@ enum Command {
     /// stops waiting for it; the other agents keep it as an obstacle and
     /// drop it from their waits, its consensus values no longer arrive, so
     /// behaviors that need it do not complete and the world runs on until
-    /// --max-time (docs/deploy.md).
+    /// --max-time (docs/deploy.md). A plan with `on_agent_lost = "abort"`
+    /// stops instead: no step after the loss, report `stopped:
+    /// agent_lost`, exit 1.
     World(world::WorldArgs),
     /// Host some of a scenario's agents in one process and run them with
     /// the world (`--connect` to its endpoint or its router's).

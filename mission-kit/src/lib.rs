@@ -56,7 +56,7 @@ pub use graph::{Edge, Graph};
 pub use ids::AgentId;
 pub use map::{Map, TargetChoice};
 pub use phase::{Mode, Phase};
-pub use plan::{Plan, PlanError};
+pub use plan::{OnAgentLost, Plan, PlanError};
 pub use pose::Pose;
 pub use rng::SplitMix64;
 pub use source::{Location, SourceError};

@@ -29,6 +29,33 @@ pub enum PlanError {
     },
 }
 
+/// What the swarm does when an agent is lost mid-run (its process died or
+/// its host was cut off: its liveliness token vanished). A plan chooses it
+/// (`[mission] on_agent_lost`); the world acts on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OnAgentLost {
+    /// The world holds the lost robot still (an obstacle to the others)
+    /// and runs on; behaviors that need the lost agent do not complete, so
+    /// the run usually ends at its time limit.
+    #[default]
+    Continue,
+    /// The world stops at once: no robot gets another command (every
+    /// robot stands still from the tick the loss is noticed), and the run
+    /// ends with `stopped: agent_lost`.
+    Abort,
+}
+
+impl OnAgentLost {
+    /// The plan file's word for it.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            OnAgentLost::Continue => "continue",
+            OnAgentLost::Abort => "abort",
+        }
+    }
+}
+
 /// An ordered list of behaviors run by a team, one after another.
 #[derive(Clone, Debug)]
 pub struct Plan {

@@ -57,6 +57,8 @@ pub struct Scenario {
     /// [`RunReport::switch_spreads`](crate::RunReport::switch_spreads)
     /// measures by).
     pub stage_teams: Vec<Vec<StageTeam>>,
+    /// What the world does when an agent is lost (`mission.on_agent_lost`).
+    pub on_agent_lost: mission_kit::OnAgentLost,
     /// SHA-256 of the plan file's text (hex): what every part of a swarm
     /// must agree on, and what a report names as its plan.
     pub plan_hash: String,
@@ -383,6 +385,7 @@ pub fn from_plan(
         map,
         phases: plan.phases.clone(),
         stage_teams: plan.stage_teams.clone(),
+        on_agent_lost: plan.on_agent_lost,
         start: plan.start.poses(&plan.agents, seed),
         name: plan.name,
         seed,

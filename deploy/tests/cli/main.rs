@@ -2,6 +2,7 @@
 //! runs it, in separate processes.
 //!
 //! - `common`: the binary, swarm names, scratch folders, reports.
+//! - `agent_loss`: `on_agent_lost = "abort"` stops the run at the loss.
 //! - `attach`: `baton viz` joins a running `baton run` from the line it
 //!   prints.
 //! - `processes`: `baton world`, five `baton agent`s and `baton router` as
@@ -17,6 +18,7 @@
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
 
+mod agent_loss;
 mod attach;
 mod common;
 mod logging;

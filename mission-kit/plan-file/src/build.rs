@@ -112,6 +112,7 @@ pub(super) fn build(
         description: doc.mission.description.clone(),
         dt: positive(&doc.mission.dt, "dt")?,
         max_time: positive(&doc.mission.max_time, "max_time")?,
+        on_agent_lost: doc.mission.on_agent_lost,
         agents,
         teams: teams
             .into_iter()

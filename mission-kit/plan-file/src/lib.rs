@@ -6,6 +6,7 @@
 //! name = "two-teams"
 //! agents = [1, 2, 3, 4]
 //! arena = [4.0, 3.0]          # width, height (m), centred on the origin
+//! on_agent_lost = "continue"  # or "abort": stop every robot, end the run
 //!
 //! [framework]                 # docs/design.md §3; every field optional
 //! delta = 0.6                 # Δ (m)
@@ -190,6 +191,8 @@ pub struct MissionPlan {
     pub arena: Option<(f64, f64)>,
     pub dt: f64,
     pub max_time: f64,
+    /// What the world does when an agent is lost (`mission.on_agent_lost`).
+    pub on_agent_lost: mission_kit::OnAgentLost,
     /// The map the plan names (`mission.map`), if any.
     pub map: Option<Arc<Map>>,
     /// Each stage's mission phase (`phase = "FIND"`), in stage order.

@@ -61,6 +61,14 @@ pub enum DecodeError {
     },
     #[error("{schema}: field `{field}` is not a finite number")]
     NonFinite { schema: &'static str, field: String },
+    /// A finite number no robot can have (see [`MAX_COORDINATE`],
+    /// [`MAX_SPEED`], [`MAX_TIME`]).
+    #[error("{schema}: field `{field}` is out of range ({limit})")]
+    OutOfRange {
+        schema: &'static str,
+        field: String,
+        limit: &'static str,
+    },
     /// The zenoh encoding's schema names another message or a newer version.
     #[error("expected schema {expected}, the payload is tagged {found:?}")]
     WrongSchema { expected: String, found: String },
@@ -75,6 +83,7 @@ impl DecodeError {
             DecodeError::WrongShape { .. } => DropReason::WrongShape,
             DecodeError::UnsupportedVersion { .. } => DropReason::UnsupportedVersion,
             DecodeError::NonFinite { .. } => DropReason::NonFinite,
+            DecodeError::OutOfRange { .. } => DropReason::OutOfRange,
             DecodeError::WrongSchema { .. } => DropReason::WrongSchema,
         }
     }
@@ -98,6 +107,15 @@ pub trait WireMessage: Serialize + DeserializeOwned + Default {
     /// The path of the first float that is NaN or infinite (e.g.
     /// `relayed[2].position`), or `None` when all are finite.
     fn non_finite_field(&self) -> Option<String>;
+
+    /// The first finite value no robot can have (a coordinate beyond
+    /// [`MAX_COORDINATE`], a speed beyond [`MAX_SPEED`], a time outside
+    /// [0, [`MAX_TIME`]]) and the limit it breaks; checked after
+    /// [`non_finite_field`](Self::non_finite_field). Messages without such
+    /// fields keep the default (`None`).
+    fn out_of_range_field(&self) -> Option<(String, &'static str)> {
+        None
+    }
 
     /// `baton.<Type>/v<N>`: the schema for
     /// `Encoding::APPLICATION_CBOR.with_schema(..)`.
@@ -130,14 +148,22 @@ pub trait WireMessage: Serialize + DeserializeOwned + Default {
         out
     }
 
-    /// The checks [`decode`](Self::decode) runs on a parsed value: version
-    /// and finite floats. A sender may call it before publishing.
+    /// The checks [`decode`](Self::decode) runs on a parsed value: version,
+    /// finite floats, values in range. A sender may call it before
+    /// publishing.
     fn check(&self) -> Result<(), DecodeError> {
         check_version::<Self>(u64::from(self.version()))?;
-        match self.non_finite_field() {
-            Some(field) => Err(DecodeError::NonFinite {
+        if let Some(field) = self.non_finite_field() {
+            return Err(DecodeError::NonFinite {
                 schema: Self::SCHEMA,
                 field,
+            });
+        }
+        match self.out_of_range_field() {
+            Some((field, limit)) => Err(DecodeError::OutOfRange {
+                schema: Self::SCHEMA,
+                field,
+                limit,
             }),
             None => Ok(()),
         }
@@ -280,6 +306,40 @@ fn kind(v: &Value) -> &'static str {
 }
 
 /// Helpers for [`WireMessage::non_finite_field`].
+/// No coordinate of a robot, pose or fact is farther from the origin than
+/// this (m): 100 km, far beyond any arena, far below where f64 steps get
+/// coarse or a squared distance overflows.
+pub const MAX_COORDINATE: f64 = 1.0e5;
+/// No velocity component is faster than this (m/s).
+pub const MAX_SPEED: f64 = 100.0;
+/// No mission time is later than this (s): about 31 years.
+pub const MAX_TIME: f64 = 1.0e9;
+
+pub(crate) const COORDINATE_LIMIT: &str = "|coordinate| <= 1e5 m";
+pub(crate) const SPEED_LIMIT: &str = "|speed| <= 100 m/s";
+pub(crate) const TIME_LIMIT: &str = "0 <= time <= 1e9 s";
+/// No turn rate is faster than this (rad/s).
+pub const MAX_TURN_RATE: f64 = 1.0e3;
+pub(crate) const TURN_LIMIT: &str = "|omega| <= 1e3 rad/s";
+
+pub(crate) fn vec2_within(v: &Vec2, max: f64) -> bool {
+    v.x.abs() <= max && v.y.abs() <= max
+}
+
+pub(crate) fn time_within(t: f64) -> bool {
+    (0.0..=MAX_TIME).contains(&t)
+}
+
+/// The first `(name, in range, limit)` that is out of range.
+pub(crate) fn first_out_of_range<'a>(
+    checks: impl IntoIterator<Item = (&'a str, bool, &'static str)>,
+) -> Option<(String, &'static str)> {
+    checks
+        .into_iter()
+        .find(|(_, ok, _)| !ok)
+        .map(|(name, _, limit)| (name.to_owned(), limit))
+}
+
 pub(crate) fn vec2_finite(v: &Vec2) -> bool {
     v.x.is_finite() && v.y.is_finite()
 }

@@ -1,6 +1,6 @@
 //! [`Command`]: what an agent asks the world (or its robot) to do.
 
-use super::codec::{WireMessage, first_bad, vec2_finite};
+use super::codec::{WireMessage, first_bad, first_out_of_range, vec2_finite};
 use mission_kit::geometry::Vec2;
 use mission_kit::ids::AgentId;
 use serde::{Deserialize, Serialize};
@@ -72,6 +72,19 @@ impl WireMessage for Command {
             Control::Unicycle { v, omega } => first_bad([
                 ("control.v", v.is_finite()),
                 ("control.omega", omega.is_finite()),
+            ]),
+        }
+    }
+
+    fn out_of_range_field(&self) -> Option<(String, &'static str)> {
+        use crate::codec::{MAX_SPEED, MAX_TURN_RATE, SPEED_LIMIT, TURN_LIMIT, vec2_within};
+        match &self.control {
+            Control::Velocity { u } => {
+                first_out_of_range([("control.u", vec2_within(u, MAX_SPEED), SPEED_LIMIT)])
+            }
+            Control::Unicycle { v, omega } => first_out_of_range([
+                ("control.v", v.abs() <= MAX_SPEED, SPEED_LIMIT),
+                ("control.omega", omega.abs() <= MAX_TURN_RATE, TURN_LIMIT),
             ]),
         }
     }

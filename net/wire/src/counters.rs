@@ -13,6 +13,7 @@ pub enum DropReason {
     WrongShape,
     UnsupportedVersion,
     NonFinite,
+    OutOfRange,
     WrongSchema,
 }
 
@@ -26,6 +27,9 @@ pub struct DecodeCounters {
     pub wrong_shape: u64,
     pub unsupported_version: u64,
     pub non_finite: u64,
+    /// Finite values no robot can have ([`crate::MAX_COORDINATE`] …).
+    #[serde(default)]
+    pub out_of_range: u64,
     pub wrong_schema: u64,
 }
 
@@ -53,6 +57,7 @@ impl DecodeCounters {
             DropReason::WrongShape => self.wrong_shape,
             DropReason::UnsupportedVersion => self.unsupported_version,
             DropReason::NonFinite => self.non_finite,
+            DropReason::OutOfRange => self.out_of_range,
             DropReason::WrongSchema => self.wrong_schema,
         }
     }
@@ -64,6 +69,7 @@ impl DecodeCounters {
             + self.wrong_shape
             + self.unsupported_version
             + self.non_finite
+            + self.out_of_range
             + self.wrong_schema
     }
 
@@ -80,6 +86,7 @@ impl DecodeCounters {
         self.wrong_shape += other.wrong_shape;
         self.unsupported_version += other.unsupported_version;
         self.non_finite += other.non_finite;
+        self.out_of_range += other.out_of_range;
         self.wrong_schema += other.wrong_schema;
     }
 
@@ -90,6 +97,7 @@ impl DecodeCounters {
             DropReason::WrongShape => &mut self.wrong_shape,
             DropReason::UnsupportedVersion => &mut self.unsupported_version,
             DropReason::NonFinite => &mut self.non_finite,
+            DropReason::OutOfRange => &mut self.out_of_range,
             DropReason::WrongSchema => &mut self.wrong_schema,
         }
     }

@@ -55,7 +55,9 @@ pub mod state;
 pub mod telemetry;
 pub mod tick;
 
-pub use codec::{DecodeError, MAX_PAYLOAD_BYTES, WireMessage};
+pub use codec::{
+    DecodeError, MAX_COORDINATE, MAX_PAYLOAD_BYTES, MAX_SPEED, MAX_TIME, MAX_TURN_RATE, WireMessage,
+};
 pub use command::{Command, Control};
 pub use counters::{DecodeCounters, DropReason};
 pub use event::{Event, EventKind};

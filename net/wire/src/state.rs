@@ -1,6 +1,8 @@
 //! [`AgentState`]: what an agent shares with its neighbours every tick.
 
-use super::codec::{WireMessage, first_bad, first_bad_item, pose_finite, vec2_finite};
+use super::codec::{
+    WireMessage, first_bad, first_bad_item, first_out_of_range, pose_finite, vec2_finite,
+};
 use mission_kit::facts::{Fact, FactValue, Facts};
 use mission_kit::geometry::Vec2;
 use mission_kit::ids::AgentId;
@@ -134,6 +136,40 @@ impl WireMessage for AgentState {
                 } else {
                     None
                 }
+            })
+        })
+    }
+
+    fn out_of_range_field(&self) -> Option<(String, &'static str)> {
+        use crate::codec::{
+            COORDINATE_LIMIT, MAX_COORDINATE, MAX_SPEED, SPEED_LIMIT, TIME_LIMIT, time_within,
+            vec2_within,
+        };
+        first_out_of_range([
+            ("time", time_within(self.time), TIME_LIMIT),
+            (
+                "pose",
+                vec2_within(&self.pose.position, MAX_COORDINATE),
+                COORDINATE_LIMIT,
+            ),
+            (
+                "velocity",
+                vec2_within(&self.velocity, MAX_SPEED),
+                SPEED_LIMIT,
+            ),
+        ])
+        .or_else(|| {
+            self.relayed.iter().enumerate().find_map(|(i, r)| {
+                let (field, limit) = if !vec2_within(&r.position, MAX_COORDINATE) {
+                    ("position", COORDINATE_LIMIT)
+                } else if !vec2_within(&r.velocity, MAX_SPEED) {
+                    ("velocity", SPEED_LIMIT)
+                } else if !time_within(r.time_measured) {
+                    ("time_measured", TIME_LIMIT)
+                } else {
+                    return None;
+                };
+                Some((format!("relayed[{i}].{field}"), limit))
             })
         })
     }

@@ -21,12 +21,34 @@ fn finite() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// A finite number within ±`max` (the wire refuses larger coordinates,
+/// speeds and times: `MAX_COORDINATE`, `MAX_SPEED`, `MAX_TIME`).
+fn within(max: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        prop::num::f64::SUBNORMAL | prop::num::f64::ZERO,
+        -max..=max,
+        -100.0..100.0f64,
+    ]
+    .prop_map(move |x| x.clamp(-max, max))
+}
+
+fn time() -> impl Strategy<Value = f64> {
+    within(crate::MAX_TIME).prop_map(f64::abs)
+}
+
+/// A position (within `MAX_COORDINATE`).
 fn vec2() -> impl Strategy<Value = Vec2> {
-    (finite(), finite()).prop_map(|(x, y)| Vec2::new(x, y))
+    (within(crate::MAX_COORDINATE), within(crate::MAX_COORDINATE))
+        .prop_map(|(x, y)| Vec2::new(x, y))
+}
+
+/// A velocity (within `MAX_SPEED`).
+fn speed2() -> impl Strategy<Value = Vec2> {
+    (within(crate::MAX_SPEED), within(crate::MAX_SPEED)).prop_map(|(x, y)| Vec2::new(x, y))
 }
 
 fn pose() -> impl Strategy<Value = Pose> {
-    (finite(), finite(), finite()).prop_map(|(x, y, h)| Pose::new(x, y, h))
+    (vec2(), finite()).prop_map(|(p, h)| Pose::new(p.x, p.y, h))
 }
 
 fn id() -> impl Strategy<Value = AgentId> {
@@ -39,7 +61,7 @@ fn phase() -> impl Strategy<Value = Phase> {
 }
 
 fn relayed() -> impl Strategy<Value = RelayedEstimate> {
-    (id(), vec2(), vec2(), finite(), any::<u32>()).prop_map(|(id, position, velocity, t, hops)| {
+    (id(), vec2(), speed2(), time(), any::<u32>()).prop_map(|(id, position, velocity, t, hops)| {
         RelayedEstimate {
             id,
             position,
@@ -52,8 +74,8 @@ fn relayed() -> impl Strategy<Value = RelayedEstimate> {
 
 prop_compose! {
     fn agent_state()(
-        id in id(), seq in any::<u64>(), time in finite(), pose in pose(),
-        velocity in vec2(), phase in phase(), consensus in finite(),
+        id in id(), seq in any::<u64>(), time in time(), pose in pose(),
+        velocity in speed2(), phase in phase(), consensus in finite(),
         names in prop::collection::btree_map(".{0,8}", ".{0,12}", 0..4),
         when in finite(),
         relayed in prop::collection::vec(relayed(), 0..6),
@@ -71,7 +93,7 @@ prop_compose! {
 
 prop_compose! {
     fn world_tick()(
-        tick in any::<u64>(), time in finite(),
+        tick in any::<u64>(), time in time(),
         poses in prop::collection::vec((id(), pose()).prop_map(|(id, pose)| AgentPose { id, pose }), 0..12),
         links in prop::collection::vec((id(), id()), 0..20),
         agent_agent in any::<u64>(), agent_wall in any::<u64>(),
@@ -321,4 +343,57 @@ fn every_message_is_a_string_keyed_map() {
             (Value::Text("version".into()), Value::Integer(1.into()))
         );
     }
+}
+
+#[test]
+fn values_no_robot_can_have_are_refused_and_counted_by_field() {
+    use mission_kit::geometry::Vec2;
+    let mut c = DecodeCounters::default();
+    let far = AgentState {
+        pose: mission_kit::Pose::new(1.0e300, 0.0, 0.0),
+        ..AgentState::default()
+    };
+    let e = AgentState::decode(&far.encode()).unwrap_err();
+    assert_eq!(e.reason(), DropReason::OutOfRange);
+    assert!(e.to_string().contains("`pose`"), "{e}");
+    let fast = Command {
+        control: Control::Velocity {
+            u: Vec2::new(0.0, 4.0e9),
+        },
+        ..Command::default()
+    };
+    let e = Command::decode(&fast.encode()).unwrap_err();
+    assert!(
+        e.to_string().contains("control.u") && e.to_string().contains("100 m/s"),
+        "{e}"
+    );
+    let relayed = AgentState {
+        relayed: vec![crate::RelayedEstimate {
+            id: mission_kit::AgentId(2),
+            position: Vec2::new(0.0, 0.0),
+            velocity: Vec2::zeros(),
+            time_measured: -5.0,
+            hops: 1,
+        }],
+        ..AgentState::default()
+    };
+    let e = AgentState::decode(&relayed.encode()).unwrap_err();
+    assert!(e.to_string().contains("relayed[0].time_measured"), "{e}");
+    let tick = WorldTick {
+        time: 2.0e9,
+        ..WorldTick::default()
+    };
+    assert_eq!(
+        WorldTick::decode(&tick.encode()).unwrap_err().reason(),
+        DropReason::OutOfRange
+    );
+    // The edges still pass: the largest coordinate and speed there are.
+    let edge = AgentState {
+        pose: mission_kit::Pose::new(crate::MAX_COORDINATE, -crate::MAX_COORDINATE, 0.0),
+        velocity: Vec2::new(crate::MAX_SPEED, 0.0),
+        ..AgentState::default()
+    };
+    assert!(c.decode::<AgentState>(&edge.encode()).is_some());
+    assert!(c.decode::<AgentState>(&far.encode()).is_none());
+    assert_eq!((c.out_of_range, c.dropped()), (1, 1));
 }

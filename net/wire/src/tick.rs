@@ -1,6 +1,6 @@
 //! [`WorldTick`]: the world service's physical truth, once per tick.
 
-use super::codec::{WireMessage, first_bad, first_bad_item, pose_finite};
+use super::codec::{WireMessage, first_bad, first_bad_item, first_out_of_range, pose_finite};
 use super::sensed::Sensed;
 use mission_kit::graph::{Edge, Graph};
 use mission_kit::ids::AgentId;
@@ -108,6 +108,17 @@ impl WireMessage for WorldTick {
                     (!s.fact.is_finite()).then_some("fact.value")
                 })
             })
+    }
+
+    fn out_of_range_field(&self) -> Option<(String, &'static str)> {
+        use crate::codec::{
+            COORDINATE_LIMIT, MAX_COORDINATE, TIME_LIMIT, time_within, vec2_within,
+        };
+        first_out_of_range([("time", time_within(self.time), TIME_LIMIT)]).or_else(|| {
+            let bad =
+                (self.poses.iter()).position(|p| !vec2_within(&p.pose.position, MAX_COORDINATE))?;
+            Some((format!("poses[{bad}].pose"), COORDINATE_LIMIT))
+        })
     }
 }
 

@@ -81,6 +81,8 @@ pub struct NodeOptions {
     pub clock: ClockMode,
     /// How long to wait for every robot's liveliness token before tick 0.
     pub startup_timeout: Duration,
+    /// What to do when an agent's token vanishes mid-run (the plan's).
+    pub on_agent_lost: mission_kit::OnAgentLost,
 }
 
 impl NodeOptions {
@@ -91,6 +93,7 @@ impl NodeOptions {
                 deadline: Duration::from_secs(1),
             },
             startup_timeout: Duration::from_secs(10),
+            on_agent_lost: mission_kit::OnAgentLost::Continue,
         }
     }
 
@@ -115,6 +118,12 @@ impl NodeOptions {
         self.startup_timeout = timeout;
         self
     }
+
+    /// With this reaction to a lost agent.
+    pub fn with_on_agent_lost(mut self, on_agent_lost: mission_kit::OnAgentLost) -> Self {
+        self.on_agent_lost = on_agent_lost;
+        self
+    }
 }
 
 impl Default for NodeOptions {
@@ -132,6 +141,9 @@ pub enum RunEnd {
     Stopped,
     /// The zenoh session closed under it.
     SessionClosed,
+    /// An agent was lost and the plan says `on_agent_lost = "abort"`: no
+    /// step was taken after the tick it was noticed at.
+    AgentLost,
 }
 
 /// An agent whose liveliness token vanished during the run.

@@ -62,6 +62,8 @@ struct Runner {
     hook: Option<TickHook>,
     dead: BTreeSet<AgentId>,
     lost: Vec<LostAgent>,
+    /// The plan's reaction to a lost agent.
+    on_agent_lost: mission_kit::OnAgentLost,
     never_seen: Vec<AgentId>,
     /// The report last published.
     last: Option<TickReport>,
@@ -118,6 +120,7 @@ pub(super) async fn run(
         hook,
         dead: BTreeSet::new(),
         lost: Vec::new(),
+        on_agent_lost: options.on_agent_lost,
         never_seen: Vec::new(),
         last: None,
     };
@@ -176,13 +179,21 @@ impl Runner {
     }
 
     fn done(&self, max_ticks: Option<u64>) -> Option<RunEnd> {
-        if *self.stop.borrow() {
+        if self.aborted() {
+            Some(RunEnd::AgentLost)
+        } else if *self.stop.borrow() {
             Some(RunEnd::Stopped)
         } else if max_ticks.is_some_and(|m| self.world.tick() >= m) {
             Some(RunEnd::MaxTicks)
         } else {
             None
         }
+    }
+
+    /// Whether an agent was lost and the plan says abort: then no further
+    /// step is taken (every robot stands still where it is).
+    fn aborted(&self) -> bool {
+        self.on_agent_lost == mission_kit::OnAgentLost::Abort && !self.lost.is_empty()
     }
 
     /// Waits for every robot's token; marks the missing ones dead. Returns
@@ -246,7 +257,12 @@ impl Runner {
                             commands.insert(r.agent, r.command);
                         }
                     }
-                    Input::Alive(s) => self.on_alive(&s, ModeRef::Lockstep(clock)).await,
+                    Input::Alive(s) => {
+                        self.on_alive(&s, ModeRef::Lockstep(clock)).await;
+                        if self.aborted() {
+                            return RunEnd::AgentLost;
+                        }
+                    }
                     Input::Timeout => {}
                     Input::Stop => return RunEnd::Stopped,
                     Input::Closed => return RunEnd::SessionClosed,

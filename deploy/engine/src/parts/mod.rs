@@ -48,7 +48,8 @@
 //!   `agent::HostedAgent::mark_lost`), but a behavior that needs it (a
 //!   consensus, a formation including it) does not complete, so the plan
 //!   usually stops short of the end and the world runs on until its time
-//!   limit;
+//!   limit (a plan with `on_agent_lost = "abort"` ends the run instead: no
+//!   step after the loss, `stopped: agent_lost`);
 //! - the world stops early when every agent is gone.
 //!
 //! # Ends

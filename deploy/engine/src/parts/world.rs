@@ -61,6 +61,8 @@ pub enum WorldStop {
     EveryoneLeft,
     /// Interrupted (Ctrl-C).
     Interrupted,
+    /// An agent was lost and the plan aborts on that.
+    AgentLost,
 }
 
 /// The world part's end: why it stopped and the run's report.
@@ -90,6 +92,16 @@ impl WorldEnd {
                 "the run did not finish within --max-time {} s",
                 self.max_time
             ))),
+            WorldStop::AgentLost => {
+                let lost: Vec<String> = (self.lost.iter())
+                    .map(|(id, tick)| format!("agent {} was lost at tick {tick}", id.0))
+                    .collect();
+                Err(PartError::Unfinished(format!(
+                    "aborted: {} and the plan says on_agent_lost = \"abort\"; \
+                     no robot moved after that tick",
+                    lost.join(", ")
+                )))
+            }
         }
     }
 }
@@ -253,7 +265,8 @@ pub async fn run(
 
     let mut options = NodeOptions::lockstep()
         .with_startup_timeout(Duration::from_secs(5))
-        .with_deadline(WORLD_DEADLINE);
+        .with_deadline(WORLD_DEADLINE)
+        .with_on_agent_lost(scenario.on_agent_lost);
     if clock == Clock::Realtime {
         options.clock = NodeOptions::realtime().clock;
     }
@@ -331,6 +344,8 @@ pub async fn run(
         WorldStop::Finished
     } else if interrupted {
         WorldStop::Interrupted
+    } else if summary.end == RunEnd::AgentLost {
+        WorldStop::AgentLost
     } else if summary.end == RunEnd::MaxTicks {
         // Agents leaving after that (the world's token went) are the end
         // of the run, not its cause.
@@ -345,6 +360,7 @@ pub async fn run(
         WorldStop::Interrupted => Stopped::Interrupted,
         WorldStop::EveryoneLeft => Stopped::EveryoneLeft,
         WorldStop::MaxTime => Stopped::MaxTime,
+        WorldStop::AgentLost => Stopped::AgentLost,
     };
     if let Some(path) = &report_path {
         report.write(path).map_err(PartError::Unfinished)?;

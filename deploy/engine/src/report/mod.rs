@@ -66,6 +66,8 @@ pub enum Stopped {
     EveryoneLeft,
     /// Interrupted from outside (Ctrl-C, SIGTERM).
     Interrupted,
+    /// An agent was lost and the plan says `on_agent_lost = "abort"`.
+    AgentLost,
 }
 
 /// An agent the world lost during a run.
@@ -492,6 +494,12 @@ impl RunReport {
             Stopped::Interrupted => format!("interrupted at t = {:.2} s: {at}", self.sim_time),
             Stopped::EveryoneLeft => {
                 format!("every agent left before the plan finished: {at}")
+            }
+            Stopped::AgentLost => {
+                format!(
+                    "aborted at t = {:.2} s (an agent was lost): {at}",
+                    self.sim_time
+                )
             }
             _ => format!("the run did not finish within --max-time {max_time} s: {at}"),
         })
