@@ -122,7 +122,7 @@ impl NetConfig {
     /// The link protocol of this part's endpoints: `quic` in secure mode
     /// (TLS 1.3 inside QUIC; why not `tls`: [`crate::secure`]), else `tcp`.
     pub fn scheme(&self) -> &'static str {
-        if self.secure.is_some() { "quic" } else { "tcp" }
+        scheme_of(self.secure.is_some())
     }
 
     /// The same settings in secure mode as `secure` (endpoints untouched).
@@ -162,6 +162,16 @@ impl NetConfig {
         NetConfig {
             connect: vec![endpoint.to_string()],
             ..NetConfig::loopback()
+        }
+    }
+
+    /// A client of the router (or peer) at `endpoint`: it listens
+    /// nowhere and talks only through that one.
+    pub fn client_of(endpoint: &str) -> Self {
+        NetConfig {
+            mode: SessionMode::Client,
+            connect: vec![endpoint.to_string()],
+            ..NetConfig::default()
         }
     }
 
@@ -256,6 +266,11 @@ fn set(cfg: &mut zenoh::Config, key: &'static str, value: &str) -> Result<(), Ne
         value: value.to_string(),
         reason: e.to_string(),
     })
+}
+
+/// The link protocol of a secure (`quic`) or open (`tcp`) part.
+pub fn scheme_of(secure: bool) -> &'static str {
+    if secure { "quic" } else { "tcp" }
 }
 
 /// Opens a Zenoh session with `config`.

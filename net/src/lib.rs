@@ -33,6 +33,6 @@ pub mod secure;
 pub use codec::{decode_sample, encoding_of, put_message};
 pub use config::{
     LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
-    free_loopback_endpoint_for, open_session, reachable,
+    free_loopback_endpoint_for, open_session, reachable, scheme_of,
 };
 pub use secure::{Identity, Secure};

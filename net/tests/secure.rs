@@ -23,12 +23,7 @@ fn scratch(name: &str) -> PathBuf {
 }
 
 fn part(dir: &PathBuf, who: Identity, hub: &str) -> NetConfig {
-    NetConfig {
-        mode: SessionMode::Client,
-        connect: vec![hub.to_string()],
-        ..NetConfig::default()
-    }
-    .with_secure(Some(Secure::new(dir, who)))
+    NetConfig::client_of(hub).with_secure(Some(Secure::new(dir, who)))
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

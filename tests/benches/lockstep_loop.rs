@@ -26,7 +26,7 @@ use agent::{BarrierParams, BrainConfig};
 use behaviors::Hold;
 use mission_kit::{AgentId, Behavior, Graph, Plan, Pose};
 use net::secure::{Identity, Secure, certs};
-use net::{NetConfig, SessionMode, free_loopback_endpoint_for, open_session};
+use net::{NetConfig, free_loopback_endpoint_for, open_session, scheme_of};
 use std::path::Path;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -102,20 +102,8 @@ async fn measure(n: usize, per_host: usize, topology: Topology, certs: &Path) ->
     );
     let keys = Keys::new(&format!("bench-{n}-{topology:?}")).unwrap();
     let secure = |who| (topology == Topology::Secure).then(|| Secure::new(certs, who));
-    let scheme = if topology == Topology::Secure {
-        "quic"
-    } else {
-        "tcp"
-    };
-    let endpoint = free_loopback_endpoint_for(scheme).unwrap();
-    let client = |who| {
-        NetConfig {
-            mode: SessionMode::Client,
-            connect: vec![endpoint.clone()],
-            ..NetConfig::default()
-        }
-        .with_secure(secure(who))
-    };
+    let endpoint = free_loopback_endpoint_for(scheme_of(topology == Topology::Secure)).unwrap();
+    let client = |who| NetConfig::client_of(&endpoint).with_secure(secure(who));
     let router = match topology {
         Topology::Open => None,
         _ => Some(

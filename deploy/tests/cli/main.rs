@@ -2,7 +2,8 @@
 //! runs it, in separate processes.
 //!
 //! - `common`: the binary, swarm names, scratch folders, reports.
-//! - `agent_loss`: `on_agent_lost = "abort"` stops the run at the loss.
+//! - `losses`: an agent lost under `on_agent_lost = "abort"`, a killed
+//!   world, a killed viz.
 //! - `attach`: `baton viz` joins a running `baton run` from the line it
 //!   prints.
 //! - `processes`: `baton world`, five `baton agent`s and `baton router` as
@@ -18,10 +19,10 @@
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
 
-mod agent_loss;
 mod attach;
 mod common;
 mod logging;
+mod losses;
 mod multi_host;
 mod plans;
 mod processes;

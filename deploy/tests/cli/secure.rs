@@ -19,7 +19,7 @@
 use crate::common::{BATON, read_report, scratch, swarm};
 use crate::rogue::{Rogue, SPOOF_OFFSET};
 use mission_kit::AgentId;
-use net::{Identity, NetConfig, Secure, SessionMode, decode_sample, open_session};
+use net::{Identity, NetConfig, Secure, decode_sample, open_session};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -27,12 +27,7 @@ use test_support::process::Part;
 use wire::{AgentState, DecodeCounters, Keys, WorldTick};
 
 fn client(dir: &std::path::Path, who: Identity, hub: &str) -> NetConfig {
-    NetConfig {
-        mode: SessionMode::Client,
-        connect: vec![hub.to_string()],
-        ..NetConfig::default()
-    }
-    .with_secure(Some(Secure::new(dir, who)))
+    NetConfig::client_of(hub).with_secure(Some(Secure::new(dir, who)))
 }
 
 #[test]

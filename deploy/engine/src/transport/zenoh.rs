@@ -34,7 +34,7 @@ use crate::report::{
 use crate::scenario::{Scenario, default_swarm_name};
 use agent::node::{AgentHost, HostConfig, HostReport};
 use mission_kit::AgentId;
-use net::{Identity, NetConfig, Secure, SessionMode, free_loopback_endpoint_for, open_session};
+use net::{Identity, NetConfig, Secure, free_loopback_endpoint_for, open_session, scheme_of};
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
@@ -73,13 +73,9 @@ pub async fn run(
     let ids: Vec<AgentId> = scenario.ids();
     let world = (scenario.world(dt)).map_err(RunError::setup("the scenario's world"))?;
     let keys = Keys::new(&swarm_name(&scenario.name)).map_err(RunError::setup("swarm keys"))?;
-    // Secure mode: TLS links, each session with its part's certificate.
+    // Secure mode: QUIC links, each session with its part's certificate.
     let secure = |who| (options.secure.as_ref()).map(|dir| Secure::new(dir, who));
-    let scheme = if options.secure.is_some() {
-        "quic"
-    } else {
-        "tcp"
-    };
+    let scheme = scheme_of(options.secure.is_some());
     let endpoint = free_loopback_endpoint_for(scheme).map_err(RunError::setup("world endpoint"))?;
     // Secure mode: a router session is the hub everyone is a client of
     // (the deployment docs/security.md describes: per-link access control
@@ -95,14 +91,7 @@ pub async fn run(
             .map_err(RunError::setup("router session"))?,
         ),
     };
-    let client_of = |who| {
-        NetConfig {
-            mode: SessionMode::Client,
-            connect: vec![endpoint.clone()],
-            ..NetConfig::default()
-        }
-        .with_secure(secure(who))
-    };
+    let client_of = |who| NetConfig::client_of(&endpoint).with_secure(secure(who));
     let world_net = match options.secure {
         None => NetConfig::listening_on(&endpoint),
         Some(_) => client_of(Identity::World),

@@ -1,0 +1,210 @@
+//! Losses mid-run. `on_agent_lost = "abort"` (docs/deploy.md, "When a
+//! host goes away"): robotarium-5's plan with that line, `baton world` and five `baton
+//! agent` processes taking the world's plan; agent 3 is killed (SIGKILL)
+//! once the world is past tick 300. The world takes no step after the
+//! tick it noticed the loss at (every robot stands still from there: the
+//! bound is the loss's detection, at once for a dead process, within the
+//! 3 s lease for a cut link), exits 1 saying why, and its report says
+//! `stopped: agent_lost` with the lost agent and its tick; no collision.
+//!
+//! And the other parts: the world killed mid-run ends its agents, and a
+//! restarted swarm runs clean; a killed viz stops nothing.
+
+use crate::common::{BATON, read_report, scratch, swarm};
+use std::time::{Duration, Instant};
+use test_support::process::Part;
+
+#[test]
+fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
+    let dir = scratch("abort");
+    let shipped = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/robotarium-5.toml"),
+    )
+    .unwrap();
+    let plan_text = shipped.replacen("[mission]\n", "[mission]\non_agent_lost = \"abort\"\n", 1);
+    assert_ne!(plan_text, shipped, "the plan has a [mission] table");
+    let plan = dir.join("robotarium-5-abort.toml");
+    std::fs::write(&plan, plan_text).unwrap();
+    let report = dir.join("world.json");
+    let swarm = swarm("abort");
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &[
+            "world",
+            plan.to_str().unwrap(),
+            "--swarm",
+            &swarm,
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let mut agents: Vec<Part> = (1..=5u32)
+        .map(|k| {
+            let id = k.to_string();
+            let args = [
+                "agent",
+                "--swarm",
+                &swarm,
+                "--id",
+                &id,
+                "--connect",
+                &endpoint,
+            ];
+            Part::spawn(BATON, &format!("agent {k}"), &args)
+        })
+        .collect();
+    world.wait_line("tick 300", Duration::from_secs(60));
+    agents[2].kill();
+    let killed = Instant::now();
+    let status = world.wait_exit(Duration::from_secs(30));
+    let took = killed.elapsed();
+    assert_eq!(
+        status.code(),
+        Some(1),
+        "world: {status}\n{}",
+        world.transcript()
+    );
+    assert!(
+        world
+            .err
+            .iter()
+            .any(|l| l.contains("aborted: agent 3 was lost at tick")),
+        "{}",
+        world.transcript()
+    );
+    let r = read_report(&report);
+    assert_eq!(r["stopped"], "agent_lost", "{r}");
+    assert_eq!(r["lost"][0]["id"], 3);
+    let lost_at = r["lost"][0]["tick"].as_u64().unwrap();
+    let published = r["messages"]["world_ticks"].as_u64().unwrap();
+    // `world_ticks` is the world's last tick (steps taken): the one the
+    // loss was noticed at, so no step came after it.
+    assert_eq!(published, lost_at, "the world stepped after the loss");
+    assert_eq!(r["collision_ticks"], 0);
+    eprintln!(
+        "abort: agent 3 killed; the world stopped at tick {lost_at}, exited {took:?} after the kill"
+    );
+    for (k, a) in agents.iter_mut().enumerate() {
+        if k == 2 {
+            continue;
+        }
+        let s = a.wait_exit(Duration::from_secs(30));
+        assert_eq!(s.code(), Some(1), "{}: {s}\n{}", a.name, a.transcript());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The world killed mid-run (SIGKILL, no report): every agent sees its
+/// token vanish, stops stepping (no world, no tick: nothing moves) and
+/// exits 1 saying the world stopped; a new world and new agents on the
+/// same swarm name then run robotarium-5 to the end, untroubled by the
+/// first run (docs/deploy.md, "When the world goes away").
+#[test]
+fn a_killed_world_ends_its_agents_and_a_restarted_swarm_runs_clean() {
+    let swarm = swarm("world-restart");
+    let start = |label: &str| {
+        let mut world = Part::spawn(
+            BATON,
+            &format!("world ({label})"),
+            &["world", "robotarium-5", "--swarm", &swarm],
+        );
+        let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+        let agents: Vec<Part> = (1..=5u32)
+            .map(|k| {
+                let id = k.to_string();
+                let args = [
+                    "agent",
+                    "--swarm",
+                    &swarm,
+                    "--id",
+                    &id,
+                    "--connect",
+                    &endpoint,
+                ];
+                Part::spawn(BATON, &format!("agent {k} ({label})"), &args)
+            })
+            .collect();
+        (world, agents)
+    };
+    let (mut world, mut agents) = start("first");
+    world.wait_line("tick 300", Duration::from_secs(60));
+    world.kill();
+    let killed = Instant::now();
+    for a in &mut agents {
+        let s = a.wait_exit(Duration::from_secs(20));
+        assert_eq!(s.code(), Some(1), "{}: {s}\n{}", a.name, a.transcript());
+        assert!(
+            a.err.iter().any(|l| l.contains("the world stopped before")),
+            "{}",
+            a.transcript()
+        );
+    }
+    eprintln!(
+        "world killed: every agent exited within {:?}",
+        killed.elapsed()
+    );
+
+    let (mut world, mut agents) = start("second");
+    let status = world.wait_exit(Duration::from_secs(180));
+    assert!(status.success(), "{}", world.transcript());
+    assert!(world.out.iter().any(|l| l.contains("collisions: 0 ticks")));
+    for a in &mut agents {
+        let s = a.wait_exit(Duration::from_secs(20));
+        assert!(s.success(), "{}: {s}\n{}", a.name, a.transcript());
+    }
+}
+
+/// A viz bridge is never needed by the swarm: one recording robotarium-5
+/// and killed (SIGKILL) at tick 300 leaves the world and the agents to
+/// finish the plan, exit 0.
+#[test]
+fn a_killed_viz_does_not_stop_the_swarm() {
+    let dir = scratch("viz-kill");
+    let swarm = swarm("viz-kill");
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &["world", "robotarium-5", "--swarm", &swarm],
+    );
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let rrd = dir.join("run.rrd");
+    let mut viz = Part::spawn(
+        BATON,
+        "viz",
+        &[
+            "viz",
+            "--swarm",
+            &swarm,
+            "--connect",
+            &endpoint,
+            "--save",
+            rrd.to_str().unwrap(),
+        ],
+    );
+    let mut agents: Vec<Part> = (1..=5u32)
+        .map(|k| {
+            let id = k.to_string();
+            let args = [
+                "agent",
+                "--swarm",
+                &swarm,
+                "--id",
+                &id,
+                "--connect",
+                &endpoint,
+            ];
+            Part::spawn(BATON, &format!("agent {k}"), &args)
+        })
+        .collect();
+    world.wait_line("tick 300", Duration::from_secs(60));
+    viz.kill();
+    let status = world.wait_exit(Duration::from_secs(180));
+    assert!(status.success(), "{}", world.transcript());
+    for a in &mut agents {
+        let s = a.wait_exit(Duration::from_secs(20));
+        assert!(s.success(), "{}: {s}\n{}", a.name, a.transcript());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
