@@ -76,19 +76,18 @@ async fn access_control_keeps_agent_2_off_agent_3s_keys_and_strangers_out() {
     assert!(cmds.try_recv().unwrap().is_none());
 
     // Trusts the CA, presents no certificate: the router refuses the link.
-    let mut stranger = zenoh::Config::default();
-    for (k, v) in [
-        ("mode", "\"client\"".to_string()),
-        ("scouting/multicast/enabled", "false".to_string()),
-        ("connect/endpoints", format!("[{hub:?}]")),
-        (
-            "transport/link/tls/root_ca_certificate",
-            format!("{:?}", dir.join("ca.pem").display().to_string()),
-        ),
-        ("transport/link/tls/verify_name_on_connect", "false".into()),
-    ] {
-        stranger.insert_json5(k, &v).unwrap();
-    }
+    // The open client of the hub, trusting the CA (so its only fault is
+    // having no certificate of its own).
+    let mut stranger = NetConfig::client_of(&hub).to_zenoh().unwrap();
+    let ca = format!("{:?}", dir.join("ca.pem").display().to_string());
+    stranger
+        .insert_json5("transport/link/tls/root_ca_certificate", &ca)
+        .unwrap();
+    stranger
+        .insert_json5("transport/link/tls/verify_name_on_connect", "false")
+        .unwrap();
+    // One try, not a client's minute of retries.
+    stranger.insert_json5("connect/timeout_ms", "0").unwrap();
     assert!(
         zenoh::open(stranger).await.is_err(),
         "a client without a certificate must not get a session"

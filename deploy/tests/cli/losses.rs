@@ -14,6 +14,26 @@ use crate::common::{BATON, read_report, scratch, swarm};
 use std::time::{Duration, Instant};
 use test_support::process::Part;
 
+/// `baton agent --id k` for robots 1 to 5 of `swarm`, taking the world's
+/// plan at `endpoint`; named `agent k{label}`.
+fn agents_of(swarm: &str, endpoint: &str, label: &str) -> Vec<Part> {
+    (1..=5u32)
+        .map(|k| {
+            let id = k.to_string();
+            let args = [
+                "agent",
+                "--swarm",
+                swarm,
+                "--id",
+                &id,
+                "--connect",
+                endpoint,
+            ];
+            Part::spawn(BATON, &format!("agent {k}{label}"), &args)
+        })
+        .collect()
+}
+
 #[test]
 fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
     let dir = scratch("abort");
@@ -40,21 +60,7 @@ fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
         ],
     );
     let endpoint = world.wait_line("listening on", Duration::from_secs(20));
-    let mut agents: Vec<Part> = (1..=5u32)
-        .map(|k| {
-            let id = k.to_string();
-            let args = [
-                "agent",
-                "--swarm",
-                &swarm,
-                "--id",
-                &id,
-                "--connect",
-                &endpoint,
-            ];
-            Part::spawn(BATON, &format!("agent {k}"), &args)
-        })
-        .collect();
+    let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     agents[2].kill();
     let killed = Instant::now();
@@ -111,21 +117,7 @@ fn a_killed_world_ends_its_agents_and_a_restarted_swarm_runs_clean() {
             &["world", "robotarium-5", "--swarm", &swarm],
         );
         let endpoint = world.wait_line("listening on", Duration::from_secs(20));
-        let agents: Vec<Part> = (1..=5u32)
-            .map(|k| {
-                let id = k.to_string();
-                let args = [
-                    "agent",
-                    "--swarm",
-                    &swarm,
-                    "--id",
-                    &id,
-                    "--connect",
-                    &endpoint,
-                ];
-                Part::spawn(BATON, &format!("agent {k} ({label})"), &args)
-            })
-            .collect();
+        let agents = agents_of(&swarm, &endpoint, &format!(" ({label})"));
         (world, agents)
     };
     let (mut world, mut agents) = start("first");
@@ -183,21 +175,7 @@ fn a_killed_viz_does_not_stop_the_swarm() {
             rrd.to_str().unwrap(),
         ],
     );
-    let mut agents: Vec<Part> = (1..=5u32)
-        .map(|k| {
-            let id = k.to_string();
-            let args = [
-                "agent",
-                "--swarm",
-                &swarm,
-                "--id",
-                &id,
-                "--connect",
-                &endpoint,
-            ];
-            Part::spawn(BATON, &format!("agent {k}"), &args)
-        })
-        .collect();
+    let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     viz.kill();
     let status = world.wait_exit(Duration::from_secs(180));

@@ -90,19 +90,18 @@ fn a_secure_swarm_keeps_strangers_out_and_denies_a_spoofing_agent() {
     let stranger_refused = Arc::new(Mutex::new(None));
     let (rogue, watcher, _sub) = runtime.block_on(async {
         // No certificate: the router refuses the handshake.
-        let mut stranger = zenoh::Config::default();
-        for (k, v) in [
-            ("mode", "\"client\"".to_string()),
-            ("scouting/multicast/enabled", "false".to_string()),
-            ("connect/endpoints", format!("[{hub:?}]")),
-            (
-                "transport/link/tls/root_ca_certificate",
-                format!("{:?}", certs.join("ca.pem").display().to_string()),
-            ),
-            ("transport/link/tls/verify_name_on_connect", "false".into()),
-        ] {
-            stranger.insert_json5(k, &v).unwrap();
-        }
+        // The open client of the hub, trusting the CA (so its only fault is
+        // having no certificate of its own).
+        let mut stranger = NetConfig::client_of(&hub).to_zenoh().unwrap();
+        let ca = format!("{:?}", certs.join("ca.pem").display().to_string());
+        stranger
+            .insert_json5("transport/link/tls/root_ca_certificate", &ca)
+            .unwrap();
+        stranger
+            .insert_json5("transport/link/tls/verify_name_on_connect", "false")
+            .unwrap();
+        // One try, not a client's minute of retries.
+        stranger.insert_json5("connect/timeout_ms", "0").unwrap();
         *stranger_refused.lock().unwrap() = Some(zenoh::open(stranger).await.is_err());
 
         // Agent 3's states next to where the world has its robot: a

@@ -11,7 +11,9 @@
 
 use engine::{RunOptions, RunReport, Transport, scenario};
 
-fn comparable(mut r: RunReport) -> RunReport {
+/// A report without what differs between transports by design
+/// (transport name, radio settings, timing, message counters).
+pub fn comparable(mut r: RunReport) -> RunReport {
     r.transport = String::new();
     r.radio = None;
     r.real_time_factor = 0.0;

@@ -5,15 +5,9 @@
 //! (unless a lockstep deadline passed) the run is the local transport's
 //! bit for bit: secure mode changes the links, never the mission.
 
-use engine::{RunOptions, RunReport, Transport, scenario};
+use crate::local::comparable;
+use engine::{RunOptions, Transport, scenario};
 use mission_kit::AgentId;
-
-fn comparable(mut r: RunReport) -> RunReport {
-    r.transport = String::new();
-    r.radio = None;
-    r.real_time_factor = 0.0;
-    r.deterministic_part()
-}
 
 #[test]
 fn both_missions_run_secure_and_equal_the_local_run() {
