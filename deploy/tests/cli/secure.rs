@@ -175,18 +175,26 @@ fn a_secure_swarm_keeps_strangers_out_and_denies_a_spoofing_agent() {
     let ticks = m["world_ticks"].as_u64().unwrap();
     let received = m["world_commands_received"].as_u64().unwrap();
     eprintln!(
-        "secure: {ticks} ticks, {received} commands received, rogue sent {sent}, \
+        "secure: {ticks} ticks, {received} commands received, {} missed, rogue sent {sent}, \
          agent 3 states heard {}",
+        m["world_missed_answers"],
         states_heard.load(Ordering::Relaxed)
     );
     assert!(sent > 1000, "the rogue attacked ({sent} messages)");
     assert_eq!(r["finished"], true);
     assert_eq!(r["collision_ticks"], 0, "{r}");
     assert_eq!(m["world_commands_accepted"].as_u64(), Some(received));
-    assert_eq!(
-        received,
-        5 * ticks,
-        "one command per robot per tick, no more"
+    // At most one command per robot per stepped tick reaches the world
+    // (the rogue's 5,000-odd for agent 3 would break this); fewer only if a
+    // step was taken at its deadline, and then the shortfall is counted.
+    let missed = m["world_missed_answers"].as_u64().unwrap();
+    assert!(
+        received <= 5 * ticks,
+        "one command per robot per tick, no more: {received} for {ticks} ticks"
+    );
+    assert!(
+        received + missed >= 5 * ticks,
+        "every missing command is a counted missed answer: {received} + {missed} for {ticks} ticks"
     );
     assert!(states_heard.load(Ordering::Relaxed) >= ticks / 2);
     assert_eq!(
