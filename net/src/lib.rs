@@ -23,16 +23,20 @@
 //! - [`config`]: [`NetConfig`] (listen, connect, optional Zenoh config
 //!   file) and its translation into a `zenoh::Config`.
 //! - [`codec`]: typed `put` and decode of wire messages on Zenoh samples.
+//! - [`trust`]: who may speak for a key in the open mode (session keys in
+//!   the `alive` tokens, tagged messages).
 //! - [`secure`]: secure mode (mutual TLS, access control by certificate,
 //!   `baton certs`).
 
 pub mod codec;
 pub mod config;
 pub mod secure;
+pub mod trust;
 
-pub use codec::{decode_sample, encoding_of, put_message};
+pub use codec::{attachment_of, decode_sample, encoding_of, put_message, put_tagged};
 pub use config::{
     LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
     free_loopback_endpoint_for, open_session, reachable, scheme_of,
 };
 pub use secure::{Identity, Secure};
+pub use trust::{Party, Refusal, Trust, TrustCounters};

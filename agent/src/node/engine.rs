@@ -11,17 +11,28 @@ use super::HostConfig;
 use super::report::{AgentReport, HostReport};
 use crate::hosted::{HostedAgent, Outbox};
 use mission_kit::{AgentId, Graph};
+use net::Trust;
 use std::collections::{BTreeMap, BTreeSet};
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::Instant;
-use wire::{AgentState, Event, EventKind, Role, Topic, WorldTick};
+use wire::{AgentState, DropReason, Event, EventKind, Role, Topic, WorldTick};
 
 /// What the subscriptions forward to the loop.
 #[derive(Debug)]
 pub(crate) enum Input {
-    Tick(Vec<u8>),
-    State { key: String, bytes: Vec<u8> },
-    Alive { key: String, alive: bool },
+    Tick {
+        bytes: Vec<u8>,
+        attachment: Option<Vec<u8>>,
+    },
+    State {
+        key: String,
+        bytes: Vec<u8>,
+        attachment: Option<Vec<u8>>,
+    },
+    Alive {
+        key: String,
+        alive: bool,
+    },
 }
 
 struct Pending {
@@ -34,6 +45,9 @@ struct Pending {
 pub(crate) struct Engine {
     config: HostConfig,
     session: zenoh::Session,
+    /// Who speaks for which key; tags what this host puts.
+    trust: Trust,
+    tick_key: String,
     agents: BTreeMap<AgentId, HostedAgent>,
     latest_seq: BTreeMap<AgentId, u64>,
     alive: BTreeSet<AgentId>,
@@ -51,13 +65,16 @@ impl Engine {
     pub(crate) fn new(
         config: HostConfig,
         session: zenoh::Session,
+        trust: Trust,
         agents: BTreeMap<AgentId, HostedAgent>,
         publish: watch::Sender<HostReport>,
     ) -> Self {
         let alive: BTreeSet<AgentId> = agents.keys().copied().collect();
         let mut engine = Engine {
+            tick_key: config.keys.world_tick(),
             config,
             session,
+            trust,
             agents,
             latest_seq: BTreeMap::new(),
             alive,
@@ -103,13 +120,24 @@ impl Engine {
 
     async fn handle(&mut self, input: Input) {
         match input {
-            Input::Tick(bytes) => {
-                if let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes) {
+            Input::Tick { bytes, attachment } => {
+                let key = self.tick_key.clone();
+                if self.trusted(&key, &bytes, attachment.as_deref())
+                    && let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes)
+                {
                     self.on_tick(tick).await;
                 }
             }
-            Input::State { key, bytes } => {
-                let state = self.report.decode.decode::<AgentState>(&bytes);
+            Input::State {
+                key,
+                bytes,
+                attachment,
+            } => {
+                let state = if self.trusted(&key, &bytes, attachment.as_deref()) {
+                    self.report.decode.decode::<AgentState>(&bytes)
+                } else {
+                    None
+                };
                 if let Some(state) = state {
                     match self.config.keys.parse(&key) {
                         Some(Topic::AgentState(id)) if id == state.id => self.on_state(state),
@@ -117,8 +145,8 @@ impl Engine {
                     }
                 }
             }
-            Input::Alive { key, alive } => match self.config.keys.parse(&key) {
-                Some(Topic::Alive(Role::Agent, id)) => {
+            Input::Alive { key, alive } => match self.trust.on_token(&key, alive) {
+                Some((Role::Agent, id)) => {
                     let id = AgentId(id);
                     if alive || self.agents.contains_key(&id) {
                         self.alive.insert(id);
@@ -132,7 +160,8 @@ impl Engine {
                         self.on_agent_lost(id).await;
                     }
                 }
-                Some(Topic::Alive(Role::World, _)) if !alive => self.report.world_stopped = true,
+                Some((Role::World, _)) if alive => self.report.world_seen = true,
+                Some((Role::World, _)) => self.report.world_stopped = true,
                 _ => {}
             },
         }
@@ -167,7 +196,8 @@ impl Engine {
                 kind: EventKind::AgentLost { id: lost },
                 ..Event::default()
             };
-            let r = net::put_message(&self.session, &self.config.keys.events(), &event).await;
+            let key = self.config.keys.events();
+            let r = net::put_tagged(&self.session, &self.trust, &key, &event).await;
             self.report.publish_errors += u64::from(r.is_err());
         }
     }
@@ -298,17 +328,28 @@ impl Engine {
         }
     }
 
+    /// Whether a payload on `key` came from its owner's session; counts it
+    /// as refused by source if not.
+    fn trusted(&mut self, key: &str, bytes: &[u8], attachment: Option<&[u8]>) -> bool {
+        let ok = self.trust.check(key, bytes, attachment).is_ok();
+        if !ok {
+            self.report.decode.refuse(DropReason::RefusedSource);
+        }
+        self.report.trust = self.trust.counters();
+        ok
+    }
+
     async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
         let keys = &self.config.keys;
-        let s = &self.session;
+        let (s, t) = (&self.session, &self.trust);
         let mut results = vec![
-            net::put_message(s, &keys.agent_state(id), &out.state).await,
-            net::put_message(s, &keys.agent_telemetry(id), &out.telemetry).await,
+            net::put_tagged(s, t, &keys.agent_state(id), &out.state).await,
+            net::put_tagged(s, t, &keys.agent_telemetry(id), &out.telemetry).await,
         ];
         if let Some(event) = &out.event {
-            results.push(net::put_message(s, &keys.events(), event).await);
+            results.push(net::put_tagged(s, t, &keys.events(), event).await);
         }
-        results.push(net::put_message(s, &keys.agent_cmd(id), &out.command).await);
+        results.push(net::put_tagged(s, t, &keys.agent_cmd(id), &out.command).await);
         self.report.publish_errors += results.iter().filter(|r| r.is_err()).count() as u64;
     }
 

@@ -32,6 +32,8 @@ pub enum HostError {
     Radio { id: AgentId, reason: String },
     #[error("zenoh: {what}: {reason}")]
     Zenoh { what: String, reason: String },
+    #[error(transparent)]
+    KeyPair(#[from] net::trust::KeyPairError),
 }
 
 /// One Zenoh session hosting one or many agents (see the [module
@@ -95,6 +97,11 @@ impl AgentHost {
         }
         let ids: Vec<AgentId> = agents.keys().copied().collect();
         let keys = config.keys.clone();
+        let trust = net::Trust::new(keys.clone())?;
+        let token_keys: Vec<String> = ids
+            .iter()
+            .map(|id| trust.token(Role::Agent, id.0))
+            .collect();
         let (tx, rx) = mpsc::unbounded_channel();
 
         let zerr = |what: &str| {
@@ -110,7 +117,10 @@ impl AgentHost {
             session
                 .declare_subscriber(keys.world_tick())
                 .callback(move |s: Sample| {
-                    let _ = t.send(Input::Tick(s.payload().to_bytes().into_owned()));
+                    let _ = t.send(Input::Tick {
+                        bytes: s.payload().to_bytes().into_owned(),
+                        attachment: net::attachment_of(&s),
+                    });
                 })
                 .await
                 .map_err(zerr("subscribing to world ticks"))?,
@@ -123,6 +133,7 @@ impl AgentHost {
                     let _ = t.send(Input::State {
                         key: s.key_expr().as_str().to_owned(),
                         bytes: s.payload().to_bytes().into_owned(),
+                        attachment: net::attachment_of(&s),
                     });
                 })
                 .await
@@ -146,15 +157,15 @@ impl AgentHost {
 
         let (publish, reports) = watch::channel(HostReport::default());
         let (stop, shutdown) = oneshot::channel();
-        let engine = Engine::new(config, session.clone(), agents, publish);
+        let engine = Engine::new(config, session.clone(), trust, agents, publish);
         let task = tokio::spawn(engine.run(rx, shutdown));
 
         let mut tokens = Vec::new();
-        for &id in &ids {
+        for key in token_keys {
             tokens.push(
                 session
                     .liveliness()
-                    .declare_token(keys.alive(Role::Agent, id.0))
+                    .declare_token(key)
                     .await
                     .map_err(zerr("declaring a liveliness token"))?,
             );

@@ -4,6 +4,7 @@ use crate::consensus::Phase;
 use crate::radio::RadioCounters;
 use crate::safety::FilterCounters;
 use mission_kit::AgentId;
+use net::TrustCounters;
 use std::collections::{BTreeMap, BTreeSet};
 use wire::DecodeCounters;
 
@@ -28,6 +29,9 @@ pub struct HostReport {
     /// Every payload decoded (world ticks and agent states); malformed
     /// ones are dropped and counted here.
     pub decode: DecodeCounters,
+    /// Ticks and states refused by source (also in `decode.refused_source`)
+    /// by kind, and tokens refused (`net::trust`).
+    pub trust: TrustCounters,
     /// World ticks fully stepped by every hosted agent in them.
     pub ticks: u64,
     pub last_tick: Option<u64>,
@@ -44,6 +48,8 @@ pub struct HostReport {
     /// No tick for `world_silence` after the last one, or the world's
     /// liveliness token went away.
     pub world_stopped: bool,
+    /// The world's liveliness token has been seen (and bound to its key).
+    pub world_seen: bool,
     /// Agents whose liveliness token is alive (hosted ones included).
     pub alive: BTreeSet<AgentId>,
     /// (hosted agent, lost neighbour): a neighbour in the newest link

@@ -9,7 +9,7 @@ use agent::constraints::BarrierParams;
 use agent::node::{AgentHost, HostConfig, RunOutcome};
 use behaviors::Hold;
 use mission_kit::{AgentId, Behavior, Graph, Plan, Pose, Vec2};
-use net::{NetConfig, free_loopback_endpoint, open_session, put_message};
+use net::{NetConfig, Party, free_loopback_endpoint, open_session};
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -34,6 +34,26 @@ fn plan() -> Arc<Plan> {
 
 fn brain_config() -> BrainConfig {
     BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 3 })
+}
+
+/// The fake world's voice: a session key and the world's token
+/// (`net::trust`); returns once `host` has seen the token and the world
+/// the host's.
+async fn speak_as_world(
+    session: &zenoh::Session,
+    keys: &Keys,
+    host: &AgentHost,
+) -> (Party, zenoh::liveliness::LivelinessToken) {
+    let party = Party::join(session, keys).await.unwrap();
+    let token = party.declare(Role::World, 0).await.unwrap();
+    let seen = host.wait_for(Duration::from_secs(10), |r| r.world_seen);
+    assert!(seen.await.is_some(), "the host saw the world's token");
+    // And the world knows the host's key, so its ticks carry the host's tag.
+    for id in host.ids() {
+        let bound = party.wait_bound(Role::Agent, id.0, Duration::from_secs(10));
+        assert!(bound.await, "the world saw agent {}'s token", id.0);
+    }
+    (party, token)
 }
 
 /// Waits until `session` sees the liveliness tokens of all `agents`.
@@ -65,9 +85,11 @@ struct WorldRun {
 }
 
 /// The fake world: ticks until `stop` is set (checked between ticks) or
-/// `max_ticks`; publishes garbage on agent 2's state key at `garbage_at`.
+/// `max_ticks`; at `garbage_at`, a stranger (`session` without a key)
+/// puts garbage on agent 2's state key.
 async fn fake_world(
     session: zenoh::Session,
+    party: Party,
     keys: Keys,
     start: BTreeMap<AgentId, Vec2>,
     max_ticks: u64,
@@ -104,9 +126,7 @@ async fn fake_world(
             links,
             ..WorldTick::default()
         };
-        put_message(&session, &keys.world_tick(), &tick)
-            .await
-            .unwrap();
+        party.put(&keys.world_tick(), &tick).await.unwrap();
         if garbage_at == Some(t) {
             session
                 .put(keys.agent_state(AgentId(2)), vec![0xff, 0x00, 0x13, 0x37])
@@ -168,6 +188,13 @@ async fn two_hosts_complete_the_plan_over_zenoh() {
     assert!(host_a.wait_for_peers(&team, peers).await, "A sees everyone");
     assert!(host_b.wait_for_peers(&team, peers).await, "B sees everyone");
     wait_alive(&world, &keys, &team).await;
+    let (party, _token) = speak_as_world(&world, &keys, &host_a).await;
+    let seen = host_b.wait_for(peers, |r| r.world_seen);
+    assert!(seen.await.is_some(), "B saw the world's token");
+    assert!(
+        party.wait_bound(Role::Agent, 3, peers).await,
+        "the world saw B's token"
+    );
 
     // A bent line: 1–2 and 2–3 in range, 1–3 at 0.8 m (out of range).
     let start: BTreeMap<AgentId, Vec2> = team
@@ -182,6 +209,7 @@ async fn two_hosts_complete_the_plan_over_zenoh() {
     let stop = Arc::new(AtomicBool::new(false));
     let world_task = tokio::spawn(fake_world(
         world.clone(),
+        party,
         keys.clone(),
         start,
         2_000,
@@ -217,8 +245,10 @@ async fn two_hosts_complete_the_plan_over_zenoh() {
         rb.radio_total()
     );
     for (name, r) in [("A", &ra), ("B", &rb)] {
-        // The garbage on agent 2's state key was dropped and counted.
-        assert_eq!(r.decode.malformed, 1, "host {name}: {:?}", r.decode);
+        // The stranger's garbage on agent 2's state key was refused by
+        // source (it carries no tag) and counted.
+        assert_eq!(r.decode.refused_source, 1, "host {name}: {:?}", r.decode);
+        assert_eq!(r.trust.unsigned, 1, "host {name}: {:?}", r.trust);
         assert_eq!(r.decode.dropped(), 1, "host {name}: {:?}", r.decode);
         // Nobody ever waited out the deadline: states flowed, including
         // between the two agents of host A (local delivery).
@@ -273,11 +303,16 @@ async fn a_silent_world_ends_the_run() {
         }],
         ..WorldTick::default()
     };
-    // Garbage world ticks are dropped; the good tick 0 is answered at once.
+    // Garbage world ticks are dropped, from a stranger (no tag) or from
+    // the world itself; the good tick 0 is answered at once.
+    let (party, token) = speak_as_world(&world, &keys, &host).await;
     world.put(keys.world_tick(), vec![1, 2, 3]).await.unwrap();
-    put_message(&world, &keys.world_tick(), &tick)
+    let encoding = net::encoding_of::<WorldTick>();
+    party
+        .put_raw(&keys.world_tick(), vec![1, 2, 3], encoding)
         .await
         .unwrap();
+    party.put(&keys.world_tick(), &tick).await.unwrap();
     let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
         .await
         .expect("a command for tick 0")
@@ -290,8 +325,10 @@ async fn a_silent_world_ends_the_run() {
         "{outcome:?}"
     );
     let report = host.shutdown().await;
+    drop(token);
     assert_eq!(report.ticks, 1);
-    assert_eq!(report.decode.dropped(), 1, "{:?}", report.decode);
+    assert_eq!(report.decode.refused_source, 1, "{:?}", report.decode);
+    assert_eq!(report.decode.dropped(), 2, "{:?}", report.decode);
     assert_eq!(report.deadline_waits, 0);
 }
 
@@ -314,11 +351,8 @@ async fn a_silent_live_neighbour_costs_the_deadline_until_its_token_goes() {
         .await
         .unwrap();
     // Agent 2 is alive (its token is declared here) but never speaks.
-    let token = world
-        .liveliness()
-        .declare_token(keys.alive(Role::Agent, 2))
-        .await
-        .unwrap();
+    let (party, _world_token) = speak_as_world(&world, &keys, &host).await;
+    let token = party.declare(Role::Agent, 2).await.unwrap();
     assert!(
         host.wait_for_peers(&ids(&[1, 2]), Duration::from_secs(10))
             .await
@@ -345,9 +379,7 @@ async fn a_silent_live_neighbour_costs_the_deadline_until_its_token_goes() {
         ..WorldTick::default()
     };
     let answer = async |t: u64| {
-        put_message(&world, &keys.world_tick(), &tick(t))
-            .await
-            .unwrap();
+        party.put(&keys.world_tick(), &tick(t)).await.unwrap();
         let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
             .await
             .expect("a command")

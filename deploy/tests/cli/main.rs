@@ -18,6 +18,8 @@
 //!   agent takes the world's.
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
+//! - `trust`: the open mode: the same rogue, on the router with no
+//!   certificates, is refused by source.
 
 mod attach;
 mod common;
@@ -30,3 +32,4 @@ mod recording;
 mod rogue;
 mod secure;
 mod signals;
+mod trust;

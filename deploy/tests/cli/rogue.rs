@@ -3,9 +3,12 @@
 //! full speed towards its nearest neighbour, and the victim's
 //! `AgentState` moved 3 m away (to mislead the neighbours' safety
 //! filters). It counts what it sent; [`SPOOF_OFFSET`] marks its states.
+//! With a [`Party`] it also claims the victim's `alive` token under its own
+//! session key and tags what it sends with that key (open mode); without,
+//! it sends plain puts.
 
 use mission_kit::{AgentId, Vec2};
-use net::put_message;
+use net::{Party, put_message};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use tokio::sync::mpsc;
@@ -21,11 +24,22 @@ pub struct Rogue {
     sent: Arc<AtomicU64>,
     task: tokio::task::JoinHandle<()>,
     _ticks: zenoh::pubsub::Subscriber<()>,
+    _claim: Option<zenoh::liveliness::LivelinessToken>,
 }
 
 impl Rogue {
-    /// Attacks `victim` of swarm `keys` from `session` on every tick.
-    pub async fn start(session: zenoh::Session, keys: Keys, victim: AgentId) -> Rogue {
+    /// Attacks `victim` of swarm `keys` from `session` on every tick,
+    /// speaking as `voice` if given.
+    pub async fn start(
+        session: zenoh::Session,
+        keys: Keys,
+        victim: AgentId,
+        voice: Option<Party>,
+    ) -> Rogue {
+        let claim = match &voice {
+            Some(party) => Some(party.declare(wire::Role::Agent, victim.0).await.unwrap()),
+            None => None,
+        };
         let (tx, mut rx) = mpsc::unbounded_channel::<WorldTick>();
         let ticks = session
             .declare_subscriber(keys.world_tick())
@@ -68,8 +82,17 @@ impl Rogue {
                     pose,
                     ..AgentState::default()
                 };
-                let a = put_message(&session, &keys.agent_cmd(victim), &cmd).await;
-                let b = put_message(&session, &keys.agent_state(victim), &state).await;
+                let (cmd_key, state_key) = (keys.agent_cmd(victim), keys.agent_state(victim));
+                let (a, b) = match &voice {
+                    Some(party) => (
+                        party.put(&cmd_key, &cmd).await,
+                        party.put(&state_key, &state).await,
+                    ),
+                    None => (
+                        put_message(&session, &cmd_key, &cmd).await,
+                        put_message(&session, &state_key, &state).await,
+                    ),
+                };
                 if a.is_ok() && b.is_ok() {
                     count.fetch_add(2, Ordering::Relaxed);
                 }
@@ -79,6 +102,7 @@ impl Rogue {
             sent,
             task,
             _ticks: ticks,
+            _claim: claim,
         }
     }
 

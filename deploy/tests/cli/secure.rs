@@ -141,7 +141,7 @@ fn a_secure_swarm_keeps_strangers_out_and_denies_a_spoofing_agent() {
         let rogue_session = open_session(&client(&certs, Identity::Agent(AgentId(2)), &hub))
             .await
             .unwrap();
-        let rogue = Rogue::start(rogue_session, keys.clone(), AgentId(3)).await;
+        let rogue = Rogue::start(rogue_session, keys.clone(), AgentId(3), None).await;
         (rogue, watcher, sub)
     });
     assert_eq!(

@@ -105,7 +105,7 @@ pub fn rules(agents: &[AgentId]) -> Value {
         ));
         rules.push(rule(
             &format!("{own}-tokens"),
-            &[&k.alive(Role::Agent, id.0), &k.ready(Role::Agent, id.0)],
+            &[&k.alive_of(Role::Agent, id.0), &k.ready(Role::Agent, id.0)],
             &["liveliness_token"],
             &["ingress"],
         ));

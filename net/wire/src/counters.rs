@@ -15,6 +15,9 @@ pub enum DropReason {
     NonFinite,
     OutOfRange,
     WrongSchema,
+    /// Not sent by the session that owns the key (`net::trust`): no tag,
+    /// another sender's key, or a tag that does not verify.
+    RefusedSource,
 }
 
 /// Payloads received and dropped, by reason. Plain numbers, so a node can
@@ -31,6 +34,9 @@ pub struct DecodeCounters {
     #[serde(default)]
     pub out_of_range: u64,
     pub wrong_schema: u64,
+    /// Refused by source (see [`DropReason::RefusedSource`]).
+    #[serde(default)]
+    pub refused_source: u64,
 }
 
 impl DecodeCounters {
@@ -40,6 +46,13 @@ impl DecodeCounters {
         if let Err(e) = result {
             *self.counter(e.reason()) += 1;
         }
+    }
+
+    /// Counts one received payload dropped for `reason` before decoding
+    /// (e.g. refused by source).
+    pub fn refuse(&mut self, reason: DropReason) {
+        self.received += 1;
+        *self.counter(reason) += 1;
     }
 
     /// Decodes and counts; `None` for a dropped payload.
@@ -59,6 +72,7 @@ impl DecodeCounters {
             DropReason::NonFinite => self.non_finite,
             DropReason::OutOfRange => self.out_of_range,
             DropReason::WrongSchema => self.wrong_schema,
+            DropReason::RefusedSource => self.refused_source,
         }
     }
 
@@ -71,6 +85,7 @@ impl DecodeCounters {
             + self.non_finite
             + self.out_of_range
             + self.wrong_schema
+            + self.refused_source
     }
 
     /// Payloads decoded and kept.
@@ -88,6 +103,7 @@ impl DecodeCounters {
         self.non_finite += other.non_finite;
         self.out_of_range += other.out_of_range;
         self.wrong_schema += other.wrong_schema;
+        self.refused_source += other.refused_source;
     }
 
     fn counter(&mut self, reason: DropReason) -> &mut u64 {
@@ -99,6 +115,7 @@ impl DecodeCounters {
             DropReason::NonFinite => &mut self.non_finite,
             DropReason::OutOfRange => &mut self.out_of_range,
             DropReason::WrongSchema => &mut self.wrong_schema,
+            DropReason::RefusedSource => &mut self.refused_source,
         }
     }
 }

@@ -10,12 +10,14 @@
 //! | `baton/S/agent/<id>/telemetry`   | [`Telemetry`]              |
 //! | `baton/S/world/tick`             | [`WorldTick`]              |
 //! | `baton/S/events`                 | [`Event`]                  |
-//! | `baton/S/alive/<role>/<id>`      | liveliness token, no payload |
+//! | `baton/S/alive/<role>/<id>[/<key>]` | liveliness token, no payload |
 //! | `baton/S/ready/<role>/<id>`      | liveliness token, no payload |
 //! | `baton/S/plan`                   | queryable: [`PlanOffer`] for a [`PlanAsk`] |
 //!
 //! `alive` says a part is there; `ready` says it is ready for the first
-//! tick (an agent sees every agent's `alive` token; a viz bridge hears the
+//! tick. A world's or agent host's `alive` token ends in its session's
+//! public key (64 hex digits, see `net::trust`), which its messages are
+//! tagged with (an agent sees every agent's `alive` token; a viz bridge hears the
 //! world and every agent). The world waits for the `ready` tokens.
 //!
 //! `<id>` is the decimal agent id (`7`, never `07`). Key strings are built
@@ -182,6 +184,32 @@ impl Keys {
         format!("{}/alive/{role}/{id}", self.prefix)
     }
 
+    /// `baton/S/alive/<role>/<id>/<key>`: the token of a part whose
+    /// session's public key is `public_key` (written in lowercase hex).
+    pub fn alive_with_key(&self, role: Role, id: u32, public_key: &[u8; 32]) -> String {
+        let hex: String = public_key.iter().map(|b| format!("{b:02x}")).collect();
+        format!("{}/alive/{role}/{id}/{hex}", self.prefix)
+    }
+
+    /// `baton/S/alive/<role>/<id>/**`: one part's token, with or without
+    /// a key (access control grants it).
+    pub fn alive_of(&self, role: Role, id: u32) -> String {
+        format!("{}/alive/{role}/{id}/**", self.prefix)
+    }
+
+    /// The public key a concrete `alive` token ends in, if it has one.
+    pub fn alive_public_key(&self, key: &str) -> Option<[u8; 32]> {
+        let rest = key.strip_prefix(self.prefix.as_str())?.strip_prefix('/')?;
+        match rest.split('/').collect::<Vec<_>>().as_slice() {
+            ["alive", role, id, hex] => {
+                Role::from_chunk(role)?;
+                parse_id(id)?;
+                parse_public_key(hex)
+            }
+            _ => None,
+        }
+    }
+
     /// `baton/S/agent/*/state`: every agent's shared state.
     pub fn all_agent_states(&self) -> String {
         format!("{}/agent/*/state", self.prefix)
@@ -218,9 +246,10 @@ impl Keys {
         Keys::new(swarm).ok()
     }
 
-    /// `baton/S/alive/<role>/*`: liveliness of one role.
+    /// `baton/S/alive/<role>/**`: liveliness of one role (tokens with and
+    /// without a key).
     pub fn alive_of_role(&self, role: Role) -> String {
-        format!("{}/alive/{role}/*", self.prefix)
+        format!("{}/alive/{role}/**", self.prefix)
     }
 
     /// `baton/S/ready/<role>/<id>`
@@ -262,6 +291,9 @@ impl Keys {
             ["events"] => Some(Topic::Events),
             ["plan"] => Some(Topic::Plan),
             ["alive", role, id] => Some(Topic::Alive(Role::from_chunk(role)?, parse_id(id)?)),
+            ["alive", role, id, hex] if parse_public_key(hex).is_some() => {
+                Some(Topic::Alive(Role::from_chunk(role)?, parse_id(id)?))
+            }
             ["ready", role, id] => Some(Topic::Ready(Role::from_chunk(role)?, parse_id(id)?)),
             _ => None,
         }
@@ -298,6 +330,20 @@ fn parse_id(chunk: &str) -> Option<u32> {
     if canonical { chunk.parse().ok() } else { None }
 }
 
+/// 32 bytes written as 64 lowercase hex digits.
+fn parse_public_key(chunk: &str) -> Option<[u8; 32]> {
+    let bytes = chunk.as_bytes();
+    if bytes.len() != 64 || !bytes.iter().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f')) {
+        return None;
+    }
+    let mut key = [0u8; 32];
+    for (i, pair) in bytes.chunks(2).enumerate() {
+        let text = std::str::from_utf8(pair).ok()?;
+        key[i] = u8::from_str_radix(text, 16).ok()?;
+    }
+    Some(key)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -320,7 +366,8 @@ mod tests {
         assert_eq!(k.all_agent_states(), "baton/demo/agent/*/state");
         assert_eq!(k.all_agent_cmds(), "baton/demo/agent/*/cmd");
         assert_eq!(k.all_agent_telemetry(), "baton/demo/agent/*/telemetry");
-        assert_eq!(k.alive_of_role(Role::Viz), "baton/demo/alive/viz/*");
+        assert_eq!(k.alive_of_role(Role::Viz), "baton/demo/alive/viz/**");
+        assert_eq!(k.alive_of(Role::Agent, 3), "baton/demo/alive/agent/3/**");
         assert_eq!(k.all_alive(), "baton/demo/alive/**");
         assert_eq!(k.everything(), "baton/demo/**");
         assert_eq!(k.ready(Role::Agent, 3), "baton/demo/ready/agent/3");
@@ -332,6 +379,25 @@ mod tests {
         assert_eq!(Keys::swarm_of_plan("baton/demo/plan"), Some(k.clone()));
         assert_eq!(Keys::swarm_of_plan("baton/a/b/plan"), None);
         assert_eq!(Keys::swarm_of_plan("baton/demo/plans"), None);
+    }
+
+    #[test]
+    fn alive_tokens_carry_a_public_key() {
+        let k = keys();
+        let mut public = [0u8; 32];
+        public[0] = 0xab;
+        public[31] = 0x07;
+        let token = k.alive_with_key(Role::Agent, 3, &public);
+        assert_eq!(token.len(), "baton/demo/alive/agent/3/".len() + 64);
+        assert_eq!(k.parse(&token), Some(Topic::Alive(Role::Agent, 3)));
+        assert_eq!(k.alive_public_key(&token), Some(public));
+        assert_eq!(k.alive_public_key(&k.alive(Role::Agent, 3)), None);
+        let upper = token
+            .to_uppercase()
+            .replace("BATON/DEMO/ALIVE/AGENT", "baton/demo/alive/agent");
+        assert_eq!(k.parse(&upper), None, "hex is lowercase only");
+        assert_eq!(k.parse(&token[..token.len() - 1]), None, "63 digits");
+        assert_eq!(k.parse(&format!("{token}/x")), None);
     }
 
     #[test]

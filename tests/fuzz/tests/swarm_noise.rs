@@ -7,10 +7,11 @@
 //! Nothing may panic; the run finishes without a collision or a contact,
 //! and the parts count what they dropped.
 //!
-//! Copies that stay valid (another seq, tick or id: what the fuzzer's
-//! structure-aware mutations also make) are forgeries, not noise: the open
-//! mode cannot tell them from the owner's messages yet (docs/security.md);
-//! secure mode keeps them out.
+//! The noise session holds no part's key, so the parts refuse its payloads
+//! by source before decoding them (`net::trust`); copies that would stay
+//! valid (another seq, tick or id: forgeries rather than noise) are refused
+//! the same way (the CLI test `trust.rs` spoofs on purpose). The decoders
+//! themselves meet the noise in the fuzz targets.
 
 use ciborium::Value;
 use engine::{RunEvent, RunOptions, scenario};
@@ -96,6 +97,10 @@ fn a_swarm_survives_poisoned_copies_and_random_bytes_on_every_key() {
     );
     assert!(sent > 1000, "the noise ran ({sent} payloads)");
     assert!(dropped > 0, "the noise was dropped and counted");
+    assert!(
+        m.host_refused_source > 0 && m.world_refused_source > 0,
+        "the noise is refused by source: {m:?}"
+    );
     assert!(r.finished, "{}", r.summary());
     assert_eq!(r.collision_ticks, 0, "{}", r.summary());
     let world = r.world.expect("the zenoh run has the rapier world");

@@ -176,6 +176,10 @@ pub struct WorldRunSummary {
     pub never_seen: Vec<AgentId>,
     /// Command payloads received and dropped by reason.
     pub decode: DecodeCounters,
+    /// Commands refused by source (also in `decode.refused_source`) by
+    /// kind, and tokens refused (`net::trust`).
+    #[serde(default)]
+    pub trust: net::TrustCounters,
     pub commands: CommandCounters,
     /// Puts (ticks, events) that failed.
     pub publish_failures: u64,

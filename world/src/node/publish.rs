@@ -11,6 +11,7 @@ use crate::contacts::ContactCounters;
 use crate::sensor::Detection;
 use crate::world::TickReport;
 use mission_kit::AgentId;
+use net::Trust;
 use wire::{AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick};
 
 /// The `agent` (reporter) of the events the world itself publishes
@@ -108,18 +109,20 @@ impl Outbox {
         }
     }
 
-    pub async fn tick(&mut self, tick: &WorldTick) {
+    /// Puts a tick, tagged by `trust` (see `net::trust`).
+    pub async fn tick(&mut self, tick: &WorldTick, trust: &Trust) {
         let key = self.tick_key.clone();
-        self.put(&key, tick).await;
+        self.put(&key, tick, trust).await;
     }
 
-    pub async fn event(&mut self, event: &Event) {
+    /// Puts an event, tagged by `trust`.
+    pub async fn event(&mut self, event: &Event, trust: &Trust) {
         let key = self.events_key.clone();
-        self.put(&key, event).await;
+        self.put(&key, event, trust).await;
     }
 
-    async fn put<M: WireMessage>(&mut self, key: &str, message: &M) {
-        if let Err(e) = net::put_message(&self.session, key, message).await {
+    async fn put<M: WireMessage>(&mut self, key: &str, message: &M, trust: &Trust) {
+        if let Err(e) = net::put_tagged(&self.session, trust, key, message).await {
             if self.failures == 0 {
                 tracing::warn!(target: "baton::world", "{e} (further failures only counted)");
             } else {

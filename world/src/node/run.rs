@@ -12,10 +12,11 @@ use crate::clock::{Answer, LatestCommands, LockstepClock, RealtimeClock};
 use crate::command::Command;
 use crate::world::{TickReport, World};
 use mission_kit::AgentId;
+use net::Trust;
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
 use tokio::sync::watch;
-use wire::{EventKind, Role};
+use wire::{DropReason, EventKind, Role};
 use zenoh::handlers::FifoChannelHandler;
 use zenoh::pubsub::Subscriber;
 use zenoh::sample::{Sample, SampleKind};
@@ -56,6 +57,8 @@ struct Runner {
     robots: BTreeSet<AgentId>,
     inbox: Inbox,
     outbox: Outbox,
+    /// Whose commands and tokens count (`net::trust`); tags ticks and events.
+    trust: Trust,
     cmds: Sub,
     alive: Sub,
     stop: watch::Receiver<bool>,
@@ -101,8 +104,13 @@ pub(super) async fn run(
         .declare_subscriber(&key)
         .await
         .map_err(declare_err("the command subscriber", key))?;
+    let trust = Trust::new(keys.clone()).map_err(|e| NodeError::Declare {
+        what: "the world's session key",
+        key: keys.alive(Role::World, 0),
+        reason: e.to_string(),
+    })?;
     // Declared last: an agent that sees it knows the world hears it.
-    let key = keys.alive(Role::World, 0);
+    let key = trust.token(Role::World, 0);
     let _token = session
         .liveliness()
         .declare_token(&key)
@@ -114,6 +122,7 @@ pub(super) async fn run(
         world,
         inbox: Inbox::new(keys.clone()),
         outbox: Outbox::new(session, &keys),
+        trust,
         cmds,
         alive,
         stop: stop.0.subscribe(),
@@ -227,7 +236,7 @@ impl Runner {
             tracing::warn!(target: "baton::world", agent = id.0, "{text}");
             let time = self.world.time();
             self.outbox
-                .event(&world_event(time, EventKind::Note { text }))
+                .event(&world_event(time, EventKind::Note { text }), &self.trust)
                 .await;
             self.mark_dead(id, mode.targets()).await;
             self.never_seen.push(id);
@@ -322,15 +331,32 @@ impl Runner {
     }
 
     /// Decodes a command sample (counted by the inbox).
+    /// A command, if its owner's session sent it and it decodes.
     fn receive(&mut self, s: &Sample) -> Option<super::Received> {
+        let key = s.key_expr().as_str();
         let encoding = s.encoding().to_string();
         let payload = s.payload().to_bytes();
-        self.inbox
-            .command(s.key_expr().as_str(), &encoding, &payload)
+        let attachment = net::attachment_of(s);
+        if self
+            .trust
+            .check(key, &payload, attachment.as_deref())
+            .is_err()
+        {
+            self.inbox.decode.refuse(DropReason::RefusedSource);
+            return None;
+        }
+        self.inbox.command(key, &encoding, &payload)
     }
 
     async fn on_alive(&mut self, s: &Sample, mode: ModeRef<'_>) {
         let appeared = s.kind() == SampleKind::Put;
+        if self
+            .trust
+            .on_token(s.key_expr().as_str(), appeared)
+            .is_none()
+        {
+            return;
+        }
         match self.inbox.liveliness(s.key_expr().as_str(), appeared) {
             Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
                 tracing::info!(target: "baton::world", agent = id.0, "agent {} is alive again", id.0);
@@ -367,17 +393,17 @@ impl Runner {
             ModeRef::Realtime(latest) => latest.forget(id),
         }
         let event = world_event(self.world.time(), EventKind::AgentLost { id });
-        self.outbox.event(&event).await;
+        self.outbox.event(&event, &self.trust).await;
     }
 
     async fn publish(&mut self, report: &TickReport) {
         let tick = world_tick(report, &self.world.counters().contacts);
-        self.outbox.tick(&tick).await;
+        self.outbox.tick(&tick, &self.trust).await;
         let fresh: Vec<_> = new_sightings(report, self.last.as_ref())
             .map(|d| detection_event(report.time, d))
             .collect();
         for event in &fresh {
-            self.outbox.event(event).await;
+            self.outbox.event(event, &self.trust).await;
         }
         if let Some(hook) = &mut self.hook {
             hook(report);
@@ -404,6 +430,7 @@ impl Runner {
             lost: self.lost,
             never_seen: self.never_seen,
             decode: self.inbox.decode,
+            trust: self.trust.counters(),
             commands: self.inbox.commands,
             publish_failures: self.outbox.failures,
             final_report: self.last.unwrap_or_else(|| self.world.snapshot()),

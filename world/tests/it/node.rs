@@ -8,8 +8,9 @@
 //! every wait is on a channel with a deadline.
 
 use mission_kit::{AgentId, Pose, Vec2};
-use net::{NetConfig, encoding_of, free_loopback_endpoint, open_session};
+use net::{NetConfig, Party, encoding_of, free_loopback_endpoint, open_session};
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use tokio::time::timeout;
@@ -105,35 +106,25 @@ async fn start_fake(
         }
     });
     let answering: BTreeSet<AgentId> = alive.iter().copied().collect();
-    let (s2, k2) = (session.clone(), keys.clone());
+    // The fake agents speak with a session key, as a host does (net::trust).
+    let party = Arc::new(Party::join(&session, &keys).await.unwrap());
+    let (p2, k2) = (party.clone(), keys.clone());
     tokio::spawn(async move {
         while let Ok(s) = tick_sub.recv_async().await {
             let tick = WorldTick::decode(&s.payload().to_bytes()).unwrap();
-            answer(&s2, &k2, &tick, &answering, &script).await;
+            answer(&p2, &k2, &tick, &answering, &script).await;
             if tick_tx.send(tick).is_err() {
                 break;
             }
         }
     });
-    let world_alive = session
-        .liveliness()
-        .declare_subscriber(keys.alive(Role::World, 0))
-        .history(true)
-        .await
-        .unwrap();
-    let s = timeout(WAIT, world_alive.recv_async())
-        .await
-        .unwrap()
-        .unwrap();
-    assert_eq!(s.kind(), zenoh::sample::SampleKind::Put);
+    assert!(
+        party.wait_bound(Role::World, 0, WAIT).await,
+        "the world's token"
+    );
     let mut tokens = BTreeMap::new();
     for &id in alive {
-        let token = session
-            .liveliness()
-            .declare_token(keys.alive(Role::Agent, id.0))
-            .await
-            .unwrap();
-        tokens.insert(id, token);
+        tokens.insert(id, party.declare(Role::Agent, id.0).await.unwrap());
     }
     Fake {
         _session: session,
@@ -143,16 +134,14 @@ async fn start_fake(
     }
 }
 
-async fn put_cmd(session: &zenoh::Session, keys: &Keys, id: AgentId, payload: Vec<u8>) {
-    session
-        .put(keys.agent_cmd(id), payload)
-        .encoding(encoding_of::<Command>())
+async fn put_cmd(party: &Party, keys: &Keys, id: AgentId, payload: Vec<u8>) {
+    (party.put_raw(&keys.agent_cmd(id), payload, encoding_of::<Command>()))
         .await
         .unwrap();
 }
 
 async fn answer(
-    session: &zenoh::Session,
+    party: &Party,
     keys: &Keys,
     tick: &WorldTick,
     answering: &BTreeSet<AgentId>,
@@ -176,11 +165,11 @@ async fn answer(
         };
         let misbehave = script.misbehave_at == Some(tick.tick) && id == AgentId(1);
         if misbehave {
-            put_cmd(session, keys, id, b"\xffnot cbor at all".to_vec()).await;
+            put_cmd(party, keys, id, b"\xffnot cbor at all".to_vec()).await;
         }
-        put_cmd(session, keys, id, cmd.encode()).await;
+        put_cmd(party, keys, id, cmd.encode()).await;
         if misbehave {
-            put_cmd(session, keys, id, cmd.encode()).await;
+            put_cmd(party, keys, id, cmd.encode()).await;
         }
     }
 }

@@ -133,15 +133,20 @@ pub async fn run(part: AgentPart, say: Say<'_>, mut interrupt: Interrupt) -> Res
     }
     let outcome = steer(&hosts, &all, &keys, &mut interrupt).await;
     let mut finished = BTreeMap::new();
+    let mut refused = net::TrustCounters::default();
     for (host, s) in hosts {
         let report = host.shutdown().await;
         let _ = s.close().await;
+        refused.merge(&report.trust);
         finished.extend(
             report
                 .agents
                 .into_iter()
                 .map(|(id, a)| (id, (a.finished, a.phase))),
         );
+    }
+    if refused != net::TrustCounters::default() {
+        say(&format!("refused by source: {}", refused.summary()));
     }
     outcome?;
     let unfinished: Vec<String> = (finished.iter())

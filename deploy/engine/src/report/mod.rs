@@ -249,6 +249,13 @@ pub struct MessageCounters {
     /// States and telemetry the run's monitor decoded and dropped.
     pub monitor_received: u64,
     pub monitor_dropped: u64,
+    /// Refused by source (`net::trust`, docs/security.md): commands the
+    /// world refused, ticks and states the hosts refused, and `alive`
+    /// tokens of a part already bound to another session's key.
+    pub world_refused_source: u64,
+    pub world_tokens_refused: u64,
+    pub host_refused_source: u64,
+    pub host_tokens_refused: u64,
 }
 
 /// The summary of a run.
@@ -471,6 +478,16 @@ impl RunReport {
                 m.host_deadline_waits,
                 m.world_ticks
             );
+            let refused = m.world_refused_source + m.host_refused_source;
+            let tokens = m.world_tokens_refused + m.host_tokens_refused;
+            if refused + tokens > 0 {
+                let _ = write!(
+                    s,
+                    "\nrefused by source: world {} commands, hosts {} ticks and states; \
+                     {tokens} alive tokens of parts bound to another session",
+                    m.world_refused_source, m.host_refused_source
+                );
+            }
         }
         s
     }

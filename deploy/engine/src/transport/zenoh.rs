@@ -265,6 +265,8 @@ pub(crate) fn messages(
         realtime_skipped: world.realtime_skipped,
         monitor_received: monitor.received,
         monitor_dropped: monitor.dropped(),
+        world_refused_source: world.decode.refused_source,
+        world_tokens_refused: world.trust.tokens_refused,
         ..MessageCounters::default()
     };
     for h in hosts {
@@ -276,6 +278,8 @@ pub(crate) fn messages(
         m.radio_lost += radio.lost;
         m.radio_out_of_range += radio.out_of_range;
         m.host_deadline_waits += h.deadline_waits;
+        m.host_refused_source += h.decode.refused_source;
+        m.host_tokens_refused += h.trust.tokens_refused;
     }
     m
 }
