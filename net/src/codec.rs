@@ -1,6 +1,5 @@
 //! Wire messages on Zenoh: typed put, and decode that drops and counts.
 
-use crate::trust::Trust;
 use wire::{DecodeCounters, WireMessage};
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
@@ -26,19 +25,6 @@ pub async fn put_message<M: WireMessage>(
     put_bytes(session, key, message.encode(), encoding_of::<M>(), None).await
 }
 
-/// [`put_message`] with the sender's trust attachment ([`crate::trust`]):
-/// what a world or agent host puts.
-pub async fn put_tagged<M: WireMessage>(
-    session: &zenoh::Session,
-    trust: &Trust,
-    key: &str,
-    message: &M,
-) -> Result<(), String> {
-    let payload = message.encode();
-    let attachment = trust.attachment(key, &payload);
-    put_bytes(session, key, payload, encoding_of::<M>(), Some(attachment)).await
-}
-
 pub(crate) async fn put_bytes(
     session: &zenoh::Session,
     key: &str,
@@ -55,7 +41,7 @@ pub(crate) async fn put_bytes(
         .map_err(|e| format!("put on {key}: {e}"))
 }
 
-/// A sample's attachment as bytes (what [`Trust::check`] reads).
+/// A sample's attachment as bytes (what `Trust::check` reads).
 pub fn attachment_of(sample: &zenoh::sample::Sample) -> Option<Vec<u8>> {
     sample.attachment().map(|a| a.to_bytes().into_owned())
 }

@@ -33,10 +33,10 @@ pub mod config;
 pub mod secure;
 pub mod trust;
 
-pub use codec::{attachment_of, decode_sample, encoding_of, put_message, put_tagged};
+pub use codec::{attachment_of, decode_sample, encoding_of, put_message};
 pub use config::{
     LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
     free_loopback_endpoint_for, open_session, reachable, scheme_of,
 };
 pub use secure::{Identity, Secure};
-pub use trust::{Party, Refusal, Trust, TrustCounters};
+pub use trust::{Gate, Party, Refusal, Trust, TrustCounters};

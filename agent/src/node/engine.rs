@@ -1,7 +1,9 @@
 //! The host's task: one loop over network inputs and deadlines.
 //!
-//! Zenoh callbacks only forward raw payloads into a channel ([`Input`]);
-//! this loop decodes (dropping and counting bad payloads), keeps who is
+//! Zenoh callbacks check who sent each payload (`net::Gate`: refused ones
+//! are counted there) and forward the rest into a bounded channel
+//! ([`Input`]), liveliness changes into their own ([`Token`]); this loop
+//! decodes (dropping and counting bad payloads), keeps who is
 //! alive and the latest `seq` heard from each agent, and steps each hosted
 //! agent of the pending tick t as soon as every agent linked to it in t's
 //! graph and alive has been heard at seq t − 1, or at the wait deadline.
@@ -11,28 +13,26 @@ use super::HostConfig;
 use super::report::{AgentReport, HostReport};
 use crate::hosted::{HostedAgent, Outbox};
 use mission_kit::{AgentId, Graph};
-use net::Trust;
+use net::Gate;
 use std::collections::{BTreeMap, BTreeSet};
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::Instant;
-use wire::{AgentState, DropReason, Event, EventKind, Role, Topic, WorldTick};
+use wire::{AgentState, Event, EventKind, Role, Topic, WorldTick};
 
-/// What the subscriptions forward to the loop.
+/// What the subscriptions forward to the loop, once the gate has checked
+/// who sent it (`net::trust`).
 #[derive(Debug)]
 pub(crate) enum Input {
-    Tick {
-        bytes: Vec<u8>,
-        attachment: Option<Vec<u8>>,
-    },
-    State {
-        key: String,
-        bytes: Vec<u8>,
-        attachment: Option<Vec<u8>>,
-    },
-    Alive {
-        key: String,
-        alive: bool,
-    },
+    Tick(Vec<u8>),
+    State { key: String, bytes: Vec<u8> },
+}
+
+/// A liveliness change the gate let through (bound or unbound).
+#[derive(Debug)]
+pub(crate) struct Token {
+    pub role: Role,
+    pub id: u32,
+    pub alive: bool,
 }
 
 struct Pending {
@@ -46,8 +46,7 @@ pub(crate) struct Engine {
     config: HostConfig,
     session: zenoh::Session,
     /// Who speaks for which key; tags what this host puts.
-    trust: Trust,
-    tick_key: String,
+    gate: Gate,
     agents: BTreeMap<AgentId, HostedAgent>,
     latest_seq: BTreeMap<AgentId, u64>,
     alive: BTreeSet<AgentId>,
@@ -65,16 +64,15 @@ impl Engine {
     pub(crate) fn new(
         config: HostConfig,
         session: zenoh::Session,
-        trust: Trust,
+        gate: Gate,
         agents: BTreeMap<AgentId, HostedAgent>,
         publish: watch::Sender<HostReport>,
     ) -> Self {
         let alive: BTreeSet<AgentId> = agents.keys().copied().collect();
         let mut engine = Engine {
-            tick_key: config.keys.world_tick(),
             config,
             session,
-            trust,
+            gate,
             agents,
             latest_seq: BTreeMap::new(),
             alive,
@@ -92,7 +90,8 @@ impl Engine {
     /// Runs until `shutdown` fires or every input sender is gone.
     pub(crate) async fn run(
         mut self,
-        mut inputs: mpsc::UnboundedReceiver<Input>,
+        mut inputs: mpsc::Receiver<Input>,
+        mut tokens: mpsc::UnboundedReceiver<Token>,
         mut shutdown: oneshot::Receiver<()>,
     ) -> HostReport {
         loop {
@@ -100,6 +99,10 @@ impl Engine {
             tokio::select! {
                 biased;
                 _ = &mut shutdown => break,
+                token = tokens.recv() => match token {
+                    Some(token) => self.on_token(token).await,
+                    None => break,
+                },
                 input = inputs.recv() => match input {
                     Some(input) => self.handle(input).await,
                     None => break,
@@ -107,6 +110,7 @@ impl Engine {
                 _ = sleep_until_opt(wake) => self.on_timer().await,
             }
         }
+        self.refresh();
         self.report
     }
 
@@ -120,24 +124,13 @@ impl Engine {
 
     async fn handle(&mut self, input: Input) {
         match input {
-            Input::Tick { bytes, attachment } => {
-                let key = self.tick_key.clone();
-                if self.trusted(&key, &bytes, attachment.as_deref())
-                    && let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes)
-                {
+            Input::Tick(bytes) => {
+                if let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes) {
                     self.on_tick(tick).await;
                 }
             }
-            Input::State {
-                key,
-                bytes,
-                attachment,
-            } => {
-                let state = if self.trusted(&key, &bytes, attachment.as_deref()) {
-                    self.report.decode.decode::<AgentState>(&bytes)
-                } else {
-                    None
-                };
+            Input::State { key, bytes } => {
+                let state = self.report.decode.decode::<AgentState>(&bytes);
                 if let Some(state) = state {
                     match self.config.keys.parse(&key) {
                         Some(Topic::AgentState(id)) if id == state.id => self.on_state(state),
@@ -145,25 +138,30 @@ impl Engine {
                     }
                 }
             }
-            Input::Alive { key, alive } => match self.trust.on_token(&key, alive) {
-                Some((Role::Agent, id)) => {
-                    let id = AgentId(id);
-                    if alive || self.agents.contains_key(&id) {
-                        self.alive.insert(id);
-                        for a in self.agents.values_mut() {
-                            a.mark_alive(id);
-                        }
-                    } else if self.alive.remove(&id) {
-                        for a in self.agents.values_mut() {
-                            a.mark_lost(id);
-                        }
-                        self.on_agent_lost(id).await;
+        }
+        self.progress().await;
+        self.refresh();
+    }
+
+    async fn on_token(&mut self, Token { role, id, alive }: Token) {
+        match role {
+            Role::Agent => {
+                let id = AgentId(id);
+                if alive || self.agents.contains_key(&id) {
+                    self.alive.insert(id);
+                    for a in self.agents.values_mut() {
+                        a.mark_alive(id);
                     }
+                } else if self.alive.remove(&id) {
+                    for a in self.agents.values_mut() {
+                        a.mark_lost(id);
+                    }
+                    self.on_agent_lost(id).await;
                 }
-                Some((Role::World, _)) if alive => self.report.world_seen = true,
-                Some((Role::World, _)) => self.report.world_stopped = true,
-                _ => {}
-            },
+            }
+            Role::World if alive => self.report.world_seen = true,
+            Role::World => self.report.world_stopped = true,
+            Role::Viz => {}
         }
         self.progress().await;
         self.refresh();
@@ -197,7 +195,7 @@ impl Engine {
                 ..Event::default()
             };
             let key = self.config.keys.events();
-            let r = net::put_tagged(&self.session, &self.trust, &key, &event).await;
+            let r = self.gate.put(&self.session, &key, &event).await;
             self.report.publish_errors += u64::from(r.is_err());
         }
     }
@@ -328,33 +326,28 @@ impl Engine {
         }
     }
 
-    /// Whether a payload on `key` came from its owner's session; counts it
-    /// as refused by source if not.
-    fn trusted(&mut self, key: &str, bytes: &[u8], attachment: Option<&[u8]>) -> bool {
-        let ok = self.trust.check(key, bytes, attachment).is_ok();
-        if !ok {
-            self.report.decode.refuse(DropReason::RefusedSource);
-        }
-        self.report.trust = self.trust.counters();
-        ok
-    }
-
     async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
         let keys = &self.config.keys;
-        let (s, t) = (&self.session, &self.trust);
+        let (s, g) = (&self.session, &self.gate);
         let mut results = vec![
-            net::put_tagged(s, t, &keys.agent_state(id), &out.state).await,
-            net::put_tagged(s, t, &keys.agent_telemetry(id), &out.telemetry).await,
+            g.put(s, &keys.agent_state(id), &out.state).await,
+            g.put(s, &keys.agent_telemetry(id), &out.telemetry).await,
         ];
         if let Some(event) = &out.event {
-            results.push(net::put_tagged(s, t, &keys.events(), event).await);
+            results.push(g.put(s, &keys.events(), event).await);
         }
-        results.push(net::put_tagged(s, t, &keys.agent_cmd(id), &out.command).await);
+        results.push(g.put(s, &keys.agent_cmd(id), &out.command).await);
         self.report.publish_errors += results.iter().filter(|r| r.is_err()).count() as u64;
     }
 
     /// Copies the agents' counters into the report and publishes it.
     fn refresh(&mut self) {
+        // Refused in the callbacks: counted as received and dropped too.
+        let trust = self.gate.counters();
+        let new = trust.messages_refused() - self.report.trust.messages_refused();
+        self.report.decode.received += new;
+        self.report.decode.refused_source += new;
+        self.report.trust = trust;
         for (&id, agent) in &self.agents {
             let entry = self.report.agents.entry(id).or_insert(AgentReport {
                 phase: agent.brain().phase(),

@@ -1,12 +1,13 @@
 //! [`AgentHost`]: one Zenoh session, many agents.
 //!
 //! Start it inside a tokio runtime; it spawns one task (the engine) and
-//! forwards every subscribed sample to it through a channel. Subscriptions
+//! forwards every subscribed sample its gate trusts (`net::trust`) to it
+//! through a bounded channel. Subscriptions
 //! are declared before the liveliness tokens, so whoever sees a token can
 //! count on the host already listening.
 
 use super::HostConfig;
-use super::engine::{Engine, Input};
+use super::engine::{Engine, Input, Token};
 use super::report::{HostReport, RunOutcome};
 use crate::brain::{AgentBrain, BrainConfig};
 use crate::hosted::HostedAgent;
@@ -97,12 +98,11 @@ impl AgentHost {
         }
         let ids: Vec<AgentId> = agents.keys().copied().collect();
         let keys = config.keys.clone();
-        let trust = net::Trust::new(keys.clone())?;
-        let token_keys: Vec<String> = ids
-            .iter()
-            .map(|id| trust.token(Role::Agent, id.0))
-            .collect();
-        let (tx, rx) = mpsc::unbounded_channel();
+        // Checked in the callbacks, before the queue (net::trust::Gate).
+        let gate = net::Gate::new(net::Trust::new(keys.clone())?);
+        let token_keys: Vec<String> = ids.iter().map(|id| gate.claim(Role::Agent, id.0)).collect();
+        let (tx, rx) = mpsc::channel(net::trust::gate::INBOX_CAPACITY);
+        let (tokens_tx, tokens_rx) = mpsc::unbounded_channel();
 
         let zerr = |what: &str| {
             let what = what.to_owned();
@@ -112,44 +112,40 @@ impl AgentHost {
             }
         };
         let mut subscribers = Vec::new();
-        let t = tx.clone();
+        let (t, g) = (tx.clone(), gate.clone());
         subscribers.push(
             session
                 .declare_subscriber(keys.world_tick())
                 .callback(move |s: Sample| {
-                    let _ = t.send(Input::Tick {
-                        bytes: s.payload().to_bytes().into_owned(),
-                        attachment: net::attachment_of(&s),
-                    });
+                    g.admit(&s, &t, |s| Input::Tick(s.payload().to_bytes().into_owned()));
                 })
                 .await
                 .map_err(zerr("subscribing to world ticks"))?,
         );
-        let t = tx.clone();
+        let (t, g) = (tx, gate.clone());
         subscribers.push(
             session
                 .declare_subscriber(keys.all_agent_states())
                 .callback(move |s: Sample| {
-                    let _ = t.send(Input::State {
+                    g.admit(&s, &t, |s| Input::State {
                         key: s.key_expr().as_str().to_owned(),
                         bytes: s.payload().to_bytes().into_owned(),
-                        attachment: net::attachment_of(&s),
                     });
                 })
                 .await
                 .map_err(zerr("subscribing to agent states"))?,
         );
-        let t = tx;
+        let (t, g) = (tokens_tx, gate.clone());
         subscribers.push(
             session
                 .liveliness()
                 .declare_subscriber(keys.all_alive())
                 .history(true)
                 .callback(move |s: Sample| {
-                    let _ = t.send(Input::Alive {
-                        key: s.key_expr().as_str().to_owned(),
-                        alive: s.kind() == SampleKind::Put,
-                    });
+                    if let Some((role, id)) = g.on_token(&s) {
+                        let alive = s.kind() == SampleKind::Put;
+                        let _ = t.send(Token { role, id, alive });
+                    }
                 })
                 .await
                 .map_err(zerr("subscribing to liveliness"))?,
@@ -157,8 +153,8 @@ impl AgentHost {
 
         let (publish, reports) = watch::channel(HostReport::default());
         let (stop, shutdown) = oneshot::channel();
-        let engine = Engine::new(config, session.clone(), trust, agents, publish);
-        let task = tokio::spawn(engine.run(rx, shutdown));
+        let engine = Engine::new(config, session.clone(), gate, agents, publish);
+        let task = tokio::spawn(engine.run(rx, tokens_rx, shutdown));
 
         let mut tokens = Vec::new();
         for key in token_keys {

@@ -404,3 +404,93 @@ async fn a_silent_live_neighbour_costs_the_deadline_until_its_token_goes() {
     assert_eq!((report.ticks, report.deadline_waits), (3, 1));
     assert_eq!(report.agents[&AgentId(1)].deadline_waits, 1);
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn a_flood_of_forgeries_is_refused_before_it_queues_and_ticks_go_on() {
+    let keys = Keys::new("node-flood").unwrap();
+    let first = free_loopback_endpoint().unwrap();
+    let world = open_session(&NetConfig {
+        listen: vec![first.clone()],
+        ..NetConfig::loopback()
+    })
+    .await
+    .unwrap();
+    let s = open_session(&NetConfig::loopback_connecting_to(&first))
+        .await
+        .unwrap();
+    let config = HostConfig::new(keys.clone());
+    let host = AgentHost::start(s, config, plan(), brain_config(), &ids(&[1]))
+        .await
+        .unwrap();
+    wait_alive(&world, &keys, &ids(&[1])).await;
+    let (party, _token) = speak_as_world(&world, &keys, &host).await;
+    let cmds = world
+        .declare_subscriber(keys.agent_cmd(AgentId(1)))
+        .await
+        .unwrap();
+
+    // Untagged puts of well-formed states of agent 2 and world ticks, as
+    // fast as Zenoh takes them (blocking, so none is lost on the way), on
+    // the link the real ticks use (Zenoh 1.10 peers do not relay, so a
+    // third peer would reach the host only once gossip linked them), while
+    // the world ticks on.
+    const FLOOD: u64 = 20_000;
+    let (f, k) = (world.clone(), keys.clone());
+    let flood = tokio::spawn(async move {
+        let state = wire::AgentState {
+            id: AgentId(2),
+            ..wire::AgentState::default()
+        }
+        .encode();
+        let tick = WorldTick::default().encode();
+        for _ in 0..FLOOD {
+            for (key, bytes) in [(k.agent_state(AgentId(2)), &state), (k.world_tick(), &tick)] {
+                (f.put(key, bytes.clone()))
+                    .congestion_control(zenoh::qos::CongestionControl::Block)
+                    .await
+                    .unwrap();
+            }
+        }
+    });
+    let tick = |t: u64| WorldTick {
+        tick: t,
+        time: t as f64 * DT,
+        poses: vec![AgentPose {
+            id: AgentId(1),
+            pose: Pose::new(0.0, 0.0, 0.0),
+        }],
+        ..WorldTick::default()
+    };
+    // Every tick is answered; the loop ends once every forgery is counted
+    // (the report is refreshed on each tick handled).
+    let mut t = 0;
+    loop {
+        party.put(&keys.world_tick(), &tick(t)).await.unwrap();
+        loop {
+            let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
+                .await
+                .unwrap_or_else(|_| panic!("tick {t} answered within 10 s"))
+                .unwrap();
+            if Command::decode(&sample.payload().to_bytes()).unwrap().tick == t {
+                break;
+            }
+        }
+        t += 1;
+        if flood.is_finished() && host.report().trust.unsigned == 2 * FLOOD {
+            break;
+        }
+        assert!(t < 1_000_000, "{:?}", host.report().trust);
+    }
+    let report = host.shutdown().await;
+    eprintln!("flood: {} ticks answered during {} forgeries", t, 2 * FLOOD);
+    assert_eq!(report.ticks, t);
+    assert_eq!(
+        report.decode.refused_source,
+        2 * FLOOD,
+        "{:?}",
+        report.decode
+    );
+    assert_eq!(report.decode.dropped(), 2 * FLOOD);
+    assert_eq!(report.trust.inbox_full, 0, "nothing trusted was dropped");
+    assert_eq!(report.stale_ticks, 0, "no forged tick got in");
+}

@@ -12,15 +12,17 @@
 //!   spoken for by the session whose token for it was seen first, the
 //!   world by the world's. A token of the same part with another key is
 //!   refused and its coming and going ignored (a rogue cannot make an
-//!   agent look lost); when the bound token goes, the binding goes with it,
-//!   so a restarted part binds its new key;
+//!   agent look lost); when the bound token goes, the binding stays for
+//!   what is still in flight (a world's last tick) until another key's
+//!   token for the part appears, so a restarted part binds its new key;
 //! - every message a bound session puts carries an attachment ([`tag`])
 //!   with its public key and, for each session it knows (itself included),
 //!   a 128-bit HMAC-SHA256 tag under the key the two share by X25519;
 //! - a receiver takes `agent/K/*` only from agent K's session, `world/*`
 //!   only from the world's, `events` from any bound session, and only
 //!   with its own tag verifying. Anything else is refused by source
-//!   ([`Refusal`], counted as [`wire::DropReason::RefusedSource`]).
+//!   ([`Refusal`], counted as [`wire::DropReason::RefusedSource`]). The
+//!   check runs in Zenoh's callbacks, before the part's queue ([`Gate`]).
 //!
 //! What it does not cover: a rogue that is on the network before a part
 //! declares its token takes that part's name (trust on first use: secure
@@ -29,14 +31,17 @@
 //! receivers' tick and `seq` checks. Viz bridges and monitors do not check
 //! tags. The in-process transport has no wire and no tags.
 
+pub mod gate;
 pub mod party;
 pub mod tag;
 
+pub use gate::Gate;
 pub use party::Party;
 
 use aws_lc_rs::agreement::{self, PrivateKey, UnparsedPublicKey, X25519};
 use aws_lc_rs::{hmac, rand};
 use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use wire::{Keys, Role, Topic};
 
 /// Why a message was refused by source.
@@ -74,6 +79,10 @@ pub struct TrustCounters {
     /// `alive` tokens of a bound part with another key, or of a world or
     /// agent without a key.
     pub tokens_refused: u64,
+    /// Trusted messages dropped because the receiver's inbox was full (a
+    /// flood from a part's own session; see [`Gate`]).
+    #[serde(default)]
+    pub inbox_full: u64,
 }
 
 impl TrustCounters {
@@ -89,6 +98,7 @@ impl TrustCounters {
         self.not_for_us += other.not_for_us;
         self.bad_tag += other.bad_tag;
         self.tokens_refused += other.tokens_refused;
+        self.inbox_full += other.inbox_full;
     }
 
     /// One line: `12 messages (3 unsigned, 9 from another session's key,
@@ -96,13 +106,14 @@ impl TrustCounters {
     pub fn summary(&self) -> String {
         format!(
             "{} messages ({} unsigned, {} from another session's key, {} not tagged for this one, \
-             {} bad tags), {} tokens",
+             {} bad tags), {} tokens; {} dropped at a full inbox",
             self.messages_refused(),
             self.unsigned,
             self.not_owner,
             self.not_for_us,
             self.bad_tag,
-            self.tokens_refused
+            self.tokens_refused,
+            self.inbox_full
         )
     }
 }
@@ -112,24 +123,56 @@ impl TrustCounters {
 #[error("making the session's X25519 key pair failed")]
 pub struct KeyPairError;
 
+/// [`TrustCounters`] kept with atomics, so that checks can run under a
+/// shared lock (in Zenoh's callbacks, see [`Gate`]).
+#[derive(Debug, Default)]
+struct Tally {
+    unsigned: AtomicU64,
+    not_owner: AtomicU64,
+    not_for_us: AtomicU64,
+    bad_tag: AtomicU64,
+    tokens_refused: AtomicU64,
+}
+
+impl Tally {
+    fn snapshot(&self) -> TrustCounters {
+        let get = |a: &AtomicU64| a.load(Ordering::Relaxed);
+        TrustCounters {
+            unsigned: get(&self.unsigned),
+            not_owner: get(&self.not_owner),
+            not_for_us: get(&self.not_for_us),
+            bad_tag: get(&self.bad_tag),
+            tokens_refused: get(&self.tokens_refused),
+            inbox_full: 0,
+        }
+    }
+}
+
+/// The key a part is bound to, and whether its token is still there.
+#[derive(Clone, Copy, Debug)]
+struct Owner {
+    key: [u8; 32],
+    live: bool,
+}
+
 /// One session's key pair, the parts bound to keys, and the pair keys.
 pub struct Trust {
     keys: Keys,
     secret: PrivateKey,
     public: [u8; 32],
     /// Which key speaks for each part.
-    owners: BTreeMap<(Role, u32), [u8; 32]>,
+    owners: BTreeMap<(Role, u32), Owner>,
     /// The MAC key shared with each bound session (ourselves included,
     /// under a random key of our own).
     pairs: BTreeMap<[u8; 32], hmac::Key>,
-    counters: TrustCounters,
+    tally: Tally,
 }
 
 impl std::fmt::Debug for Trust {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Trust")
             .field("owners", &self.owners.len())
-            .field("counters", &self.counters)
+            .field("counters", &self.counters())
             .finish()
     }
 }
@@ -152,7 +195,7 @@ impl Trust {
             public,
             owners: BTreeMap::new(),
             pairs: BTreeMap::from([(public, own)]),
-            counters: TrustCounters::default(),
+            tally: Tally::default(),
         })
     }
 
@@ -166,14 +209,26 @@ impl Trust {
         self.keys.alive_with_key(role, id, &self.public)
     }
 
+    /// Binds part `(role, id)` to this session's own key and answers the
+    /// token to declare for it: a session hears its own messages (a host's
+    /// co-hosted agents) before its own token comes back to it.
+    pub fn claim(&mut self, role: Role, id: u32) -> String {
+        let me = Owner {
+            key: self.public,
+            live: true,
+        };
+        self.owners.insert((role, id), me);
+        self.token(role, id)
+    }
+
     /// The key part `(role, id)` is bound to, if any.
     pub fn owner(&self, role: Role, id: u32) -> Option<&[u8; 32]> {
-        self.owners.get(&(role, id))
+        self.owners.get(&(role, id)).map(|o| &o.key)
     }
 
     /// The counters so far.
     pub fn counters(&self) -> TrustCounters {
-        self.counters
+        self.tally.snapshot()
     }
 
     /// A liveliness sample on `key` (`appeared`: put, else delete). Answers
@@ -190,20 +245,38 @@ impl Trust {
             self.refuse_token(key, "it carries no key");
             return None;
         };
-        match (self.owners.get(&(role, id)), appeared) {
-            (Some(bound), _) if *bound != public => {
+        let bound = self.owners.get(&(role, id)).copied();
+        match (bound, appeared) {
+            (Some(b), true) if b.key == public => {
+                self.owners.insert(
+                    (role, id),
+                    Owner {
+                        key: public,
+                        live: true,
+                    },
+                );
+                Some((role, id))
+            }
+            (Some(b), false) if b.key == public => {
+                // Kept (marked gone) for what is still in flight; a new key
+                // may now take the part.
+                self.owners.insert(
+                    (role, id),
+                    Owner {
+                        key: public,
+                        live: false,
+                    },
+                );
+                Some((role, id))
+            }
+            (Some(b), _) if b.live => {
                 self.refuse_token(key, "the part is bound to another key");
                 None
             }
-            (Some(_), true) => Some((role, id)),
-            (Some(_), false) => {
-                self.owners.remove(&(role, id));
-                if public != self.public && !self.owners.values().any(|k| *k == public) {
-                    self.pairs.remove(&public);
-                }
-                Some((role, id))
-            }
-            (None, true) => {
+            // A token going that was never bound: nothing to act on.
+            (_, false) => None,
+            // Unbound, or its bound token is gone: this key takes it.
+            (_, true) => {
                 if !self.pairs.contains_key(&public) {
                     let Some(pair) = self.agree(&public) else {
                         self.refuse_token(key, "its key is not an X25519 public key");
@@ -211,11 +284,15 @@ impl Trust {
                     };
                     self.pairs.insert(public, pair);
                 }
-                self.owners.insert((role, id), public);
+                self.owners.insert(
+                    (role, id),
+                    Owner {
+                        key: public,
+                        live: true,
+                    },
+                );
                 Some((role, id))
             }
-            // A token that goes without having been bound: nothing to act on.
-            (None, false) => None,
         }
     }
 
@@ -227,9 +304,8 @@ impl Trust {
         .ok()
     }
 
-    fn refuse_token(&mut self, key: &str, why: &str) {
-        self.counters.tokens_refused += 1;
-        let n = self.counters.tokens_refused;
+    fn refuse_token(&self, key: &str, why: &str) {
+        let n = self.tally.tokens_refused.fetch_add(1, Ordering::Relaxed) + 1;
         if n == 1 {
             tracing::warn!(target: "baton::trust", "refused token {key}: {why} (further refusals at debug)");
         } else {
@@ -247,22 +323,22 @@ impl Trust {
     /// Whether a message on `key` was sent by the session that owns the
     /// key, for this session; counts the refusal if not.
     pub fn check(
-        &mut self,
+        &self,
         key: &str,
         payload: &[u8],
         attachment: Option<&[u8]>,
     ) -> Result<(), Refusal> {
         let verdict = self.verdict(key, payload, attachment);
         if let Err(refusal) = verdict {
-            let c = &mut self.counters;
+            let t = &self.tally;
             let counter = match refusal {
-                Refusal::Unsigned => &mut c.unsigned,
-                Refusal::NotOwner => &mut c.not_owner,
-                Refusal::NotForUs => &mut c.not_for_us,
-                Refusal::BadTag => &mut c.bad_tag,
+                Refusal::Unsigned => &t.unsigned,
+                Refusal::NotOwner => &t.not_owner,
+                Refusal::NotForUs => &t.not_for_us,
+                Refusal::BadTag => &t.bad_tag,
             };
-            *counter += 1;
-            if c.messages_refused() == 1 {
+            counter.fetch_add(1, Ordering::Relaxed);
+            if self.counters().messages_refused() == 1 {
                 tracing::warn!(target: "baton::trust", "refused a message on {key}: {refusal} (further refusals counted)");
             } else {
                 tracing::debug!(target: "baton::trust", "refused a message on {key}: {refusal}");
@@ -275,13 +351,13 @@ impl Trust {
         let a = attachment
             .and_then(tag::Attachment::read)
             .ok_or(Refusal::Unsigned)?;
-        let owns = |part: (Role, u32)| self.owners.get(&part) == Some(&a.sender);
+        let owns = |part: (Role, u32)| self.owners.get(&part).is_some_and(|o| o.key == a.sender);
         let owned = match self.keys.parse(key) {
             Some(Topic::AgentState(id) | Topic::AgentCmd(id) | Topic::AgentTelemetry(id)) => {
                 owns((Role::Agent, id.0))
             }
             Some(Topic::WorldTick) => owns((Role::World, 0)),
-            Some(Topic::Events) => self.owners.values().any(|k| *k == a.sender),
+            Some(Topic::Events) => self.owners.values().any(|o| o.key == a.sender),
             _ => false,
         };
         if !owned {

@@ -143,6 +143,21 @@ fn a_restarted_part_binds_its_new_key_once_the_old_token_is_gone() {
 }
 
 #[test]
+fn a_session_trusts_its_own_messages_from_its_claim_on() {
+    let k = keys();
+    let mut host = trust();
+    let state = k.agent_state(AgentId(4));
+    host.claim(Role::Agent, 4);
+    let att = host.attachment(&state, b"s");
+    assert_eq!(host.check(&state, b"s", Some(&att)), Ok(()));
+    // Its own token coming back changes nothing.
+    assert_eq!(
+        host.on_token(&host.token(Role::Agent, 4), true),
+        Some((Role::Agent, 4))
+    );
+}
+
+#[test]
 fn tokens_without_a_key_or_with_a_bad_one_are_refused_viz_passes() {
     let k = keys();
     let mut world = trust();

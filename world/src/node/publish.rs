@@ -11,7 +11,7 @@ use crate::contacts::ContactCounters;
 use crate::sensor::Detection;
 use crate::world::TickReport;
 use mission_kit::AgentId;
-use net::Trust;
+use net::Gate;
 use wire::{AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick};
 
 /// The `agent` (reporter) of the events the world itself publishes
@@ -109,20 +109,20 @@ impl Outbox {
         }
     }
 
-    /// Puts a tick, tagged by `trust` (see `net::trust`).
-    pub async fn tick(&mut self, tick: &WorldTick, trust: &Trust) {
+    /// Puts a tick, tagged by `gate` (see `net::trust`).
+    pub async fn tick(&mut self, tick: &WorldTick, gate: &Gate) {
         let key = self.tick_key.clone();
-        self.put(&key, tick, trust).await;
+        self.put(&key, tick, gate).await;
     }
 
-    /// Puts an event, tagged by `trust`.
-    pub async fn event(&mut self, event: &Event, trust: &Trust) {
+    /// Puts an event, tagged by `gate`.
+    pub async fn event(&mut self, event: &Event, gate: &Gate) {
         let key = self.events_key.clone();
-        self.put(&key, event, trust).await;
+        self.put(&key, event, gate).await;
     }
 
-    async fn put<M: WireMessage>(&mut self, key: &str, message: &M, trust: &Trust) {
-        if let Err(e) = net::put_tagged(&self.session, trust, key, message).await {
+    async fn put<M: WireMessage>(&mut self, key: &str, message: &M, gate: &Gate) {
+        if let Err(e) = gate.put(&self.session, key, message).await {
             if self.failures == 0 {
                 tracing::warn!(target: "baton::world", "{e} (further failures only counted)");
             } else {

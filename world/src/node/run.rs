@@ -1,9 +1,10 @@
 //! The world node's run: declarations, startup wait, and the two loops.
 //!
 //! One task does everything: it waits on the command and liveliness
-//! subscribers, the stop signal and the next deadline (whichever comes
-//! first), so no state is shared and the order of what happened is the
-//! order it was handled in.
+//! queues, the stop signal and the next deadline (whichever comes first),
+//! so the order of what happened is the order it was handled in. Only the
+//! trust gate is shared with Zenoh's callbacks (they check senders and
+//! bind keys before queueing).
 
 use super::inbox::{Inbox, Liveness};
 use super::publish::{Outbox, detection_event, new_sightings, world_event, world_tick};
@@ -12,16 +13,21 @@ use crate::clock::{Answer, LatestCommands, LockstepClock, RealtimeClock};
 use crate::command::Command;
 use crate::world::{TickReport, World};
 use mission_kit::AgentId;
-use net::Trust;
+use net::{Gate, Trust, TrustCounters};
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::{Duration, Instant};
-use tokio::sync::watch;
-use wire::{DropReason, EventKind, Role};
-use zenoh::handlers::FifoChannelHandler;
+use tokio::sync::{mpsc, watch};
+use wire::{DecodeCounters, EventKind, Role};
 use zenoh::pubsub::Subscriber;
 use zenoh::sample::{Sample, SampleKind};
 
-type Sub = Subscriber<FifoChannelHandler<Sample>>;
+/// `decode` with the commands the gate refused counted as received and
+/// dropped (refused by source).
+fn refused_as_dropped(mut decode: DecodeCounters, trust: &TrustCounters) -> DecodeCounters {
+    decode.received += trust.messages_refused();
+    decode.refused_source += trust.messages_refused();
+    decode
+}
 
 /// What woke the loop.
 enum Input {
@@ -58,9 +64,12 @@ struct Runner {
     inbox: Inbox,
     outbox: Outbox,
     /// Whose commands and tokens count (`net::trust`); tags ticks and events.
-    trust: Trust,
-    cmds: Sub,
-    alive: Sub,
+    gate: Gate,
+    /// Commands the gate let through.
+    cmds: mpsc::Receiver<Sample>,
+    /// Agents' tokens the gate let through (bound or unbound).
+    alive: mpsc::UnboundedReceiver<Sample>,
+    _subscribers: (Subscriber<()>, Subscriber<()>),
     stop: watch::Receiver<bool>,
     hook: Option<TickHook>,
     dead: BTreeSet<AgentId>,
@@ -92,25 +101,39 @@ pub(super) async fn run(
         hook,
         stop,
     } = node;
-    let key = keys.alive_of_role(Role::Agent);
-    let alive = session
-        .liveliness()
-        .declare_subscriber(&key)
-        .history(true)
-        .await
-        .map_err(declare_err("the agents' liveliness subscriber", key))?;
-    let key = keys.all_agent_cmds();
-    let cmds = session
-        .declare_subscriber(&key)
-        .await
-        .map_err(declare_err("the command subscriber", key))?;
-    let trust = Trust::new(keys.clone()).map_err(|e| NodeError::Declare {
+    // Tokens bind keys and commands are checked in the callbacks, before
+    // the queues (net::trust::Gate): a flood of forgeries never reaches
+    // the loop, and a full command queue drops (counted) instead of
+    // blocking Zenoh's receive thread.
+    let gate = Gate::new(Trust::new(keys.clone()).map_err(|e| NodeError::Declare {
         what: "the world's session key",
         key: keys.alive(Role::World, 0),
         reason: e.to_string(),
-    })?;
+    })?);
+    let (alive_tx, alive) = mpsc::unbounded_channel();
+    let g = gate.clone();
+    let key = keys.alive_of_role(Role::Agent);
+    let alive_sub = session
+        .liveliness()
+        .declare_subscriber(&key)
+        .history(true)
+        .callback(move |s: Sample| {
+            if g.on_token(&s).is_some() {
+                let _ = alive_tx.send(s);
+            }
+        })
+        .await
+        .map_err(declare_err("the agents' liveliness subscriber", key))?;
+    let (cmd_tx, cmds) = mpsc::channel(net::trust::gate::INBOX_CAPACITY);
+    let g = gate.clone();
+    let key = keys.all_agent_cmds();
+    let cmd_sub = session
+        .declare_subscriber(&key)
+        .callback(move |s: Sample| g.admit(&s, &cmd_tx, Sample::clone))
+        .await
+        .map_err(declare_err("the command subscriber", key))?;
     // Declared last: an agent that sees it knows the world hears it.
-    let key = trust.token(Role::World, 0);
+    let key = gate.claim(Role::World, 0);
     let _token = session
         .liveliness()
         .declare_token(&key)
@@ -122,9 +145,10 @@ pub(super) async fn run(
         world,
         inbox: Inbox::new(keys.clone()),
         outbox: Outbox::new(session, &keys),
-        trust,
+        gate,
         cmds,
         alive,
+        _subscribers: (alive_sub, cmd_sub),
         stop: stop.0.subscribe(),
         hook,
         dead: BTreeSet::new(),
@@ -181,8 +205,8 @@ impl Runner {
         tokio::select! {
             biased;
             _ = stop.changed() => Input::Stop,
-            s = self.alive.recv_async() => s.map_or(Input::Closed, Input::Alive),
-            s = self.cmds.recv_async() => s.map_or(Input::Closed, Input::Cmd),
+            s = self.alive.recv() => s.map_or(Input::Closed, Input::Alive),
+            s = self.cmds.recv() => s.map_or(Input::Closed, Input::Cmd),
             () = sleep => Input::Timeout,
         }
     }
@@ -236,7 +260,7 @@ impl Runner {
             tracing::warn!(target: "baton::world", agent = id.0, "{text}");
             let time = self.world.time();
             self.outbox
-                .event(&world_event(time, EventKind::Note { text }), &self.trust)
+                .event(&world_event(time, EventKind::Note { text }), &self.gate)
                 .await;
             self.mark_dead(id, mode.targets()).await;
             self.never_seen.push(id);
@@ -330,33 +354,15 @@ impl Runner {
         }
     }
 
-    /// Decodes a command sample (counted by the inbox).
-    /// A command, if its owner's session sent it and it decodes.
+    /// Decodes a command sample the gate let through (counted by the inbox).
     fn receive(&mut self, s: &Sample) -> Option<super::Received> {
-        let key = s.key_expr().as_str();
         let encoding = s.encoding().to_string();
         let payload = s.payload().to_bytes();
-        let attachment = net::attachment_of(s);
-        if self
-            .trust
-            .check(key, &payload, attachment.as_deref())
-            .is_err()
-        {
-            self.inbox.decode.refuse(DropReason::RefusedSource);
-            return None;
-        }
-        self.inbox.command(key, &encoding, &payload)
+        (self.inbox).command(s.key_expr().as_str(), &encoding, &payload)
     }
 
     async fn on_alive(&mut self, s: &Sample, mode: ModeRef<'_>) {
         let appeared = s.kind() == SampleKind::Put;
-        if self
-            .trust
-            .on_token(s.key_expr().as_str(), appeared)
-            .is_none()
-        {
-            return;
-        }
         match self.inbox.liveliness(s.key_expr().as_str(), appeared) {
             Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
                 tracing::info!(target: "baton::world", agent = id.0, "agent {} is alive again", id.0);
@@ -393,17 +399,17 @@ impl Runner {
             ModeRef::Realtime(latest) => latest.forget(id),
         }
         let event = world_event(self.world.time(), EventKind::AgentLost { id });
-        self.outbox.event(&event, &self.trust).await;
+        self.outbox.event(&event, &self.gate).await;
     }
 
     async fn publish(&mut self, report: &TickReport) {
         let tick = world_tick(report, &self.world.counters().contacts);
-        self.outbox.tick(&tick, &self.trust).await;
+        self.outbox.tick(&tick, &self.gate).await;
         let fresh: Vec<_> = new_sightings(report, self.last.as_ref())
             .map(|d| detection_event(report.time, d))
             .collect();
         for event in &fresh {
-            self.outbox.event(event, &self.trust).await;
+            self.outbox.event(event, &self.gate).await;
         }
         if let Some(hook) = &mut self.hook {
             hook(report);
@@ -419,6 +425,7 @@ impl Runner {
             }
             Mode::Realtime(c, _) => (0, 0, 0, c.steps_skipped()),
         };
+        let trust = self.gate.counters();
         WorldRunSummary {
             ticks: self.world.tick(),
             end,
@@ -429,8 +436,8 @@ impl Runner {
             dead_agents: self.dead.iter().copied().collect(),
             lost: self.lost,
             never_seen: self.never_seen,
-            decode: self.inbox.decode,
-            trust: self.trust.counters(),
+            decode: refused_as_dropped(self.inbox.decode, &trust),
+            trust,
             commands: self.inbox.commands,
             publish_failures: self.outbox.failures,
             final_report: self.last.unwrap_or_else(|| self.world.snapshot()),

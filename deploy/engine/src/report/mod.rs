@@ -256,6 +256,10 @@ pub struct MessageCounters {
     pub world_tokens_refused: u64,
     pub host_refused_source: u64,
     pub host_tokens_refused: u64,
+    /// Trusted messages dropped at a full inbox (a flood from a part's
+    /// own session): the world's commands, the hosts' ticks and states.
+    pub world_inbox_full: u64,
+    pub host_inbox_full: u64,
 }
 
 /// The summary of a run.

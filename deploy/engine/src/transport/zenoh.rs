@@ -267,6 +267,7 @@ pub(crate) fn messages(
         monitor_dropped: monitor.dropped(),
         world_refused_source: world.decode.refused_source,
         world_tokens_refused: world.trust.tokens_refused,
+        world_inbox_full: world.trust.inbox_full,
         ..MessageCounters::default()
     };
     for h in hosts {
@@ -280,6 +281,7 @@ pub(crate) fn messages(
         m.host_deadline_waits += h.deadline_waits;
         m.host_refused_source += h.decode.refused_source;
         m.host_tokens_refused += h.trust.tokens_refused;
+        m.host_inbox_full += h.trust.inbox_full;
     }
     m
 }
