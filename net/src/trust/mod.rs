@@ -247,33 +247,17 @@ impl Trust {
         };
         let bound = self.owners.get(&(role, id)).copied();
         match (bound, appeared) {
-            (Some(b), true) if b.key == public => {
-                self.owners.insert(
-                    (role, id),
-                    Owner {
-                        key: public,
-                        live: true,
-                    },
-                );
-                Some((role, id))
-            }
-            (Some(b), false) if b.key == public => {
-                // Kept (marked gone) for what is still in flight; a new key
-                // may now take the part.
-                self.owners.insert(
-                    (role, id),
-                    Owner {
-                        key: public,
-                        live: false,
-                    },
-                );
+            // Its own token, appearing again or going: when gone, the key
+            // still speaks for what is in flight, and another may take it.
+            (Some(b), live) if b.key == public => {
+                self.owners.insert((role, id), Owner { key: public, live });
                 Some((role, id))
             }
             (Some(b), _) if b.live => {
                 self.refuse_token(key, "the part is bound to another key");
                 None
             }
-            // A token going that was never bound: nothing to act on.
+            // A token going that is not the bound one: nothing to act on.
             (_, false) => None,
             // Unbound, or its bound token is gone: this key takes it.
             (_, true) => {
@@ -284,13 +268,8 @@ impl Trust {
                     };
                     self.pairs.insert(public, pair);
                 }
-                self.owners.insert(
-                    (role, id),
-                    Owner {
-                        key: public,
-                        live: true,
-                    },
-                );
+                let live = true;
+                self.owners.insert((role, id), Owner { key: public, live });
                 Some((role, id))
             }
         }
