@@ -13,17 +13,22 @@
 //! not there yet), so the transition bends bₖ₋₁'s motion only as much as
 //! the new edges require: the paper's minimally invasive transition. The
 //! first graph is assembled with û = 0.
+//!
+//! Near the robot of a lost agent (it stands still) û is first turned
+//! round it ([`crate::detour`]).
 
 use crate::consensus::{ConsensusRule, ConsensusValue, Mode, Phase, Sequencer, Switch};
 use crate::constraints::{
     BarrierParams, Row, RowKind, collision_row, connectivity_row, ellipse_row, input_bound_rows,
     wall_row,
 };
+use crate::detour::{Side, around_stopped};
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, Plan, Polygon,
-    Pose, Segment, Vec2,
+    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, OnAgentLost,
+    Plan, PlanError, Polygon, Pose, Segment, Vec2,
 };
+use std::collections::BTreeSet;
 use std::sync::Arc;
 
 /// Everything an agent is configured with besides its plan.
@@ -44,6 +49,10 @@ pub struct BrainConfig {
     /// The finite-time bound computed with Δ still holds (the rows push
     /// harder than a barrier at Δ would).
     pub assembly_margin: f64,
+    /// What the plan does when an agent is lost: with
+    /// [`OnAgentLost::Drop`] the brain runs the plan without it
+    /// ([`AgentBrain::drop_agent`]).
+    pub on_agent_lost: OnAgentLost,
 }
 
 impl BrainConfig {
@@ -55,6 +64,7 @@ impl BrainConfig {
             walls: Vec::new(),
             ellipses: Vec::new(),
             assembly_margin: 2e-3,
+            on_agent_lost: OnAgentLost::Continue,
         }
     }
 
@@ -133,7 +143,12 @@ pub struct StepOutput {
 #[derive(Debug)]
 pub struct AgentBrain {
     id: AgentId,
+    /// The plan run: the one written, or it without the dropped agents.
     plan: Arc<Plan>,
+    /// The plan as written, which `plan` is rebuilt from.
+    written: Arc<Plan>,
+    /// Agents lost and dropped from the plan (`on_agent_lost = "drop"`).
+    dropped: BTreeSet<AgentId>,
     config: BrainConfig,
     sequencer: Sequencer,
     filter: SafetyFilter,
@@ -150,7 +165,9 @@ impl AgentBrain {
         filter.slack_penalty = config.slack_penalty;
         AgentBrain {
             id,
+            written: plan.clone(),
             plan,
+            dropped: BTreeSet::new(),
             config,
             sequencer,
             filter,
@@ -187,8 +204,46 @@ impl AgentBrain {
         self.filter.counters
     }
 
+    /// The plan being run (without the dropped agents, if any).
     pub fn plan(&self) -> &Plan {
         &self.plan
+    }
+
+    /// Agent `lost` is gone. Under `on_agent_lost = "drop"` the brain runs
+    /// the plan without it from now on ([`Plan::without`], built from the
+    /// plan as written and every agent dropped so far) and never counts
+    /// it as a neighbour again; returns whether it was dropped. Under the
+    /// other choices nothing changes (`Ok(false)`). If the plan cannot go
+    /// on without it, the plan is left as it was and the error says which
+    /// behavior and why (the world ends such a run).
+    pub fn drop_agent(&mut self, lost: AgentId) -> Result<bool, PlanError> {
+        if self.config.on_agent_lost != OnAgentLost::Drop || lost == self.id {
+            return Ok(false);
+        }
+        if self.dropped.contains(&lost) {
+            return Ok(true);
+        }
+        let mut dropped = self.dropped.clone();
+        dropped.insert(lost);
+        self.plan = Arc::new(self.written.without(&dropped)?);
+        self.dropped = dropped;
+        Ok(true)
+    }
+
+    /// Whether agent `id` was dropped from the plan.
+    pub fn has_dropped(&self, id: AgentId) -> bool {
+        self.dropped.contains(&id)
+    }
+
+    /// Joins a running team in `phase` (a restarted agent taking up where
+    /// its neighbours are, docs/deploy.md): the sequencer starts there with
+    /// a value of 0 and the behavior's clock at `time`. Only forward: a
+    /// brain already past `phase` stays where it is.
+    pub fn join_at(&mut self, phase: Phase, time: f64) {
+        if phase > self.sequencer.phase() {
+            self.sequencer = Sequencer::starting_at(self.config.consensus, self.plan.len(), phase);
+            self.behavior_started = time;
+        }
     }
 
     /// The behavior whose controller runs in `phase` ([`Plan::running_behavior`]).
@@ -267,8 +322,15 @@ impl AgentBrain {
             self.behavior_started = percept.time;
         }
 
-        // 2. Nominal control of the running behavior.
+        // 2. Nominal control of the running behavior, turned round the
+        // robots of lost agents (crate::detour: a stopped robot never
+        // moves out of the way).
         let ctx = context(percept.time - self.behavior_started);
+        let silent: Vec<NeighborState> = (percept.silent.iter())
+            .filter(|n| n.id != me && n.position.x.is_finite() && n.position.y.is_finite())
+            .filter(|n| states.iter().all(|s| s.id != n.id))
+            .copied()
+            .collect();
         let nominal = self
             .running_behavior(phase)
             .map(|b| b.nominal_control(&ctx))
@@ -296,10 +358,7 @@ impl AgentBrain {
                 None => unheard_required.push(j),
             }
         }
-        let silent = (percept.silent.iter())
-            .filter(|n| n.id != me && n.position.x.is_finite() && n.position.y.is_finite())
-            .filter(|n| states.iter().all(|s| s.id != n.id));
-        for n in states.iter().chain(silent) {
+        for n in states.iter().chain(&silent) {
             self.rows.push(collision_row(
                 x,
                 n.position,
@@ -350,8 +409,24 @@ impl AgentBrain {
                 .extend(input_bound_rows(u_max, p.input_polygon_sides));
         }
 
-        // 4. Filter.
-        let outcome = self.filter.filter(nominal, &self.rows);
+        // 4. Filter; near a stopped robot, both ways round it, keeping the
+        // one that moves the robot more (crate::detour).
+        let d_a = self.config.barrier.safety_distance;
+        let right = around_stopped(nominal, x, &silent, d_a, Side::Right);
+        let (nominal, outcome) = if right == nominal {
+            (nominal, self.filter.filter(nominal, &self.rows))
+        } else {
+            let left = around_stopped(nominal, x, &silent, d_a, Side::Left);
+            let mut other = self.filter.clone();
+            let by_left = other.filter(left, &self.rows);
+            let by_right = self.filter.filter(right, &self.rows);
+            if by_left.u.norm() > by_right.u.norm() + 1e-9 {
+                self.filter = other;
+                (left, by_left)
+            } else {
+                (right, by_right)
+            }
+        };
         StepOutput {
             command: outcome.u,
             shared: self.sequencer.shared(),

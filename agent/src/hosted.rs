@@ -67,7 +67,15 @@ pub struct HostedAgent {
     recent: BTreeMap<AgentId, AgentState>,
     /// Agents whose liveliness was lost: their robots are obstacles.
     lost: BTreeSet<AgentId>,
+    /// Lost agents whose token is back: obstacles still until a state of
+    /// theirs is heard (a collision row needs one or the other).
+    returning: BTreeSet<AgentId>,
     finished: bool,
+    /// Whether this agent is still to take up its team's phase: decided on
+    /// its first tick (`Some(true)` when that tick is not the run's first).
+    joining: Option<bool>,
+    /// The phase it joined its team in, until [`HostedAgent::take_joined`].
+    joined: Option<mission_kit::Phase>,
     last_tick: Option<u64>,
     /// The time of the last tick stepped: a neighbour's state from then is
     /// on time (the team at t − 1); an older one was delayed.
@@ -91,7 +99,10 @@ impl HostedAgent {
             held: Vec::new(),
             recent: BTreeMap::new(),
             lost: BTreeSet::new(),
+            returning: BTreeSet::new(),
             finished: false,
+            joining: None,
+            joined: None,
             last_tick: None,
             last_time: None,
         })
@@ -109,6 +120,12 @@ impl HostedAgent {
         self.radio.counters
     }
 
+    /// The phase this agent joined a running team in (a restarted agent,
+    /// once, on the step it heard its first neighbour), for the log.
+    pub fn take_joined(&mut self) -> Option<mission_kit::Phase> {
+        self.joined.take()
+    }
+
     /// Whether the last step reported the plan done.
     pub fn is_finished(&self) -> bool {
         self.finished
@@ -121,16 +138,26 @@ impl HostedAgent {
 
     /// Agent `id`'s liveliness was lost (its process or host is gone): from
     /// now on its robot, which the world holds still, is an obstacle taken
-    /// from the tick's poses ([`Percept::silent`]).
-    pub fn mark_lost(&mut self, id: AgentId) {
-        if id != self.id() {
-            self.lost.insert(id);
+    /// from the tick's poses ([`Percept::silent`]). Under `on_agent_lost =
+    /// "drop"` the brain also runs the plan without it
+    /// ([`AgentBrain::drop_agent`]); the error says why it cannot.
+    pub fn mark_lost(&mut self, id: AgentId) -> Result<bool, mission_kit::PlanError> {
+        if id == self.id() {
+            return Ok(false);
         }
+        self.lost.insert(id);
+        self.returning.remove(&id);
+        self.brain.drop_agent(id)
     }
 
-    /// Agent `id` is alive again: heard as a neighbour once more.
+    /// Agent `id` is alive again: a neighbour once more from the first
+    /// state of its heard (until then its robot stays an obstacle taken
+    /// from the tick, so it is never without a collision row), unless it
+    /// was dropped from the plan (then it stays an obstacle).
     pub fn mark_alive(&mut self, id: AgentId) {
-        self.lost.remove(&id);
+        if self.lost.contains(&id) && !self.brain.has_dropped(id) {
+            self.returning.insert(id);
+        }
     }
 
     /// A shared state heard on the network (one's own is ignored).
@@ -172,6 +199,9 @@ impl HostedAgent {
         self.table.expire(now);
         for (id, s) in &latest {
             self.recent.insert(*id, s.clone());
+            if self.returning.remove(id) {
+                self.lost.remove(id);
+            }
         }
         // A state the radio delayed past the previous tick is brought up to
         // it along the sender's velocity (its command), so the agent sees
@@ -203,6 +233,22 @@ impl HostedAgent {
             }
         }
         self.recent.retain(|_, s| now - s.time <= NEIGHBOR_HOLD);
+        // A dropped agent's process that came back is not in the plan any
+        // more: its robot is an obstacle (below), its states count for nothing.
+        neighbors.retain(|n| !self.brain.has_dropped(n.id));
+        // A brain that starts on a tick after the first joins a running
+        // team (a restarted agent): it takes up the earliest phase its
+        // neighbours are in, once it hears one.
+        if self.joining.is_none() {
+            self.joining = Some(t > 0);
+        }
+        if self.joining == Some(true)
+            && let Some(phase) = neighbors.iter().map(|n| n.consensus.phase).min()
+        {
+            self.brain.join_at(phase, now);
+            self.joining = Some(false);
+            self.joined = Some(self.brain.phase());
+        }
         let estimates: Vec<PositionEstimate> = self
             .table
             .estimates(now)
@@ -374,12 +420,22 @@ mod tests {
         let t0 = tick(0, [0.0, -0.4, 0.3], &[(1, 2)]);
         let rows = |o: &Outbox| o.telemetry.rows;
         let before = rows(&a.step(&t0, &t0.link_graph()).unwrap());
-        a.mark_lost(AgentId(3));
+        assert_eq!(a.mark_lost(AgentId(3)), Ok(false), "no drop under continue");
         let t1 = tick(1, [0.0, -0.4, 0.3], &[(1, 2)]);
         let lost = rows(&a.step(&t1, &t1.link_graph()).unwrap());
         assert_eq!(lost, before + 1, "one collision row for the lost robot");
+        // Its token back (a restarted process), nothing heard from it yet:
+        // still an obstacle, never a tick without a row for it.
         a.mark_alive(AgentId(3));
-        let t2 = tick(2, [0.0, -0.4, 0.3], &[(1, 2)]);
-        assert_eq!(rows(&a.step(&t2, &t2.link_graph()).unwrap()), before);
+        let t2 = tick(2, [0.0, -0.4, 0.3], &[(1, 2), (1, 3)]);
+        assert_eq!(rows(&a.step(&t2, &t2.link_graph()).unwrap()), before + 1);
+        // Its first state heard: a neighbour again, its row from its
+        // state; once out of range it is nobody's obstacle any more.
+        let mut c = agent(3);
+        a.hear(c.step(&t2, &t2.link_graph()).unwrap().state);
+        let t3 = tick(3, [0.0, -0.4, 0.3], &[(1, 2), (1, 3)]);
+        assert_eq!(rows(&a.step(&t3, &t3.link_graph()).unwrap()), before + 1);
+        let t9 = tick(9, [0.0, -0.4, 0.3], &[(1, 2)]);
+        assert_eq!(rows(&a.step(&t9, &t9.link_graph()).unwrap()), before);
     }
 }

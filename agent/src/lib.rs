@@ -26,7 +26,10 @@
 //!   the link graph, the paper's uniform delays and packet loss, and the
 //!   multi-hop estimate table for future neighbours.
 //! - [`brain`]: [`AgentBrain`], one agent's step: behaviors, sequencer,
-//!   rows and filter put together.
+//!   rows and filter put together; under `on_agent_lost = "drop"` the plan
+//!   without the agents lost.
+//! - [`detour`]: the nominal control turned round a lost agent's stopped
+//!   robot, which a collision row alone cannot get past.
 //! - [`hosted`]: [`HostedAgent`], the brain with its radio and estimate
 //!   table, turning one `WorldTick` into the messages it publishes; pure,
 //!   stepped by the Zenoh node and by the engine's in-process transport.
@@ -44,6 +47,7 @@ pub mod class_k;
 pub mod consensus;
 pub mod constraints;
 pub mod convert;
+pub mod detour;
 pub mod hosted;
 #[cfg(feature = "node")]
 pub mod node;

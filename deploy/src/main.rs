@@ -79,9 +79,12 @@ enum Command {
     /// stops waiting for it; the other agents keep it as an obstacle and
     /// drop it from their waits, its consensus values no longer arrive, so
     /// behaviors that need it do not complete and the world runs on until
-    /// --max-time (docs/deploy.md). A plan with `on_agent_lost = "abort"`
-    /// stops instead: no step after the loss, report `stopped:
-    /// agent_lost`, exit 1.
+    /// --max-time (docs/deploy.md). A plan with `on_agent_lost = "drop"`
+    /// goes on without it (every agent runs the plan without the lost one)
+    /// and finishes when the others have, unless a behavior cannot go on
+    /// without it; with `on_agent_lost = "abort"` it stops: no step after
+    /// the loss, report `stopped: agent_lost`, exit 1. A restarted agent
+    /// process rejoins in its neighbours' phase.
     World(world::WorldArgs),
     /// Host some of a scenario's agents in one process and run them with
     /// the world (`--connect` to its endpoint or its router's).

@@ -69,6 +69,26 @@ pub struct RunArgs {
     /// Rerun recording (Zenoh runs): by default saved to <scenario>.rrd.
     #[command(flatten)]
     pub record: RecordOpts,
+    /// Local transport: kill agent ID's process at SECONDS of simulated
+    /// time (repeatable), e.g. `--kill-agent 3@12.5`; the plan's
+    /// `on_agent_lost` decides what follows.
+    #[arg(long, value_name = "ID@SECONDS", value_parser = parse_kill)]
+    pub kill_agent: Vec<(mission_kit::AgentId, f64)>,
+    /// Local transport: start agent ID again at SECONDS, after its
+    /// --kill-agent (a new process that joins the running team).
+    #[arg(long, value_name = "ID@SECONDS", value_parser = parse_kill)]
+    pub restart_agent: Vec<(mission_kit::AgentId, f64)>,
+}
+
+/// `3@12.5` → (agent 3, 12.5 s).
+fn parse_kill(text: &str) -> Result<(mission_kit::AgentId, f64), String> {
+    let (id, at) = (text.split_once('@'))
+        .ok_or_else(|| format!("`{text}`: expected ID@SECONDS, e.g. 3@12.5"))?;
+    let id: u32 = (id.trim().parse())
+        .map_err(|_| format!("`{text}`: `{id}` is not an agent id (a whole number)"))?;
+    let at: f64 =
+        (at.trim().parse()).map_err(|_| format!("`{text}`: `{at}` is not a number of seconds"))?;
+    Ok((mission_kit::AgentId(id), at))
 }
 
 /// Runs `baton run`; returns the exit code (0 finished, 1 not finished or
@@ -94,6 +114,8 @@ pub fn main(args: RunArgs) -> ExitCode {
     options.max_time = args.max_time.unwrap_or(options.max_time);
     options.radio = radio;
     options.secure = args.secure.clone();
+    options.kills = args.kill_agent.clone();
+    options.restarts = args.restart_agent.clone();
     if args.realtime {
         options.clock = Clock::Realtime;
     }

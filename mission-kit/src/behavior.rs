@@ -10,7 +10,9 @@ use crate::facts::Facts;
 use crate::geometry::{Polygon, Vec2};
 use crate::graph::Graph;
 use crate::ids::AgentId;
+use std::collections::BTreeSet;
 use std::fmt;
+use std::sync::Arc;
 
 /// What agent `me` knows of one neighbour when it computes its control.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,5 +131,96 @@ pub trait Behavior: Send + Sync + fmt::Debug {
     /// by default.
     fn keeps(&self) -> &[Keep] {
         &[]
+    }
+
+    /// What this behavior becomes for the team without the agents in
+    /// `lost` (a plan with `on_agent_lost = "drop"`, docs/deploy.md). The
+    /// default, [`Without::SameLaw`], keeps the law and the completion test
+    /// and takes the lost agents' edges out of the required graph: right
+    /// for behaviors where each robot's part stands on its own (go to a
+    /// goal, hold, coverage). Behaviors built on an order or on roles
+    /// (a cycle, a leader, a shape) rebuild themselves or say why they
+    /// cannot go on.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        let _ = lost;
+        Without::SameLaw
+    }
+}
+
+/// The answer of [`Behavior::without`].
+#[derive(Clone, Debug)]
+pub enum Without {
+    /// The same law and completion test over the required graph without
+    /// the lost agents ([`without`] wraps the behavior so).
+    SameLaw,
+    /// A behavior of its own for the smaller team (e.g. a cycle closed
+    /// over the robots left, spaced 2π/(n − 1)).
+    Replaced(Arc<dyn Behavior>),
+    /// The behavior cannot run without them, and why (e.g. "the leader
+    /// agent 1 was lost").
+    Cannot(String),
+}
+
+/// `behavior` for the team without `lost` ([`Behavior::without`]): itself
+/// if none of `lost` is in its graph and it needs no rebuilding, a
+/// replacement, or why it cannot go on.
+pub fn without(
+    behavior: &Arc<dyn Behavior>,
+    lost: &BTreeSet<AgentId>,
+) -> Result<Arc<dyn Behavior>, String> {
+    match behavior.without(lost) {
+        Without::Replaced(b) => Ok(b),
+        Without::Cannot(why) => Err(why),
+        Without::SameLaw
+            if !lost
+                .iter()
+                .any(|&id| behavior.required_graph().contains_node(id)) =>
+        {
+            Ok(behavior.clone())
+        }
+        Without::SameLaw => Ok(Arc::new(SameLawWithout {
+            graph: behavior.required_graph().without(lost),
+            inner: behavior.clone(),
+        })),
+    }
+}
+
+/// A behavior's law over its graph without some agents ([`Without::SameLaw`]).
+#[derive(Debug)]
+struct SameLawWithout {
+    inner: Arc<dyn Behavior>,
+    graph: Graph,
+}
+
+impl Behavior for SameLawWithout {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+
+    fn required_graph(&self) -> &Graph {
+        &self.graph
+    }
+
+    fn nominal_control(&self, ctx: &BehaviorContext<'_>) -> Vec2 {
+        self.inner.nominal_control(ctx)
+    }
+
+    fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
+        self.inner.is_complete(ctx)
+    }
+
+    fn parameters(&self) -> Vec<Parameter> {
+        self.inner.parameters()
+    }
+
+    fn keeps(&self) -> &[Keep] {
+        self.inner.keeps()
+    }
+
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        match without(&self.inner, lost) {
+            Ok(b) => Without::Replaced(b),
+            Err(why) => Without::Cannot(why),
+        }
     }
 }

@@ -203,6 +203,18 @@ impl Graph {
         }
     }
 
+    /// The graph without the nodes in `gone` and every edge touching them
+    /// (a team that lost agents, `on_agent_lost = "drop"`).
+    pub fn without(&self, gone: &BTreeSet<AgentId>) -> Graph {
+        Graph {
+            nodes: self.nodes.difference(gone).copied().collect(),
+            edges: (self.edges.iter())
+                .filter(|e| !gone.iter().any(|&g| e.touches(g)))
+                .copied()
+                .collect(),
+        }
+    }
+
     /// Edges of `self` that `other` lacks (what a transition must build).
     pub fn edges_missing_from(&self, other: &Graph) -> Vec<Edge> {
         self.edges.difference(&other.edges).copied().collect()

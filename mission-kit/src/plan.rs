@@ -27,6 +27,14 @@ pub enum PlanError {
         name: String,
         agent: AgentId,
     },
+    #[error("behavior {index} ({name}) cannot go on without {lost}: {why}")]
+    CannotDrop {
+        index: usize,
+        name: String,
+        /// The lost agents, e.g. "agent 3" or "agents 3, 4".
+        lost: String,
+        why: String,
+    },
 }
 
 /// What the swarm does when an agent is lost mid-run (its process died or
@@ -37,9 +45,18 @@ pub enum PlanError {
 pub enum OnAgentLost {
     /// The world holds the lost robot still (an obstacle to the others)
     /// and runs on; behaviors that need the lost agent do not complete, so
-    /// the run usually ends at its time limit.
+    /// the run usually ends at its time limit, unless the agent comes back
+    /// (a restarted process rejoins where its neighbours are).
     #[default]
     Continue,
+    /// The lost agent leaves the team: the world holds its robot still (an
+    /// obstacle), and every agent runs the running and later behaviors
+    /// without it ([`Plan::without`]): its edges leave the required graphs,
+    /// cycles close over the robots left, a tree is re-joined around it.
+    /// The run finishes when every agent left has finished. Where a
+    /// behavior cannot go on without it (a formation's leader), the run
+    /// stops as with `Abort`, saying which behavior and why.
+    Drop,
     /// The world stops at once: no robot gets another command (every
     /// robot stands still from the tick the loss is noticed), and the run
     /// ends with `stopped: agent_lost`.
@@ -52,6 +69,7 @@ impl OnAgentLost {
         match self {
             OnAgentLost::Continue => "continue",
             OnAgentLost::Abort => "abort",
+            OnAgentLost::Drop => "drop",
         }
     }
 }
@@ -104,6 +122,37 @@ impl Plan {
     /// Behavior `k` (from 0), if the plan has one.
     pub fn behavior(&self, k: usize) -> Option<&Arc<dyn Behavior>> {
         self.behaviors.get(k)
+    }
+
+    /// The plan for the team without `lost` (`on_agent_lost = "drop"`):
+    /// every behavior rebuilt for the robots left
+    /// ([`crate::behavior::without`]; those already run too, which changes
+    /// nothing, and so the one still running while the next graph is
+    /// assembled is rebuilt as well). Computed from the plan as written with
+    /// every agent lost so far, so each agent arrives at the same plan
+    /// whatever its phase and whatever order it heard of the losses in.
+    pub fn without(&self, lost: &BTreeSet<AgentId>) -> Result<Plan, PlanError> {
+        let named = || {
+            let ids: Vec<String> = lost.iter().map(|a| a.0.to_string()).collect();
+            match ids.len() {
+                1 => format!("agent {}", ids[0]),
+                _ => format!("agents {}", ids.join(", ")),
+            }
+        };
+        let behaviors = (self.behaviors.iter().enumerate())
+            .map(|(index, b)| {
+                crate::behavior::without(b, lost).map_err(|why| PlanError::CannotDrop {
+                    index,
+                    name: b.name().to_string(),
+                    lost: named(),
+                    why,
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Plan {
+            team: self.team.difference(lost).copied().collect(),
+            behaviors,
+        })
     }
 
     /// 𝒢ₖ, or the empty graph past the end of the plan.

@@ -153,8 +153,28 @@ impl Engine {
                         a.mark_alive(id);
                     }
                 } else if self.alive.remove(&id) {
-                    for a in self.agents.values_mut() {
-                        a.mark_lost(id);
+                    let over = self.report.world_stopped;
+                    for (me, a) in self.agents.iter_mut() {
+                        match a.mark_lost(id) {
+                            // Once the world has stopped, parts leaving is
+                            // the run's end, not a loss to act on.
+                            _ if over => {}
+                            Ok(true) => tracing::warn!(
+                                target: "baton::agent",
+                                agent = me.0,
+                                "agent {}: runs the plan without agent {} (on_agent_lost = \"drop\")",
+                                me.0,
+                                id.0
+                            ),
+                            Ok(false) => {}
+                            Err(e) => tracing::warn!(
+                                target: "baton::agent",
+                                agent = me.0,
+                                "agent {}: cannot drop agent {}: {e}; the world ends the run",
+                                me.0,
+                                id.0
+                            ),
+                        }
                     }
                     self.on_agent_lost(id).await;
                 }
@@ -306,6 +326,17 @@ impl Engine {
             return;
         };
         let outbox = agent.step(&p.tick, &p.links);
+        if let Some(phase) = agent.take_joined() {
+            tracing::warn!(
+                target: "baton::agent",
+                agent = id.0,
+                tick = p.tick.tick,
+                "agent {}: joins its running team in {} (its neighbours' phase), at tick {}",
+                id.0,
+                agent.brain().plan().phase_label(phase).1,
+                p.tick.tick
+            );
+        }
         if at_deadline {
             self.report.deadline_waits += 1;
             self.report

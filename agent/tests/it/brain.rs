@@ -104,3 +104,77 @@ fn a_missing_edge_is_assembled_before_the_next_behavior_runs() {
     );
     assert_eq!(relaxed_or_braked, 0);
 }
+
+/// `on_agent_lost = "drop"` in the brain: robots 1 and 2 of a line
+/// 1-2-3 whose agent 3 is gone (its robot stands still, a silent obstacle).
+/// Under `continue` agent 2's assembly waits for 3 for ever; dropped, the
+/// plan without 3 needs only (1, 2), and the two finish it.
+#[test]
+fn a_dropped_agent_leaves_the_graph_its_neighbours_wait_for() {
+    let team: Vec<AgentId> = (1..=3).map(AgentId).collect();
+    let line: Arc<dyn Behavior> = Arc::new(Hold::new(Graph::from_pairs([(1, 2), (2, 3)]), 0.5));
+    let plan = Arc::new(Plan::new(team.clone(), vec![line]).unwrap());
+    let run = |on_agent_lost: mission_kit::OnAgentLost| {
+        let mut config =
+            BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 3 });
+        config.on_agent_lost = on_agent_lost;
+        let mut brains: Vec<AgentBrain> = (team[..2].iter())
+            .map(|&id| AgentBrain::new(id, plan.clone(), config.clone()))
+            .collect();
+        let dropped: Vec<bool> = (brains.iter_mut())
+            .map(|b| b.drop_agent(AgentId(3)).unwrap())
+            .collect();
+        let x = [Vec2::new(0.0, 0.0), Vec2::new(0.3, 0.0)];
+        let stopped = [mission_kit::NeighborState {
+            id: AgentId(3),
+            position: Vec2::new(0.6, 0.0),
+        }];
+        for tick in 0..500 {
+            let shared: Vec<_> = brains.iter().map(|b| b.shared()).collect();
+            for (i, brain) in brains.iter_mut().enumerate() {
+                let other = NeighborReport {
+                    id: team[1 - i],
+                    position: x[1 - i],
+                    consensus: shared[1 - i],
+                };
+                let out = brain.step(&Percept {
+                    time: tick as f64 * 0.02,
+                    pose: Pose {
+                        position: x[i],
+                        heading: 0.0,
+                    },
+                    neighbors: &[other],
+                    estimates: &[],
+                    silent: &stopped,
+                });
+                assert!(out.command.norm() <= 0.2 + 1e-9);
+            }
+        }
+        let finished = brains.iter().all(|b| b.phase().k >= 1);
+        (dropped, finished, brains[1].plan().required_graph(0))
+    };
+    let (dropped, finished, graph) = run(mission_kit::OnAgentLost::Continue);
+    assert_eq!(dropped, [false, false]);
+    assert!(!finished, "under continue agent 2 waits for agent 3");
+    assert_eq!(graph, Graph::from_pairs([(1, 2), (2, 3)]));
+    let (dropped, finished, graph) = run(mission_kit::OnAgentLost::Drop);
+    assert_eq!(dropped, [true, true]);
+    assert!(finished, "dropped, the two finish the plan");
+    assert_eq!(graph, Graph::from_pairs([(1, 2)]));
+}
+
+/// A brain that joins a running team takes up its phase with a value of 0
+/// and never goes back.
+#[test]
+fn a_joining_brain_takes_up_its_teams_phase_and_only_forward() {
+    let team: Vec<AgentId> = (1..=2).map(AgentId).collect();
+    let hold = |d| -> Arc<dyn Behavior> { Arc::new(Hold::new(Graph::from_pairs([(1, 2)]), d)) };
+    let plan = Arc::new(Plan::new(team, vec![hold(1.0), hold(1.0), hold(1.0)]).unwrap());
+    let config = BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 2 });
+    let mut b = AgentBrain::new(AgentId(2), plan, config);
+    let execute_1 = agent::consensus::Phase::new(1, Mode::Execute);
+    b.join_at(execute_1, 12.0);
+    assert_eq!((b.phase(), b.shared().value), (execute_1, 0.0));
+    b.join_at(agent::consensus::Phase::new(0, Mode::Execute), 13.0);
+    assert_eq!(b.phase(), execute_1);
+}

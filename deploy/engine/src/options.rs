@@ -58,6 +58,16 @@ pub struct RunOptions {
     /// every session links by mutual TLS with its part's certificate and
     /// enforces the access control (docs/security.md).
     pub secure: Option<std::path::PathBuf>,
+    /// Agents whose process stops at a simulated time (s), as if killed
+    /// (local transport only; over Zenoh, kill the process): from that
+    /// tick on the agent takes no step, the world holds its robot still
+    /// and every other agent and the books see it lost, and the plan's
+    /// `on_agent_lost` decides what follows (docs/deploy.md).
+    pub kills: Vec<(mission_kit::AgentId, f64)>,
+    /// Agents whose process starts again at a simulated time (s), after a
+    /// kill (local transport only): a new agent, knowing nothing but the
+    /// plan, that joins the running team (docs/deploy.md).
+    pub restarts: Vec<(mission_kit::AgentId, f64)>,
 }
 
 impl RunOptions {
@@ -76,6 +86,8 @@ impl RunOptions {
             recording: None,
             interrupt: Interrupt::never(),
             secure: None,
+            kills: Vec::new(),
+            restarts: Vec::new(),
         }
     }
 
@@ -108,6 +120,31 @@ impl RunOptions {
         }
         if self.secure.is_some() && self.transport != Transport::Zenoh {
             return bad("secure mode needs the zenoh transport (it secures Zenoh's links)".into());
+        }
+        let faults = [
+            ("--kill-agent", &self.kills),
+            ("--restart-agent", &self.restarts),
+        ];
+        for (flag, list) in faults {
+            if !list.is_empty() && self.transport != Transport::Local {
+                return bad(format!(
+                    "{flag} needs the local transport (over zenoh, kill or start the agent's process)"
+                ));
+            }
+            if let Some((id, at)) = list.iter().find(|(_, at)| !(at.is_finite() && *at >= 0.0)) {
+                return bad(format!(
+                    "{flag} {}@{at}: the time must be a non-negative number of seconds",
+                    id.0
+                ));
+            }
+        }
+        for &(id, at) in &self.restarts {
+            if !self.kills.iter().any(|&(k, killed)| k == id && killed < at) {
+                return bad(format!(
+                    "--restart-agent {}@{at}: agent {} is not killed before then (--kill-agent {}@SECONDS)",
+                    id.0, id.0, id.0
+                ));
+            }
         }
         if self.clock == Clock::Realtime && self.transport != Transport::Zenoh {
             return bad("real time needs the zenoh transport".into());

@@ -40,6 +40,8 @@ pub struct Scenario {
     pub plan: Arc<Plan>,
     /// The teams of the plan file, by name.
     pub teams: std::collections::BTreeMap<String, Vec<AgentId>>,
+    /// The agents' configuration; `config.on_agent_lost` is the plan's
+    /// `mission.on_agent_lost`, which the world and the books act on too.
     pub config: BrainConfig,
     /// Every robot and its starting pose, in id order.
     pub start: Vec<(AgentId, Pose)>,
@@ -57,8 +59,6 @@ pub struct Scenario {
     /// [`RunReport::switch_spreads`](crate::RunReport::switch_spreads)
     /// measures by).
     pub stage_teams: Vec<Vec<StageTeam>>,
-    /// What the world does when an agent is lost (`mission.on_agent_lost`).
-    pub on_agent_lost: mission_kit::OnAgentLost,
     /// SHA-256 of the plan file's text (hex): what every part of a swarm
     /// must agree on, and what a report names as its plan.
     pub plan_hash: String,
@@ -363,6 +363,7 @@ pub fn from_plan(
         reason,
     };
     let mut config = brain_config(&plan.framework, &plan.plan).map_err(invalid)?;
+    config.on_agent_lost = plan.on_agent_lost;
     let (w, h) = plan.arena.unwrap_or((10.0, 10.0));
     let mut arena = Arena::centered(w, h);
     let map = plan.map.clone().map(|m| {
@@ -385,7 +386,6 @@ pub fn from_plan(
         map,
         phases: plan.phases.clone(),
         stage_teams: plan.stage_teams.clone(),
-        on_agent_lost: plan.on_agent_lost,
         start: plan.start.poses(&plan.agents, seed),
         name: plan.name,
         seed,

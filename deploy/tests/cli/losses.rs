@@ -7,6 +7,15 @@
 //! 3 s lease for a cut link), exits 1 saying why, and its report says
 //! `stopped: agent_lost` with the lost agent and its tick; no collision.
 //!
+//! `on_agent_lost = "drop"`: agent 3 killed the same way, the four left
+//! close their pursuit's cycle, run the formation without it and finish;
+//! the world exits 0 and reports the loss.
+//!
+//! A restarted agent (the default, `continue`): agent 3 killed, a new
+//! agent 3 process joins the running swarm in its neighbours' phase, the
+//! world waits for it again and the five go on together into the
+//! formation.
+//!
 //! And the other parts: the world killed mid-run ends its agents, and a
 //! restarted swarm runs clean; a killed viz stops nothing.
 
@@ -34,17 +43,25 @@ fn agents_of(swarm: &str, endpoint: &str, label: &str) -> Vec<Part> {
         .collect()
 }
 
-#[test]
-fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
-    let dir = scratch("abort");
+/// robotarium-5's shipped plan with `on_agent_lost = "{choice}"`, written
+/// into `dir`.
+fn plan_on_agent_lost(dir: &std::path::Path, choice: &str) -> std::path::PathBuf {
     let shipped = std::fs::read_to_string(
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/robotarium-5.toml"),
     )
     .unwrap();
-    let plan_text = shipped.replacen("[mission]\n", "[mission]\non_agent_lost = \"abort\"\n", 1);
+    let line = format!("[mission]\non_agent_lost = \"{choice}\"\n");
+    let plan_text = shipped.replacen("[mission]\n", &line, 1);
     assert_ne!(plan_text, shipped, "the plan has a [mission] table");
-    let plan = dir.join("robotarium-5-abort.toml");
+    let plan = dir.join(format!("robotarium-5-{choice}.toml"));
     std::fs::write(&plan, plan_text).unwrap();
+    plan
+}
+
+#[test]
+fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
+    let dir = scratch("abort");
+    let plan = plan_on_agent_lost(&dir, "abort");
     let report = dir.join("world.json");
     let swarm = swarm("abort");
     let mut world = Part::spawn(
@@ -98,6 +115,135 @@ fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
         }
         let s = a.wait_exit(Duration::from_secs(30));
         assert_eq!(s.code(), Some(1), "{}: {s}\n{}", a.name, a.transcript());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `on_agent_lost = "drop"`: agent 3 killed past tick 300 (mid-pursuit);
+/// the four left finish the plan without it, no collision, exit 0.
+#[test]
+fn drop_goes_on_without_an_agent_killed_mid_pursuit() {
+    let dir = scratch("drop");
+    let plan = plan_on_agent_lost(&dir, "drop");
+    let report = dir.join("world.json");
+    let swarm = swarm("drop");
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &[
+            "world",
+            plan.to_str().unwrap(),
+            "--swarm",
+            &swarm,
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let mut agents = agents_of(&swarm, &endpoint, "");
+    world.wait_line("tick 300", Duration::from_secs(60));
+    agents[2].kill();
+    let status = world.wait_exit(Duration::from_secs(240));
+    assert!(status.success(), "world: {status}\n{}", world.transcript());
+    let r = read_report(&report);
+    assert_eq!(
+        (r["finished"].as_bool(), r["stopped"].as_str()),
+        (Some(true), Some("finished")),
+        "{r}"
+    );
+    assert_eq!(r["lost"][0]["id"], 3, "{r}");
+    assert_eq!(r["collision_ticks"], 0, "{r}");
+    assert_eq!(r["world"]["robot_robot"], 0, "{r}");
+    assert!(
+        (world.out.iter())
+            .any(|l| l.contains("execute 1 (formation-with-leader)") && l.contains("all 4 agents")),
+        "the four left run the formation:\n{}",
+        world.transcript()
+    );
+    for (k, a) in agents.iter_mut().enumerate() {
+        if k == 2 {
+            continue;
+        }
+        let s = a.wait_exit(Duration::from_secs(30));
+        assert!(s.success(), "{}: {s}\n{}", a.name, a.transcript());
+        assert!(
+            a.err
+                .iter()
+                .any(|l| l.contains("runs the plan without agent 3")),
+            "{}",
+            a.transcript()
+        );
+    }
+    eprintln!(
+        "drop: agent 3 killed at tick {}, the four finished at t = {} s",
+        r["lost"][0]["tick"], r["sim_time"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The default, `continue`: agent 3 killed past tick 300, then a new agent
+/// 3 process started on the same swarm. It takes the world's plan, joins
+/// its team in its neighbours' phase (it says so), the world waits for it
+/// again, and the five enter the formation together: every agent's
+/// consensus counted it. Whether the formation then finishes depends on
+/// where in the pursuit it started (docs/deploy.md): the run is bounded
+/// and no collision is allowed either way.
+#[test]
+fn a_restarted_agent_rejoins_the_running_swarm() {
+    let dir = scratch("rejoin");
+    let report = dir.join("world.json");
+    let swarm = swarm("rejoin");
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &[
+            "world",
+            "robotarium-5",
+            "--swarm",
+            &swarm,
+            "--max-time",
+            "120",
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let mut agents = agents_of(&swarm, &endpoint, "");
+    world.wait_line("tick 300", Duration::from_secs(60));
+    agents[2].kill();
+    world.wait_err_line("agent 3 lost", Duration::from_secs(20));
+    let args = [
+        "agent",
+        "--swarm",
+        &swarm,
+        "--id",
+        "3",
+        "--connect",
+        &endpoint,
+    ];
+    let mut again = Part::spawn(BATON, "agent 3 (restarted)", &args);
+    let joined = again.wait_err_line("joins its running team in", Duration::from_secs(30));
+    assert!(joined.contains("cyclic-pursuit"), "{joined}");
+    world.wait_err_line("agent 3 is alive again", Duration::from_secs(30));
+    let status = world.wait_exit(Duration::from_secs(240));
+    let r = read_report(&report);
+    assert_eq!(r["collision_ticks"], 0, "{r}");
+    assert_eq!(r["world"]["robot_robot"], 0, "{r}");
+    assert!(
+        (world.out.iter())
+            .any(|l| l.contains("execute 1 (formation-with-leader)") && l.contains("all 5 agents")),
+        "the five enter the formation:\n{}",
+        world.transcript()
+    );
+    eprintln!(
+        "rejoin: {joined}; the world ended with {status} at t = {} s, finished {}",
+        r["sim_time"], r["finished"]
+    );
+    again.wait_exit(Duration::from_secs(30));
+    for (k, a) in agents.iter_mut().enumerate() {
+        if k != 2 {
+            a.wait_exit(Duration::from_secs(30));
+        }
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

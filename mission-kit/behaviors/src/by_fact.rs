@@ -11,10 +11,11 @@
 //! All variants must need the same graph: the sequencer assembles 𝒢ₖ
 //! before anyone may have learned the fact, so 𝒢ₖ cannot depend on it.
 
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
-use std::collections::BTreeMap;
+use mission_kit::ids::AgentId;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -113,6 +114,26 @@ impl Behavior for ByFact {
             .next()
             .map(|b| b.parameters())
             .unwrap_or_default()
+    }
+
+    /// Every variant without them (one graph for all, as when built).
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !lost.iter().any(|&a| self.graph.contains_node(a)) {
+            return Without::SameLaw;
+        }
+        let mut variants = BTreeMap::new();
+        for (value, b) in &self.variants {
+            match mission_kit::behavior::without(b, lost) {
+                Ok(b) => variants.insert(value.clone(), b),
+                Err(why) => {
+                    return Without::Cannot(format!("when `{}` is {value}: {why}", self.fact));
+                }
+            };
+        }
+        match ByFact::new(self.fact.clone(), variants) {
+            Ok(b) => Without::Replaced(Arc::new(b)),
+            Err(e) => Without::Cannot(e.to_string()),
+        }
     }
 }
 

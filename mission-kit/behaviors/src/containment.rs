@@ -44,11 +44,13 @@
 //! team's hull ([`inside_convex_hull`](super::inside_convex_hull)).
 
 use super::control::{NotPositive, finite, positive, saturate};
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::{Vec2, cross};
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
+use std::collections::BTreeSet;
 use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a containment escort was refused.
@@ -209,6 +211,33 @@ impl Behavior for Containment {
             u += self.spacing_gain * self.radius * diff / 2.0 * tangential;
         }
         saturate(u, self.escort_speed)
+    }
+
+    /// The ring closed over the robots left (three at least), slots
+    /// 2π/(n − k) apart; the lead shortened to 0.9·r·cos(π/(n − k)) if it
+    /// is longer (the subject kept inside the smaller polygon with a
+    /// margin: the default r/2 is exactly on a triangle's edge).
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !self.ring.iter().any(|a| lost.contains(a)) {
+            return Without::SameLaw;
+        }
+        let left: Vec<AgentId> = (self.ring.iter())
+            .filter(|a| !lost.contains(a))
+            .copied()
+            .collect();
+        if left.len() < 3 {
+            return Without::Cannot(format!(
+                "a containment ring needs 3 robots, {} are left",
+                left.len()
+            ));
+        }
+        let limit = self.radius * (PI / left.len() as f64).cos();
+        Without::Replaced(Arc::new(Containment {
+            graph: Graph::cycle(&left),
+            ring: left,
+            lead: self.lead.min(0.9 * limit),
+            ..self.clone()
+        }))
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

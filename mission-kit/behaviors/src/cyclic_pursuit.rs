@@ -40,11 +40,13 @@
 //! about c is within `angle_tolerance` of 2π/n, and it has run for at least
 //! `min_time`.
 
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::{Vec2, cross};
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
+use std::collections::BTreeSet;
 use std::f64::consts::TAU;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a cyclic pursuit was refused.
@@ -168,6 +170,29 @@ impl Behavior for CyclicPursuit {
             u += self.pursuit_gain * (rotate(pn, -self.spacing()) - p);
         }
         u
+    }
+
+    /// The cycle closed over the robots left, spaced 2π/(n − k): agent i
+    /// chases the next one still there. Needs three.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !self.order.iter().any(|a| lost.contains(a)) {
+            return Without::SameLaw;
+        }
+        let left: Vec<AgentId> = (self.order.iter())
+            .filter(|a| !lost.contains(a))
+            .copied()
+            .collect();
+        if left.len() < 3 {
+            return Without::Cannot(format!(
+                "a cyclic pursuit needs 3 robots, {} are left",
+                left.len()
+            ));
+        }
+        Without::Replaced(Arc::new(CyclicPursuit {
+            graph: Graph::cycle(&left),
+            order: left,
+            ..self.clone()
+        }))
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

@@ -28,11 +28,12 @@
 //! neighbour j and |‖xᵢ − xⱼ‖ − dᵢⱼ| ≤ `distance_tolerance` for each; the
 //! leader also needs ‖x_ℓ − g‖ ≤ `goal_tolerance`.
 
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::{Edge, Graph};
 use mission_kit::ids::AgentId;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a formation was refused.
@@ -190,6 +191,27 @@ impl Behavior for FormationWithLeader {
             };
         }
         u
+    }
+
+    /// The same distances on the edges left (the shape may no longer be
+    /// rigid: the robots left still keep every distance they share). The
+    /// leader carries the goal: without it the formation cannot go on.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if lost.contains(&self.leader) {
+            return Without::Cannot(format!("its leader {} was lost", self.leader));
+        }
+        if !lost.iter().any(|&a| self.graph.contains_node(a)) {
+            return Without::SameLaw;
+        }
+        let graph = self.graph.without(lost);
+        Without::Replaced(Arc::new(FormationWithLeader {
+            distances: (self.distances.iter())
+                .filter(|(e, _)| graph.contains_edge(e))
+                .map(|(e, d)| (*e, *d))
+                .collect(),
+            graph,
+            ..self.clone()
+        }))
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

@@ -40,11 +40,12 @@
 //! d_s − `spacing_tolerance`. Agents not on the tree hold and are done.
 
 use super::control::{NotPositive, finite, go_to_point, positive, saturate, tie_break_direction};
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a leader-follower was refused.
@@ -235,6 +236,61 @@ impl Behavior for LeaderFollower {
             u += self.gain * (r - self.spacing) * dir;
         }
         saturate(u, self.max_speed)
+    }
+
+    /// The tree re-joined around each lost robot: its children follow its
+    /// parent instead (a lost leader's first child, by id, leads and its
+    /// other children follow that one), at the same spacing and speeds.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !lost.iter().any(|&a| self.tree.contains_node(a)) {
+            return Without::SameLaw;
+        }
+        // Parents after the losses: follow each chain up past lost robots.
+        let mut leader = self.leader;
+        let mut parent = self.parent.clone();
+        for &gone in lost.iter().filter(|&&a| self.tree.contains_node(a)) {
+            let children: Vec<AgentId> = (parent.iter())
+                .filter(|(_, p)| **p == gone)
+                .map(|(c, _)| *c)
+                .collect();
+            let up = if gone == leader {
+                let Some(&first) = children.first() else {
+                    return Without::Cannot("every robot of the tree was lost".into());
+                };
+                parent.remove(&first);
+                leader = first;
+                first
+            } else {
+                match parent.get(&gone) {
+                    Some(&p) => p,
+                    None => return Without::Cannot(format!("{gone} has no place in the tree")),
+                }
+            };
+            for c in children.into_iter().filter(|&c| c != up) {
+                parent.insert(c, up);
+            }
+            parent.remove(&gone);
+        }
+        let mut tree = Graph::empty([leader]);
+        for (&c, &p) in &parent {
+            tree.add_pair(c, p);
+        }
+        match LeaderFollower::new(
+            tree,
+            leader,
+            self.goal,
+            self.spacing,
+            self.leader_speed,
+            self.max_speed,
+        ) {
+            Ok(rebuilt) => Without::Replaced(Arc::new(LeaderFollower {
+                tree: rebuilt.tree,
+                leader,
+                parent: rebuilt.parent,
+                ..self.clone()
+            })),
+            Err(e) => Without::Cannot(e.to_string()),
+        }
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

@@ -76,6 +76,8 @@ mod task_allocation;
 pub(crate) mod testkit;
 #[cfg(test)]
 mod testsim;
+#[cfg(test)]
+mod without_tests;
 
 pub use building_pursuit::{
     AroundBuildingError, ClearingCircle, cyclic_pursuit_around, ring_order,

@@ -48,10 +48,12 @@
 
 use super::control::{NotPositive, positive, saturate};
 use super::offset_path::{ClosedPath, PathError};
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::{Polygon, Vec2};
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
+use std::collections::BTreeSet;
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a patrol was refused.
@@ -223,6 +225,24 @@ impl Behavior for PerimeterPatrol {
         let along = (feed_forward + self.along_gain * e_s).clamp(-self.max_speed, self.max_speed);
         let u = fade * along * here.tangent + self.normal_gain * (here.point - ctx.position);
         saturate(u, self.max_speed)
+    }
+
+    /// The robots left close up: each takes the next place in the file
+    /// (references one spacing apart, as planned), the file's graph a line
+    /// over them.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !self.members.iter().any(|a| lost.contains(a)) {
+            return Without::SameLaw;
+        }
+        let left: Vec<AgentId> = (self.members.iter())
+            .filter(|a| !lost.contains(a))
+            .copied()
+            .collect();
+        Without::Replaced(Arc::new(PerimeterPatrol {
+            graph: Graph::line(&left),
+            members: left,
+            ..self.clone()
+        }))
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

@@ -10,7 +10,7 @@
 //! own sensor or gossip), sᵢ = 1 and ûᵢ = 0, so "patrol the next building
 //! until the target is found" stops every team as the news spreads.
 
-use mission_kit::behavior::{Behavior, BehaviorContext, Keep, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Keep, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
@@ -166,6 +166,42 @@ impl Behavior for Stage {
 
     fn keeps(&self) -> &[Keep] {
         &self.keeps
+    }
+
+    /// Each team's behavior without its lost members; a team with nobody
+    /// left leaves the stage (a stage with no team left holds everyone).
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        if !lost
+            .iter()
+            .any(|&a| self.parts.iter().any(|p| p.members.contains(&a)))
+        {
+            return Without::SameLaw;
+        }
+        let mut parts = Vec::new();
+        for p in &self.parts {
+            let members: BTreeSet<AgentId> = p.members.difference(lost).copied().collect();
+            if members.is_empty() {
+                continue;
+            }
+            match mission_kit::behavior::without(&p.behavior, lost) {
+                Ok(behavior) => parts.push(TeamPart {
+                    team: p.team.clone(),
+                    members,
+                    behavior,
+                }),
+                Err(why) => return Without::Cannot(format!("team `{}`: {why}", p.team)),
+            }
+        }
+        let graph = parts.iter().fold(Graph::default(), |g, p| {
+            g.union(p.behavior.required_graph())
+        });
+        Without::Replaced(Arc::new(Stage {
+            name: self.name.clone(),
+            parts,
+            graph,
+            until: self.until.clone(),
+            keeps: self.keeps.clone(),
+        }))
     }
 }
 

@@ -41,7 +41,7 @@ pub struct MissionDoc {
     /// A map file (path relative to the plan file) whose buildings, base
     /// and safe zone the stages may name (see [`PointDoc`]).
     pub map: Option<Spanned<String>>,
-    /// `continue` (the default) or `abort`: what the world does when an
+    /// `continue` (the default), `drop` or `abort`: what the swarm does when an
     /// agent is lost mid-run ([`mission_kit::OnAgentLost`]).
     #[serde(default)]
     pub on_agent_lost: mission_kit::OnAgentLost,

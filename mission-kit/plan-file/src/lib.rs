@@ -6,7 +6,7 @@
 //! name = "two-teams"
 //! agents = [1, 2, 3, 4]
 //! arena = [4.0, 3.0]          # width, height (m), centred on the origin
-//! on_agent_lost = "continue"  # or "abort": stop every robot, end the run
+//! on_agent_lost = "continue"  # or "drop": go on without it; "abort": stop every robot
 //!
 //! [framework]                 # docs/design.md §3; every field optional
 //! delta = 0.6                 # Δ (m)

@@ -141,8 +141,9 @@ pub enum RunEnd {
     Stopped,
     /// The zenoh session closed under it.
     SessionClosed,
-    /// An agent was lost and the plan says `on_agent_lost = "abort"`: no
-    /// step was taken after the tick it was noticed at.
+    /// An agent was lost and the plan says `on_agent_lost = "abort"`, or
+    /// says `"drop"` and cannot go on without it: no step was taken after
+    /// the tick it was noticed at.
     AgentLost,
 }
 
@@ -174,6 +175,10 @@ pub struct WorldRunSummary {
     pub lost: Vec<LostAgent>,
     /// Agents whose token never showed up before tick 0.
     pub never_seen: Vec<AgentId>,
+    /// Under `on_agent_lost = "drop"`: why the plan could not go on
+    /// without the agents lost (then `end` is `AgentLost`).
+    #[serde(default)]
+    pub drop_refused: Option<String>,
     /// Command payloads received and dropped by reason.
     pub decode: DecodeCounters,
     /// Commands refused by source (also in `decode.refused_source`) by
@@ -223,6 +228,9 @@ pub struct WorldNode {
     session: zenoh::Session,
     options: NodeOptions,
     hook: Option<TickHook>,
+    /// The plan the agents run, for `on_agent_lost = "drop"`: whether it
+    /// can go on without the agents lost ([`WorldNode::with_plan`]).
+    plan: Option<Arc<mission_kit::Plan>>,
     stop: StopHandle,
 }
 
@@ -234,8 +242,19 @@ impl WorldNode {
             session,
             options,
             hook: None,
+            plan: None,
             stop: StopHandle(Arc::new(watch::channel(false).0)),
         }
+    }
+
+    /// The plan the agents run. Under `on_agent_lost = "drop"` the world
+    /// checks, for each loss, that the plan can go on without the agents
+    /// lost ([`mission_kit::Plan::without`]); if it cannot, the run ends as
+    /// under `abort`, with the reason in the summary (`drop_refused`).
+    /// Without a plan a drop is taken as possible.
+    pub fn with_plan(mut self, plan: Arc<mission_kit::Plan>) -> Self {
+        self.plan = Some(plan);
+        self
     }
 
     /// A handle that stops the run (before or during it).

@@ -76,6 +76,10 @@ struct Runner {
     lost: Vec<LostAgent>,
     /// The plan's reaction to a lost agent.
     on_agent_lost: mission_kit::OnAgentLost,
+    /// The plan, to check a drop against.
+    plan: Option<std::sync::Arc<mission_kit::Plan>>,
+    /// Why the plan cannot go on without the agents lost (drop refused).
+    drop_refused: Option<String>,
     never_seen: Vec<AgentId>,
     /// The report last published.
     last: Option<TickReport>,
@@ -99,6 +103,7 @@ pub(super) async fn run(
         session,
         options,
         hook,
+        plan,
         stop,
     } = node;
     // Tokens bind keys and commands are checked in the callbacks, before
@@ -154,6 +159,8 @@ pub(super) async fn run(
         dead: BTreeSet::new(),
         lost: Vec::new(),
         on_agent_lost: options.on_agent_lost,
+        plan,
+        drop_refused: None,
         never_seen: Vec::new(),
         last: None,
     };
@@ -223,10 +230,25 @@ impl Runner {
         }
     }
 
-    /// Whether an agent was lost and the plan says abort: then no further
-    /// step is taken (every robot stands still where it is).
+    /// Whether an agent was lost and the plan says abort, or says drop and
+    /// cannot go on without it: then no further step is taken (every robot
+    /// stands still where it is).
     fn aborted(&self) -> bool {
-        self.on_agent_lost == mission_kit::OnAgentLost::Abort && !self.lost.is_empty()
+        (self.on_agent_lost == mission_kit::OnAgentLost::Abort && !self.lost.is_empty())
+            || self.drop_refused.is_some()
+    }
+
+    /// Under `on_agent_lost = "drop"`: whether the plan goes on without
+    /// every agent lost so far; notes why not.
+    fn check_drop(&mut self) {
+        if self.on_agent_lost != mission_kit::OnAgentLost::Drop {
+            return;
+        }
+        let lost: BTreeSet<AgentId> = self.lost.iter().map(|l| l.id).collect();
+        if let Some(Err(e)) = self.plan.as_ref().map(|p| p.without(&lost)) {
+            tracing::warn!(target: "baton::world", "the plan cannot drop them: {e}");
+            self.drop_refused = Some(e.to_string());
+        }
     }
 
     /// Waits for every robot's token; marks the missing ones dead. Returns
@@ -364,8 +386,26 @@ impl Runner {
     async fn on_alive(&mut self, s: &Sample, mode: ModeRef<'_>) {
         let appeared = s.kind() == SampleKind::Put;
         match self.inbox.liveliness(s.key_expr().as_str(), appeared) {
+            Some(Liveness::Appeared(id))
+                if self.on_agent_lost == mission_kit::OnAgentLost::Drop
+                    && self.lost.iter().any(|l| l.id == id) =>
+            {
+                tracing::warn!(
+                    target: "baton::world",
+                    agent = id.0,
+                    "agent {} is back, but it was dropped from the plan \
+                     (on_agent_lost = \"drop\"): its robot stays still",
+                    id.0
+                );
+            }
             Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
-                tracing::info!(target: "baton::world", agent = id.0, "agent {} is alive again", id.0);
+                tracing::warn!(
+                    target: "baton::world",
+                    agent = id.0,
+                    "agent {} is alive again at tick {}: the world waits for it again",
+                    id.0,
+                    self.world.tick()
+                );
                 if let ModeRef::Lockstep(clock) = mode {
                     clock.mark_alive(id);
                 }
@@ -385,6 +425,7 @@ impl Runner {
                     id,
                     tick: self.world.tick(),
                 });
+                self.check_drop();
                 self.mark_dead(id, mode).await;
             }
             _ => {}
@@ -436,6 +477,7 @@ impl Runner {
             dead_agents: self.dead.iter().copied().collect(),
             lost: self.lost,
             never_seen: self.never_seen,
+            drop_refused: self.drop_refused,
             decode: refused_as_dropped(self.inbox.decode, &trust),
             trust,
             commands: self.inbox.commands,

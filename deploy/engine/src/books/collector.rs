@@ -47,6 +47,8 @@ pub struct Collector {
     latest_seq: BTreeMap<AgentId, u64>,
     /// Agents gone (liveliness lost): not waited for any more.
     lost: BTreeSet<AgentId>,
+    /// Whether a lost agent leaves the plan (`on_agent_lost = "drop"`).
+    drops: bool,
     /// The next tick whose phases are to be observed.
     next: u64,
     end: Option<u64>,
@@ -67,6 +69,7 @@ impl Collector {
             heard: BTreeMap::new(),
             latest_seq: BTreeMap::new(),
             lost: BTreeSet::new(),
+            drops: scenario.config.on_agent_lost == mission_kit::OnAgentLost::Drop,
             next: 0,
             end: None,
             contacts: WorldContacts::default(),
@@ -157,9 +160,24 @@ impl Collector {
 
     /// Agent `id` is gone (its liveliness token went): ticks are counted
     /// without it from now on, its phase stays the last one heard (so the
-    /// plan cannot count as finished).
+    /// plan cannot count as finished), unless the plan drops lost agents:
+    /// then the books follow the plan without it ([`Tracker::drop_agent`])
+    /// and the run is over when every agent left is past its plan.
     pub fn lost(&mut self, id: AgentId) {
         self.lost.insert(id);
+        if self.drops
+            && let Some(t) = &mut self.tracker
+        {
+            t.drop_agent(id);
+        }
+    }
+
+    /// Agent `id` is back (a restarted process): waited for again, unless
+    /// the plan dropped it.
+    pub fn alive(&mut self, id: AgentId) {
+        if !self.drops {
+            self.lost.remove(&id);
+        }
     }
 
     fn complete(&self, t: u64) -> bool {
@@ -189,9 +207,13 @@ impl Collector {
             );
             events.extend(tracker.events().iter().cloned());
             self.tracker = Some(tracker);
+            if self.drops {
+                for id in self.lost.clone() {
+                    self.tracker.as_mut().expect("set above").drop_agent(id);
+                }
+            }
             self.count_contacts(&r0);
         }
-        let plan_len = self.scenario.plan.len() as u32;
         while self.end.is_none() {
             let t = self.next;
             let (Some(now), Some(after)) = (self.reports.get(&t), self.reports.get(&(t + 1)))
@@ -220,7 +242,7 @@ impl Collector {
                 .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
             tracker.observe_filter(relaxed, braked);
             tracker.observe_positions(after.time, &x_after);
-            let done = tracker.phases().iter().all(|(_, p)| p.k >= plan_len);
+            let done = tracker.all_finished();
             self.count_contacts(&after);
             self.reports.remove(&t);
             self.next = t + 1;

@@ -11,7 +11,7 @@ use crate::scenario::Scenario;
 use agent::consensus::ConsensusRule;
 use agent::{AgentBrain, BarrierParams, ClassK};
 use mission_kit::{AgentId, Graph, Mode, Phase, Plan, Vec2};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Distances this far below Dₐ count as a collision (m): the Euler step
 /// holds u over dt, so the discrete barrier can dip a hair below zero.
@@ -23,7 +23,13 @@ pub const CONNECTIVITY_TOLERANCE: f64 = 1e-3;
 /// Bookkeeping of one run.
 #[derive(Debug)]
 pub struct Tracker {
+    /// The plan run: as written, or without the dropped agents.
     plan: std::sync::Arc<Plan>,
+    written: std::sync::Arc<Plan>,
+    /// Agents dropped from the plan (`on_agent_lost = "drop"`): their
+    /// phases no longer count (for team events and for the end), nor
+    /// their edges.
+    dropped: BTreeSet<AgentId>,
     ids: Vec<AgentId>,
     index: BTreeMap<AgentId, usize>,
     barrier: BarrierParams,
@@ -64,7 +70,9 @@ impl Tracker {
         let index = ids.iter().enumerate().map(|(i, &id)| (id, i)).collect();
         let n = ids.len();
         let mut t = Tracker {
+            written: plan.clone(),
             plan,
+            dropped: BTreeSet::new(),
             ids,
             index,
             barrier,
@@ -111,6 +119,38 @@ impl Tracker {
             .copied()
             .zip(self.phases.iter().copied())
             .collect()
+    }
+
+    /// Agent `id` left the plan (`on_agent_lost = "drop"`): the books go
+    /// on with the plan the agents run without it ([`Plan::without`]),
+    /// its phase is no longer waited for and the transitions still being
+    /// assembled no longer count its edges. A plan that cannot go on
+    /// without it is the world's to stop; the books keep the plan then.
+    pub fn drop_agent(&mut self, id: AgentId) {
+        if !self.index.contains_key(&id) || !self.dropped.insert(id) {
+            return;
+        }
+        if let Ok(plan) = self.written.without(&self.dropped) {
+            self.plan = std::sync::Arc::new(plan);
+        }
+        for t in self
+            .transitions
+            .iter_mut()
+            .filter(|t| t.assembled_at.is_none())
+        {
+            t.new_edges.retain(|e| e.a != id.0 && e.b != id.0);
+        }
+    }
+
+    /// Whether every agent still in the plan is past its end.
+    pub fn all_finished(&self) -> bool {
+        let len = self.plan.len() as u32;
+        (self.ids.iter().zip(&self.phases)).all(|(id, p)| self.dropped.contains(id) || p.k >= len)
+    }
+
+    /// Whether agent `i` (id order) is in the plan still.
+    fn counts(&self, i: usize) -> bool {
+        !self.dropped.contains(&self.ids[i])
     }
 
     /// Events recorded so far.
@@ -184,7 +224,7 @@ impl Tracker {
         positions: &[Vec2],
         phases: &[(AgentId, Phase)],
     ) -> Vec<TeamEvent> {
-        let n = self.ids.len();
+        let n = self.ids.len() - self.dropped.len();
         let before = self.phases.clone();
         let mut entered_now: BTreeMap<Phase, Vec<usize>> = BTreeMap::new();
         let mut listed: Vec<(usize, Phase)> = phases
@@ -193,7 +233,10 @@ impl Tracker {
             .collect();
         listed.sort_by_key(|&(i, _)| i);
         for (i, phase) in listed {
-            if phase != self.phases[i] {
+            // Phases only go forward (Algorithm 1): a restarted agent's
+            // first state, before it takes up its team's phase, is not a
+            // step back.
+            if phase > self.phases[i] {
                 self.phases[i] = phase;
                 self.entered[i].push((phase, time));
                 self.switches += 1;
@@ -202,8 +245,15 @@ impl Tracker {
         }
         let mut made = Vec::new();
         for (phase, agents) in entered_now {
-            let was = before.iter().filter(|&&p| p >= phase).count();
-            let now = self.phases.iter().filter(|&&p| p >= phase).count();
+            let at_or_past = |phases: &[Phase]| {
+                (phases.iter().enumerate())
+                    .filter(|&(i, &p)| self.counts(i) && p >= phase)
+                    .count()
+            };
+            let (was, now) = (at_or_past(&before), at_or_past(&self.phases));
+            if agents.iter().all(|&i| !self.counts(i)) {
+                continue;
+            }
             let (first, last) = (was == 0, now == n);
             if !(first || last) {
                 continue;
@@ -325,7 +375,7 @@ impl Tracker {
         let delta = self.barrier.delta;
         let mut violated = false;
         for (i, &phase) in self.phases.iter().enumerate() {
-            let Some(graph) = self.plan.running_graph(phase) else {
+            let Some(graph) = self.plan.running_graph(phase).filter(|_| self.counts(i)) else {
                 continue;
             };
             for j in graph.neighbors(self.ids[i]) {
@@ -340,7 +390,7 @@ impl Tracker {
         // Extra constraints (Section IV-B) of each agent's executing stage.
         let mut broken = false;
         for (i, &phase) in self.phases.iter().enumerate() {
-            if phase.mode != Mode::Execute {
+            if phase.mode != Mode::Execute || !self.counts(i) {
                 continue;
             }
             let Some(b) = self.plan.behavior(phase.k as usize) else {
@@ -429,7 +479,17 @@ impl Tracker {
     ) -> RunReport {
         let (dt, ticks) = clock;
         let timelines = self.timelines();
-        let unfinished = (!finished).then(|| describe_phases(&self.plan, &self.phases()));
+        let unfinished = (!finished).then(|| {
+            let left: Vec<(AgentId, Phase)> = (self.phases().into_iter())
+                .filter(|(id, _)| !self.dropped.contains(id))
+                .collect();
+            let mut where_ = describe_phases(&self.plan, &left);
+            if !self.dropped.is_empty() {
+                let ids: Vec<String> = self.dropped.iter().map(|a| a.0.to_string()).collect();
+                where_ += &format!(" (dropped: {})", ids.join(", "));
+            }
+            where_
+        });
         RunReport {
             provenance: provenance(scenario),
             transport: String::new(),
@@ -440,6 +500,7 @@ impl Tracker {
                 Stopped::MaxTime
             },
             lost: Vec::new(),
+            drop_refused: None,
             timelines,
             world: None,
             messages: None,

@@ -72,6 +72,8 @@ pub struct WorldEnd {
     pub report: RunReport,
     /// Agents lost during the run, with the tick they were lost at.
     pub lost: Vec<(AgentId, u64)>,
+    /// Under `on_agent_lost = "drop"`: why the plan could not go on.
+    pub drop_refused: Option<String>,
     /// The time limit the world ran under (s).
     pub max_time: f64,
 }
@@ -96,9 +98,12 @@ impl WorldEnd {
                 let lost: Vec<String> = (self.lost.iter())
                     .map(|(id, tick)| format!("agent {} was lost at tick {tick}", id.0))
                     .collect();
+                let why = match &self.drop_refused {
+                    Some(e) => format!("the plan says on_agent_lost = \"drop\" but {e}"),
+                    None => "the plan says on_agent_lost = \"abort\"".into(),
+                };
                 Err(PartError::Unfinished(format!(
-                    "aborted: {} and the plan says on_agent_lost = \"abort\"; \
-                     no robot moved after that tick",
+                    "aborted: {} and {why}; no robot moved after that tick",
                     lost.join(", ")
                 )))
             }
@@ -266,11 +271,12 @@ pub async fn run(
     let mut options = NodeOptions::lockstep()
         .with_startup_timeout(Duration::from_secs(5))
         .with_deadline(WORLD_DEADLINE)
-        .with_on_agent_lost(scenario.on_agent_lost);
+        .with_on_agent_lost(scenario.config.on_agent_lost);
     if clock == Clock::Realtime {
         options.clock = NodeOptions::realtime().clock;
     }
-    let mut node = WorldNode::new(world, keys.clone(), session.clone(), options);
+    let mut node = WorldNode::new(world, keys.clone(), session.clone(), options)
+        .with_plan(scenario.plan.clone());
     let t = tx;
     node.on_tick(move |r| {
         let _ = t.send(Input::Tick(r.clone()));
@@ -333,6 +339,7 @@ pub async fn run(
             time: tick as f64 * dt,
         })
         .collect();
+    report.drop_refused = summary.drop_refused.clone();
     say(&report.summary());
     if !lost.is_empty() {
         let list: Vec<String> = (lost.iter())
@@ -370,6 +377,7 @@ pub async fn run(
         stop,
         report,
         lost,
+        drop_refused: summary.drop_refused.clone(),
         max_time,
     })
 }

@@ -285,6 +285,10 @@ pub struct RunReport {
     /// Agents the world lost during the run (their liveliness token went:
     /// a process that died or a host cut off), in the order lost.
     pub lost: Vec<LostAgent>,
+    /// Under `on_agent_lost = "drop"`, why the plan could not go on
+    /// without the agents lost (the run then stopped: `agent_lost`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drop_refused: Option<String>,
     pub sim_time: f64,
     pub ticks: u64,
     pub wall_time: f64,

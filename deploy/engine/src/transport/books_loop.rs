@@ -36,6 +36,8 @@ pub enum Input<E> {
     /// An agent's liveliness token went: its states are no longer waited
     /// for (the books count on without it).
     Lost(AgentId),
+    /// An agent's token appeared (a restarted process, or the start).
+    Alive(AgentId),
     /// Whatever else the loop's owner listens to.
     Other(E),
 }
@@ -73,10 +75,11 @@ impl Monitor {
             .liveliness()
             .declare_subscriber(keys.alive_of_role(Role::Agent)))
         .callback(move |s| {
-            if s.kind() == SampleKind::Delete
-                && let Some(Topic::Alive(Role::Agent, id)) = parse.parse(s.key_expr().as_str())
-            {
-                let _ = t.send(Input::Lost(AgentId(id)));
+            if let Some(Topic::Alive(Role::Agent, id)) = parse.parse(s.key_expr().as_str()) {
+                let _ = t.send(match s.kind() {
+                    SampleKind::Delete => Input::Lost(AgentId(id)),
+                    SampleKind::Put => Input::Alive(AgentId(id)),
+                });
             }
         })
         .await
@@ -175,6 +178,7 @@ pub async fn keep_books<E>(
                 }
             }
             Input::Lost(id) => books.lost(id),
+            Input::Alive(id) => books.alive(id),
             Input::Other(e) => listener.other(e, stop),
         }
         let before = books.ticks();

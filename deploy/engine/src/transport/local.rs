@@ -20,15 +20,23 @@
 //! network: message counters, a Rerun recording, delays other than the
 //! radio model's. Deterministic: the same seed gives the same run, bit for
 //! bit.
+//!
+//! `RunOptions::kills` stops agents at a simulated time as a killed process
+//! would stop (the world node sees its token go within the tick): from that
+//! tick it takes no step, its robot gets no command (the world holds it
+//! still), the others and the books see it lost, and the plan's
+//! `on_agent_lost` decides the rest, as the world node does: `abort` ends
+//! the run before the next step, `drop` goes on without it unless the plan
+//! cannot ([`mission_kit::Plan::without`]).
 
 use crate::books::Collector;
 use crate::options::{RunError, RunOptions};
-use crate::report::{RunEvent, RunReport, Stopped};
+use crate::report::{LostAgent, RunEvent, RunReport, Stopped};
 use crate::scenario::Scenario;
 use agent::AgentBrain;
 use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent};
-use mission_kit::AgentId;
-use std::collections::BTreeMap;
+use mission_kit::{AgentId, OnAgentLost};
+use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
 use world::World;
 use world::node::inbox::world_command;
@@ -43,22 +51,78 @@ pub fn run(
     let wall = Instant::now();
     let mut world: World =
         (scenario.world(options.dt)).map_err(RunError::setup("the scenario's world"))?;
-    let mut agents = BTreeMap::new();
-    for &(id, _) in &scenario.start {
+    let new_agent = |id: AgentId| {
         let brain = AgentBrain::new(id, scenario.plan.clone(), scenario.config.clone());
-        let agent = HostedAgent::new(
+        HostedAgent::new(
             brain,
             options.radio,
             ESTIMATE_MAX_AGE,
             ESTIMATE_MAX_EXTRAPOLATION,
         )
-        .map_err(|e| RunError::Setup(format!("agent {}: {e}", id.0)))?;
-        agents.insert(id, agent);
+        .map_err(|e| RunError::Setup(format!("agent {}: {e}", id.0)))
+    };
+    let mut agents = BTreeMap::new();
+    for &(id, _) in &scenario.start {
+        agents.insert(id, new_agent(id)?);
     }
+    let at_tick = |list: &[(AgentId, f64)]| -> Vec<(u64, AgentId)> {
+        let mut ticks: Vec<_> = (list.iter())
+            .map(|&(id, at)| ((at / options.dt).round() as u64, id))
+            .collect();
+        ticks.sort();
+        ticks
+    };
+    let (kills, restarts) = (at_tick(&options.kills), at_tick(&options.restarts));
     let mut books = Collector::new(scenario);
     let mut report = world.snapshot();
     let max_ticks = options.max_ticks();
+    let mut lost: Vec<LostAgent> = Vec::new();
+    let mut stopped: Option<(Stopped, Option<String>)> = None;
     loop {
+        let now = world.tick();
+        for (_, id) in kills.iter().filter(|(at, _)| *at == now) {
+            if agents.remove(id).is_none() {
+                continue;
+            }
+            tracing::warn!(target: "baton::run", agent = id.0, "agent {} killed at tick {now}", id.0);
+            lost.push(LostAgent {
+                id: id.0,
+                tick: now,
+                time: now as f64 * options.dt,
+            });
+            for a in agents.values_mut() {
+                // The plan's check below says why a drop is refused.
+                let _ = a.mark_lost(*id);
+            }
+            books.lost(*id);
+            let gone: BTreeSet<AgentId> = lost.iter().map(|l| AgentId(l.id)).collect();
+            stopped = match scenario.config.on_agent_lost {
+                OnAgentLost::Abort => Some((Stopped::AgentLost, None)),
+                OnAgentLost::Drop => (scenario.plan.without(&gone).err())
+                    .map(|e| (Stopped::AgentLost, Some(e.to_string()))),
+                OnAgentLost::Continue => None,
+            }
+            .or(stopped);
+        }
+        for (_, id) in restarts.iter().filter(|(at, _)| *at == now) {
+            if agents.contains_key(id) {
+                continue;
+            }
+            tracing::warn!(target: "baton::run", agent = id.0, "agent {} restarted at tick {now}", id.0);
+            for a in agents.values_mut() {
+                a.mark_alive(*id);
+            }
+            books.alive(*id);
+            agents.insert(*id, new_agent(*id)?);
+        }
+        if stopped.is_some() {
+            // No step after the loss: the books take this tick's poses.
+            books.tick(report);
+            for e in books.advance() {
+                on_event(RunEvent::Team(&e));
+            }
+            break;
+        }
         let tick = world_tick(&report, &world.counters().contacts);
         let links = tick.link_graph();
         books.tick(report);
@@ -102,6 +166,11 @@ pub fn run(
     );
     if !report.finished && options.interrupt.is_set() {
         report.stopped = Stopped::Interrupted;
+    }
+    report.lost = lost;
+    if let Some((why, refused)) = stopped {
+        report.stopped = why;
+        report.drop_refused = refused;
     }
     Ok(report)
 }

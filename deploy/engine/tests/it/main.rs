@@ -16,6 +16,7 @@
 mod golden;
 mod keeps;
 mod local;
+mod losses;
 mod radio_faults;
 mod robotarium_5;
 mod secure;
