@@ -9,7 +9,8 @@
 //!
 //! `on_agent_lost = "drop"`: agent 3 killed the same way, the four left
 //! close their pursuit's cycle, run the formation without it and finish;
-//! the world exits 0 and reports the loss.
+//! the world exits 0 and reports the loss. The same on
+//! securing-a-building with its eight agents and agent 4 killed.
 //!
 //! A restarted agent (the default, `continue`): agent 3 killed, a new
 //! agent 3 process joins the running swarm in its neighbours' phase, the
@@ -26,7 +27,12 @@ use test_support::process::Part;
 /// `baton agent --id k` for robots 1 to 5 of `swarm`, taking the world's
 /// plan at `endpoint`; named `agent k{label}`.
 fn agents_of(swarm: &str, endpoint: &str, label: &str) -> Vec<Part> {
-    (1..=5u32)
+    agents_up_to(5, swarm, endpoint, label)
+}
+
+/// The same for robots 1 to `n`.
+fn agents_up_to(n: u32, swarm: &str, endpoint: &str, label: &str) -> Vec<Part> {
+    (1..=n)
         .map(|k| {
             let id = k.to_string();
             let args = [
@@ -46,14 +52,23 @@ fn agents_of(swarm: &str, endpoint: &str, label: &str) -> Vec<Part> {
 /// robotarium-5's shipped plan with `on_agent_lost = "{choice}"`, written
 /// into `dir`.
 fn plan_on_agent_lost(dir: &std::path::Path, choice: &str) -> std::path::PathBuf {
-    let shipped = std::fs::read_to_string(
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/robotarium-5.toml"),
-    )
-    .unwrap();
+    shipped_plan_on_agent_lost(dir, "robotarium-5", choice)
+}
+
+/// Shipped plan `name` with `on_agent_lost = "{choice}"`, written into
+/// `dir` (its map, if any, read from the shipped `missions/maps`).
+fn shipped_plan_on_agent_lost(
+    dir: &std::path::Path,
+    name: &str,
+    choice: &str,
+) -> std::path::PathBuf {
+    let missions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    let shipped = std::fs::read_to_string(missions.join(format!("{name}.toml"))).unwrap();
     let line = format!("[mission]\non_agent_lost = \"{choice}\"\n");
-    let plan_text = shipped.replacen("[mission]\n", &line, 1);
+    let maps = format!("map = \"{}/maps/", missions.display());
+    let plan_text = (shipped.replacen("[mission]\n", &line, 1)).replace("map = \"maps/", &maps);
     assert_ne!(plan_text, shipped, "the plan has a [mission] table");
-    let plan = dir.join(format!("robotarium-5-{choice}.toml"));
+    let plan = dir.join(format!("{name}-{choice}.toml"));
     std::fs::write(&plan, plan_text).unwrap();
     plan
 }
@@ -176,6 +191,54 @@ fn drop_goes_on_without_an_agent_killed_mid_pursuit() {
     }
     eprintln!(
         "drop: agent 3 killed at tick {}, the four finished at t = {} s",
+        r["lost"][0]["tick"], r["sim_time"]
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `on_agent_lost = "drop"` on the flagship: agent 4 (the north team's
+/// last) killed once the world is past 46 s (tick 2300, the north team
+/// ringing the door); the seven left finish the mission, exit 0, no
+/// collision (docs/losses.md: agent 4 killed anywhere from 44 to 100 s
+/// finishes in the local transport).
+#[test]
+fn drop_finishes_securing_a_building_without_a_killed_north_robot() {
+    let dir = scratch("drop-sab");
+    let plan = shipped_plan_on_agent_lost(&dir, "securing-a-building", "drop");
+    let report = dir.join("world.json");
+    let swarm = swarm("drop-sab");
+    let mut world = Part::spawn(
+        BATON,
+        "world",
+        &[
+            "world",
+            plan.to_str().unwrap(),
+            "--swarm",
+            &swarm,
+            "--report",
+            report.to_str().unwrap(),
+        ],
+    );
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let mut agents = agents_up_to(8, &swarm, &endpoint, "");
+    world.wait_line("tick 2300", Duration::from_secs(240));
+    agents[3].kill();
+    let status = world.wait_exit(Duration::from_secs(300));
+    assert!(status.success(), "world: {status}\n{}", world.transcript());
+    let r = read_report(&report);
+    assert_eq!(r["finished"], true, "{r}");
+    assert_eq!(r["lost"][0]["id"], 4, "{r}");
+    assert_eq!(r["collision_ticks"], 0, "{r}");
+    assert_eq!(r["world"]["robot_robot"], 0, "{r}");
+    assert_eq!(r["world"]["robot_wall"], 0, "{r}");
+    for (k, a) in agents.iter_mut().enumerate() {
+        if k != 3 {
+            let s = a.wait_exit(Duration::from_secs(30));
+            assert!(s.success(), "{}: {s}\n{}", a.name, a.transcript());
+        }
+    }
+    eprintln!(
+        "drop (securing-a-building): agent 4 killed at tick {}, the seven finished at t = {} s",
         r["lost"][0]["tick"], r["sim_time"]
     );
     let _ = std::fs::remove_dir_all(&dir);
