@@ -108,6 +108,12 @@ pub fn run(
             if agents.contains_key(id) {
                 continue;
             }
+            if scenario.config.on_agent_lost == OnAgentLost::Drop {
+                // As the world node: a dropped agent is not taken back,
+                // its robot stays still.
+                tracing::warn!(target: "baton::run", agent = id.0, "agent {} is back, but it was dropped from the plan: its robot stays still", id.0);
+                continue;
+            }
             tracing::warn!(target: "baton::run", agent = id.0, "agent {} restarted at tick {now}", id.0);
             for a in agents.values_mut() {
                 a.mark_alive(*id);

@@ -56,6 +56,9 @@ fn drop_robotarium_5_finishes_without_the_agent_killed_mid_pursuit() {
     assert_eq!((r.collision_ticks, contacts(&r)), (0, 0), "{}", summary(&r));
     assert_eq!(r.lost.len(), 1);
     assert_eq!((r.lost[0].id, r.lost[0].tick), (3, 927));
+    // A dropped agent started again is not taken back: the same run.
+    let again = run(&s, &[(3, 9.27)], &[(3, 12.0)]);
+    assert_eq!((again.ticks, again.min_distance), (r.ticks, r.min_distance));
     // The formation's team event counts the four left.
     let formation = (r.events.iter())
         .find(|e| e.k == 1 && e.mode == "execute")
