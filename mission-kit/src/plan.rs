@@ -50,12 +50,15 @@ pub enum OnAgentLost {
     #[default]
     Continue,
     /// The lost agent leaves the team: the world holds its robot still (an
-    /// obstacle), and every agent runs the running and later behaviors
-    /// without it ([`Plan::without`]): its edges leave the required graphs,
-    /// cycles close over the robots left, a tree is re-joined around it.
-    /// The run finishes when every agent left has finished. Where a
-    /// behavior cannot go on without it (a formation's leader), the run
-    /// stops as with `Abort`, saying which behavior and why.
+    /// obstacle), and every agent runs the plan without it
+    /// ([`Plan::without`]): its edges leave the required graphs, cycles
+    /// close over the robots left, a tree is re-joined around it. The run
+    /// finishes when every agent left has finished. Where a behavior of
+    /// the plan cannot go on without it (a formation's leader), the run
+    /// stops as with `Abort`, saying which behavior and why; every
+    /// behavior is checked, those already run too (the world does not
+    /// know how far each agent is), so the check errs on the side of
+    /// stopping.
     Drop,
     /// The world stops at once: no robot gets another command (every
     /// robot stands still from the tick the loss is noticed), and the run
