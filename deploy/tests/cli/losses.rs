@@ -73,25 +73,35 @@ fn shipped_plan_on_agent_lost(
     plan
 }
 
+/// `baton world PLAN --swarm S --report FILE [extra]`, and the endpoint it
+/// listens on.
+fn world_of(
+    plan: &std::path::Path,
+    swarm: &str,
+    report: &std::path::Path,
+    extra: &[&str],
+) -> (Part, String) {
+    let mut args = vec![
+        "world",
+        plan.to_str().unwrap(),
+        "--swarm",
+        swarm,
+        "--report",
+        report.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let mut world = Part::spawn(BATON, "world", &args);
+    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    (world, endpoint)
+}
+
 #[test]
 fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
     let dir = scratch("abort");
     let plan = plan_on_agent_lost(&dir, "abort");
     let report = dir.join("world.json");
     let swarm = swarm("abort");
-    let mut world = Part::spawn(
-        BATON,
-        "world",
-        &[
-            "world",
-            plan.to_str().unwrap(),
-            "--swarm",
-            &swarm,
-            "--report",
-            report.to_str().unwrap(),
-        ],
-    );
-    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let (mut world, endpoint) = world_of(&plan, &swarm, &report, &[]);
     let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     agents[2].kill();
@@ -142,19 +152,7 @@ fn drop_goes_on_without_an_agent_killed_mid_pursuit() {
     let plan = plan_on_agent_lost(&dir, "drop");
     let report = dir.join("world.json");
     let swarm = swarm("drop");
-    let mut world = Part::spawn(
-        BATON,
-        "world",
-        &[
-            "world",
-            plan.to_str().unwrap(),
-            "--swarm",
-            &swarm,
-            "--report",
-            report.to_str().unwrap(),
-        ],
-    );
-    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let (mut world, endpoint) = world_of(&plan, &swarm, &report, &[]);
     let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     agents[2].kill();
@@ -207,19 +205,7 @@ fn drop_finishes_securing_a_building_without_a_killed_north_robot() {
     let plan = shipped_plan_on_agent_lost(&dir, "securing-a-building", "drop");
     let report = dir.join("world.json");
     let swarm = swarm("drop-sab");
-    let mut world = Part::spawn(
-        BATON,
-        "world",
-        &[
-            "world",
-            plan.to_str().unwrap(),
-            "--swarm",
-            &swarm,
-            "--report",
-            report.to_str().unwrap(),
-        ],
-    );
-    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let (mut world, endpoint) = world_of(&plan, &swarm, &report, &[]);
     let mut agents = agents_up_to(8, &swarm, &endpoint, "");
     world.wait_line("tick 2300", Duration::from_secs(240));
     agents[3].kill();
@@ -256,21 +242,8 @@ fn a_restarted_agent_rejoins_the_running_swarm() {
     let dir = scratch("rejoin");
     let report = dir.join("world.json");
     let swarm = swarm("rejoin");
-    let mut world = Part::spawn(
-        BATON,
-        "world",
-        &[
-            "world",
-            "robotarium-5",
-            "--swarm",
-            &swarm,
-            "--max-time",
-            "120",
-            "--report",
-            report.to_str().unwrap(),
-        ],
-    );
-    let endpoint = world.wait_line("listening on", Duration::from_secs(20));
+    let plan = std::path::Path::new("robotarium-5");
+    let (mut world, endpoint) = world_of(plan, &swarm, &report, &["--max-time", "120"]);
     let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     agents[2].kill();
