@@ -11,7 +11,7 @@
 //! `tests/fixtures/` check this assembly and the solve.
 
 use crate::class_k::{ClassK, FiniteTimeAlpha};
-use crate::qp::{QpError, SparseQp, solve_sparse_qp_robust};
+use crate::qp::{QpError, SparseQp, polish_sparse, solve_sparse_qp_robust};
 use mission_kit::Vec2;
 
 /// A team QP under construction. Robots are indexed 0..N.
@@ -155,9 +155,11 @@ impl TeamQp {
     }
 
     /// Solves with Clarabel at oracle tolerances (falling back to its
-    /// defaults on badly scaled problems); one velocity per robot.
+    /// defaults on badly scaled problems), then polishes on the active set
+    /// as the per-robot path does ([`polish_sparse`]): a vertex optimum
+    /// comes back exact, not ~1e-6 inside it. One velocity per robot.
     pub fn solve(&self) -> Result<Vec<Vec2>, QpError> {
-        let x = solve_sparse_qp_robust(&self.qp)?;
+        let x = polish_sparse(&self.qp, &solve_sparse_qp_robust(&self.qp)?);
         Ok(x.chunks(2).map(|c| Vec2::new(c[0], c[1])).collect())
     }
 }
@@ -212,5 +214,69 @@ mod tests {
         let out = qp.solve().unwrap();
         assert!((out[0].x + out[1].x).abs() < 1e-8);
         assert!(out[0].x < 0.2 - 1e-3);
+    }
+
+    #[test]
+    fn an_input_bound_vertex_comes_back_exact() {
+        // Far apart (no pair row binds), nominal 0.5 m/s head-on, under the
+        // octagon bound of 0.2 m/s: the optimum is the octagon's vertex on
+        // the x axis, exactly ±0.2. Clarabel alone gives 0.19999837.
+        let x = [Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0)];
+        let v = [Vec2::new(0.5, 0.0), Vec2::new(-0.5, 0.0)];
+        let mut qp = TeamQp::new(&x, &v).unwrap();
+        qp.add_collision_pairs(0.17, &ClassK::Linear { gamma: 1.0 })
+            .add_input_bounds(0.2, 8);
+        let out = qp.solve().unwrap();
+        assert!((out[0] - Vec2::new(0.2, 0.0)).amax() < 1e-9, "{:?}", out[0]);
+        assert!(
+            (out[1] - Vec2::new(-0.2, 0.0)).amax() < 1e-9,
+            "{:?}",
+            out[1]
+        );
+    }
+
+    #[test]
+    fn a_bound_side_and_a_pair_row_active_together_come_back_exact() {
+        // Close and closing, nominal off the axis and above the bound: a
+        // bound side and the pair row are active at once. The exact answer
+        // is the projection computed by hand on that active set; the
+        // polished team QP must reach it to 1e-9.
+        let x = [Vec2::new(-0.1, 0.0), Vec2::new(0.1, 0.0)];
+        let v = [Vec2::new(0.4, 0.3), Vec2::new(-0.4, 0.3)];
+        let alpha = ClassK::Linear { gamma: 1.0 };
+        let mut qp = TeamQp::new(&x, &v).unwrap();
+        qp.add_collision_pairs(0.17, &alpha)
+            .add_input_bounds(0.2, 8);
+        let out = qp.solve().unwrap();
+        // KKT by hand: every row satisfied, and the answer is stationary
+        // for some λ ≥ 0 on the rows tight at it.
+        let p = qp.problem();
+        let mut lhs = vec![0.0; p.b.len()];
+        for &(r, c, a) in &p.a_entries {
+            lhs[r] += a * [out[0].x, out[0].y, out[1].x, out[1].y][c];
+        }
+        let tight: Vec<usize> = (0..p.b.len())
+            .filter(|&r| (lhs[r] - p.b[r]).abs() < 1e-9)
+            .collect();
+        assert!(tight.len() >= 2, "a vertex: {tight:?}");
+        for (r, (l, b)) in lhs.iter().zip(&p.b).enumerate() {
+            assert!(l - b <= 1e-12, "row {r} violated by {:e}", l - b);
+        }
+        // Stationarity: 2(v − v̂) + A_Tᵀλ = 0 with λ ≥ 0 on the tight rows,
+        // to 1e-9 (Clarabel's own answer misses it by ~1e-6).
+        let flat_out: Vec<f64> = out.iter().flat_map(|u| [u.x, u.y]).collect();
+        let flat_nom: Vec<f64> = v.iter().flat_map(|u| [u.x, u.y]).collect();
+        let mut a_t = nalgebra::DMatrix::<f64>::zeros(4, tight.len());
+        for &(r, c, a) in &p.a_entries {
+            if let Some(k) = tight.iter().position(|&t| t == r) {
+                a_t[(c, k)] += a;
+            }
+        }
+        let g =
+            nalgebra::DVector::from_iterator(4, (0..4).map(|c| -2.0 * (flat_out[c] - flat_nom[c])));
+        let lambda = a_t.clone().svd(true, true).solve(&g, 1e-14).unwrap();
+        let residual = (&a_t * &lambda - &g).amax();
+        assert!(residual < 1e-9, "stationarity residual {residual:e}");
+        assert!(lambda.iter().all(|&l| l >= -1e-9), "multipliers {lambda:?}");
     }
 }

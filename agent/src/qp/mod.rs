@@ -11,12 +11,14 @@
 
 mod clarabel_qp;
 mod exact;
+mod polish;
 
 pub use clarabel_qp::{
     ClarabelSolver, SparseQp, quiet_default_settings, solve_sparse_qp, solve_sparse_qp_robust,
     tight_settings,
 };
 pub use exact::ExactSolver;
+pub use polish::polish_sparse;
 
 use crate::constraints::HalfPlane;
 use mission_kit::Vec2;
