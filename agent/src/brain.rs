@@ -123,6 +123,9 @@ pub struct StepTelemetry {
     /// could be built for them.
     pub unheard_required: Vec<AgentId>,
     pub nominal: Vec2,
+    /// The running behavior's cell of this agent ([`Behavior::cell`]):
+    /// a Voronoi behavior's, as closed rings.
+    pub cell: Option<Vec<Vec<Vec2>>>,
 }
 
 /// The outputs of one step.
@@ -331,10 +334,11 @@ impl AgentBrain {
             .filter(|n| states.iter().all(|s| s.id != n.id))
             .copied()
             .collect();
-        let nominal = self
-            .running_behavior(phase)
+        let running = self.running_behavior(phase);
+        let nominal = running
             .map(|b| b.nominal_control(&ctx))
             .unwrap_or_else(Vec2::zeros);
+        let cell = running.and_then(|b| b.cell(&ctx));
 
         // 3. Rows.
         let p = &self.config.barrier;
@@ -440,6 +444,7 @@ impl AgentBrain {
                 status: outcome.status,
                 unheard_required,
                 nominal,
+                cell,
             },
         }
     }

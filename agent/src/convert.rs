@@ -85,6 +85,7 @@ pub fn telemetry_of(
         braked: counters.braked,
         nominal: step.nominal,
         unheard_required: step.unheard_required.clone(),
+        cell: step.cell.clone(),
         ..Telemetry::default()
     }
 }
@@ -115,6 +116,7 @@ mod tests {
             status: FilterStatus::Relaxed { max_slack: 0.5 },
             unheard_required: vec![AgentId(9)],
             nominal: Vec2::zeros(),
+            cell: None,
         };
         let t = telemetry_of(AgentId(1), 5, &step, &FilterCounters::default());
         assert_eq!(t.status, "relaxed");

@@ -145,6 +145,17 @@ pub trait Behavior: Send + Sync + fmt::Debug {
         let _ = lost;
         Without::SameLaw
     }
+
+    /// The region agent `ctx.me`'s law works over, when it has one: a
+    /// Voronoi behavior's cell (paper, Section V-A's coverage), as closed
+    /// rings (outer boundaries of its parts and boundaries of the holes in
+    /// it, each ring's last point joining its first). Agents publish it in
+    /// their telemetry and the Rerun bridge draws it under `swarm/voronoi`.
+    /// `None` by default.
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        let _ = ctx;
+        None
+    }
 }
 
 /// The answer of [`Behavior::without`].
@@ -215,6 +226,10 @@ impl Behavior for SameLawWithout {
 
     fn keeps(&self) -> &[Keep] {
         self.inner.keeps()
+    }
+
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        self.inner.cell(ctx)
     }
 
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {

@@ -10,7 +10,8 @@ Output:
      "static": [entity paths logged static],
      "ticks": {"<tick>": {"robots": [[x, y], ...], "labels": ["1", ...],
                           "available": [[[x, y], [x, y]], ...],
-                          "missing": [...]}},
+                          "missing": [...],
+                          "voronoi": [ring, ...], "voronoi_labels": ["6", ...]}},
      "transitions": [[tick, text], ...],   # events/transitions, sorted
      "detections": [[tick, text], ...]}
 Layers the script does not know are listed in "entities" only.
@@ -24,6 +25,7 @@ PER_TICK = {
     "/swarm/robots": {"Points2D:positions": "robots", "Points2D:labels": "labels"},
     "/swarm/links/available": {"LineStrips2D:strips": "available"},
     "/swarm/links/required_missing": {"LineStrips2D:strips": "missing"},
+    "/swarm/voronoi": {"LineStrips2D:strips": "voronoi", "LineStrips2D:labels": "voronoi_labels"},
 }
 TEXT = {"/events/transitions": "transitions", "/events/detections": "detections"}
 

@@ -22,7 +22,7 @@
 //! | `swarm/trails` | LineStrips2D | one strip per robot (last 10 s, a point per 0.1 s) |
 //! | `swarm/links/available` | LineStrips2D | world link graph: in range Δ and in sight |
 //! | `swarm/links/required_missing` | LineStrips2D | required by a running behavior, not available |
-//! | `swarm/voronoi` | LineStrips2D | one closed strip per Voronoi cell (from telemetry) |
+//! | `swarm/voronoi` | LineStrips2D | one closed strip per ring of each agent's Voronoi cell (from telemetry), labelled with its id |
 //! | `graph` | GraphNodes (static), GraphEdges | the topology view (edges = available links) |
 //! | `consensus/sigma`, `consensus/eta` | Scalars ×N | σᵢ while executing, ηᵢ while assembling (NaN otherwise: a gap) |
 //! | `control/norm` | Scalars ×N | ‖uᵢ‖ of the safe command |

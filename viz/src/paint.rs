@@ -64,7 +64,11 @@ pub struct Painter {
     next_trail_time: f64,
     positions: BTreeMap<AgentId, Vec2>,
     phases: BTreeMap<AgentId, PhaseView>,
-    cells: BTreeMap<AgentId, Polygon>,
+    /// The last cell each agent published (closed rings), while it runs
+    /// a behavior that has one.
+    cells: BTreeMap<AgentId, Vec<Polygon>>,
+    /// Whether the last frame drew any cell (to clear the layer once).
+    cells_drawn: bool,
     graph_edges: Option<BTreeSet<(AgentId, AgentId)>>,
     clock: Clock,
     pub counters: PaintCounters,
@@ -99,6 +103,7 @@ impl Painter {
             positions: BTreeMap::new(),
             phases: BTreeMap::new(),
             cells: BTreeMap::new(),
+            cells_drawn: false,
             graph_edges: None,
             clock: Clock::default(),
             counters: PaintCounters::default(),
@@ -222,8 +227,13 @@ impl Painter {
             );
         }
         for t in f.telemetry.values() {
-            if let Some(cell) = &t.cell {
-                self.cells.insert(t.id, cell.clone());
+            match &t.cell {
+                Some(cell) => {
+                    self.cells.insert(t.id, cell.clone());
+                }
+                None => {
+                    self.cells.remove(&t.id);
+                }
             }
         }
         let mut results = Vec::new();
@@ -250,11 +260,23 @@ impl Painter {
                 self.graph_edges = Some(links);
             }
         }
-        if f.telemetry.values().any(|t| t.cell.is_some()) {
-            let cells = LineStrips2D::new(self.cells.values().map(|c| closed(c)))
+        if !self.cells.is_empty() {
+            // One strip per ring, labelled with its agent's id.
+            let rings = || {
+                self.cells
+                    .iter()
+                    .flat_map(|(id, c)| c.iter().map(move |r| (id, r)))
+            };
+            let cells = LineStrips2D::new(rings().map(|(_, r)| closed(r)))
+                .with_labels(rings().map(|(id, _)| id.0.to_string()))
+                .with_show_labels(false)
                 .with_colors([VORONOI_COLOR])
                 .with_radii([LINK_WIDTH / 2.0]);
             results.push(self.rec.log(VORONOI, &cells));
+            self.cells_drawn = true;
+        } else if self.cells_drawn {
+            results.push(self.rec.log(VORONOI, &rerun::Clear::flat()));
+            self.cells_drawn = false;
         }
         results.extend(self.log_series(f));
         for r in results {

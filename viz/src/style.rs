@@ -18,7 +18,7 @@ pub const LINKS_AVAILABLE: &str = "swarm/links/available";
 /// One LineStrips2D entity: one strip per required edge the world's link
 /// graph does not have.
 pub const LINKS_MISSING: &str = "swarm/links/required_missing";
-/// One LineStrips2D entity: one closed strip per Voronoi cell.
+/// One LineStrips2D entity: one closed strip per ring of each Voronoi cell.
 pub const VORONOI: &str = "swarm/voronoi";
 /// GraphNodes (robots) and GraphEdges (available links).
 pub const GRAPH: &str = "graph";

@@ -350,3 +350,123 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Whether `p` lies inside the closed ring (even–odd rule).
+fn ring_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let mut inside = false;
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        if (a[1] > p[1]) != (b[1] > p[1])
+            && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The flagship's recording shows the searchers' Voronoi cells while they
+/// run coverage in RESCUE ("rescue: search the rooms", robots 6 and 7),
+/// read back with Rerun's reader: at every tick a cell is drawn, it is
+/// labelled 6 or 7, its rings hold its own robot and not the other
+/// searcher, and cells are drawn only between the searchers entering and
+/// leaving that stage.
+#[test]
+fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
+    let dir = scratch("sab");
+    let rrd = dir.join("s.rrd");
+    let mut run = Part::spawn(
+        BATON,
+        "baton run",
+        &[
+            "run",
+            "securing-a-building",
+            "--save",
+            rrd.to_str().unwrap(),
+        ],
+    );
+    let status = run.wait_exit(Duration::from_secs(600));
+    assert!(
+        status.success(),
+        "baton run: {status}\n{}",
+        run.transcript()
+    );
+    let d = dump(&rrd);
+    let entities = d["entities"].as_array().unwrap();
+    assert!(
+        entities.iter().any(|e| e == "/swarm/voronoi"),
+        "no swarm/voronoi: {entities:?}"
+    );
+
+    // The ticks each searcher executes the search stage in.
+    let transitions = d["transitions"].as_array().unwrap();
+    let window = |agent: &str| {
+        let of: Vec<(u64, &str)> = (transitions.iter())
+            .filter_map(|t| Some((t[0].as_u64()?, t[1].as_str()?)))
+            .filter(|(_, line)| line.starts_with(&format!("{agent} ")))
+            .collect();
+        let k = of
+            .iter()
+            .position(|(_, l)| l.contains("executes") && l.contains("rescue: search the rooms"))
+            .unwrap_or_else(|| panic!("{agent} never searches: {of:?}"));
+        (of[k].0, of.get(k + 1).map_or(u64::MAX, |n| n.0))
+    };
+    let windows = [("6", window("agent 6")), ("7", window("agent 7"))];
+    println!("search windows (ticks): {windows:?}");
+
+    let mut drawn = 0;
+    let mut ticks_with_cells = 0;
+    let mut first_last = (u64::MAX, 0);
+    for (tick, frame) in d["ticks"].as_object().unwrap() {
+        let Some(rings) = frame["voronoi"].as_array() else {
+            continue;
+        };
+        let t: u64 = tick.parse().unwrap();
+        ticks_with_cells += 1;
+        first_last = (first_last.0.min(t), first_last.1.max(t));
+        let labels = frame["voronoi_labels"].as_array().unwrap();
+        assert_eq!(labels.len(), rings.len(), "tick {t}");
+        let robots = points(&frame["robots"]);
+        let robot_labels = frame["labels"].as_array().unwrap();
+        let robot = |id: &str| robots[robot_labels.iter().position(|l| l == id).unwrap()];
+        for (id, (enter, leave)) in &windows {
+            let own: Vec<Vec<[f64; 2]>> = (rings.iter().zip(labels))
+                .filter(|(_, l)| l.as_str() == Some(id))
+                .map(|(r, _)| points(r))
+                .collect();
+            if own.is_empty() {
+                continue;
+            }
+            assert!(
+                *enter <= t && t <= *leave,
+                "tick {t}: agent {id}'s cell drawn outside its search ({enter}..{leave})"
+            );
+            let other = if *id == "6" { "7" } else { "6" };
+            let holds = |p: [f64; 2]| own.iter().filter(|r| ring_contains(r, p)).count() % 2 == 1;
+            assert!(
+                holds(robot(id)),
+                "tick {t}: robot {id} outside its cell {own:?}"
+            );
+            assert!(
+                !holds(robot(other)),
+                "tick {t}: robot {other} inside {id}'s cell"
+            );
+            drawn += 1;
+        }
+        for l in labels {
+            assert!(l == "6" || l == "7", "tick {t}: a cell of agent {l}");
+        }
+    }
+    println!(
+        "{ticks_with_cells} ticks with cells (ticks {} to {}), {drawn} cells checked",
+        first_last.0, first_last.1
+    );
+    // Drawn through the search: at least half its ticks have cells.
+    let (enter, leave) = windows[0].1;
+    assert!(
+        ticks_with_cells * 2 >= leave - enter,
+        "{ticks_with_cells} ticks with cells in a search of {} ticks",
+        leave - enter
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -103,6 +103,10 @@ impl Behavior for ByFact {
             .map_or(Vec2::zeros(), |b| b.nominal_control(ctx))
     }
 
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        self.chosen(ctx).and_then(|b| b.cell(ctx))
+    }
+
     /// The known value's variant's test; not done while the fact is unknown.
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         self.chosen(ctx).is_some_and(|b| b.is_complete(ctx))

@@ -148,6 +148,12 @@ impl Behavior for Coverage {
         if finite(u) { u } else { Vec2::zeros() }
     }
 
+    /// Agent `ctx.me`'s cell as it computes it from what it hears
+    /// ([`Coverage::local_cell`]), as rings ([`Cell::rings`]).
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        finite(ctx.position).then(|| self.local_cell(ctx).rings(&self.domain))
+    }
+
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         self.target(ctx)
             .is_some_and(|c| (c - ctx.position).norm() <= self.epsilon)

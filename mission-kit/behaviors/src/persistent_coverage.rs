@@ -89,6 +89,14 @@ impl Behavior for PersistentCoverage {
         }
     }
 
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        if self.is_beacon(ctx.me) {
+            self.beacons.cell(ctx)
+        } else {
+            self.others.cell(ctx)
+        }
+    }
+
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         if self.is_beacon(ctx.me) {
             self.beacons.is_complete(ctx)

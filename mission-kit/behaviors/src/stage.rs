@@ -150,6 +150,13 @@ impl Behavior for Stage {
         }
     }
 
+    fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
+        if self.ended_by_fact(ctx) {
+            return None;
+        }
+        self.part_of(ctx.me).and_then(|p| p.behavior.cell(ctx))
+    }
+
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         self.ended_by_fact(ctx)
             || self

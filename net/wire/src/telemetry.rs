@@ -28,7 +28,9 @@ pub const FILTER_STATUSES: [&str; 3] = ["exact", "relaxed", "braked"];
 ///   "relaxed": 4, "braked": 0,    # steps relaxed / braked since start
 ///   "nominal": [ux, uy],          # the behavior's u-hat, m/s
 ///   "unheard_required": [7],      # required neighbours not heard (may be absent)
-///   "cell": [[x, y], ...] or None # Voronoi cell, when the behavior has one
+///   "cell": [[[x, y], ...], ...] or None  # Voronoi cell as closed rings
+///                                       # (parts and holes), when the
+///                                       # behavior has one
 /// }
 /// ```
 ///
@@ -50,8 +52,10 @@ pub struct Telemetry {
     pub nominal: Vec2,
     #[serde(default)]
     pub unheard_required: Vec<AgentId>,
+    /// The running behavior's cell of this agent (`Behavior::cell`):
+    /// closed rings, each ring's last point joining its first.
     #[serde(default)]
-    pub cell: Option<Vec<Vec2>>,
+    pub cell: Option<Vec<Vec<Vec2>>>,
 }
 
 impl Default for Telemetry {
@@ -89,8 +93,10 @@ impl WireMessage for Telemetry {
             ("nominal", vec2_finite(&self.nominal)),
         ])
         .or_else(|| {
-            let i = cell.iter().position(|p| !vec2_finite(p))?;
-            Some(format!("cell[{i}]"))
+            cell.iter().enumerate().find_map(|(r, ring)| {
+                let i = ring.iter().position(|p| !vec2_finite(p))?;
+                Some(format!("cell[{r}][{i}]"))
+            })
         })
     }
 }
@@ -117,13 +123,20 @@ mod tests {
         };
         assert_eq!(Telemetry::decode(&t.encode()).as_ref(), Ok(&t));
         t.cell = Some(vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(0.0, 1.0),
+            vec![
+                Vec2::new(0.0, 0.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 1.0),
+            ],
+            vec![
+                Vec2::new(0.1, 0.1),
+                Vec2::new(0.2, 0.1),
+                Vec2::new(0.1, 0.2),
+            ],
         ]);
         assert_eq!(Telemetry::decode(&t.encode()).as_ref(), Ok(&t));
-        t.cell.as_mut().unwrap()[2].y = f64::NAN;
+        t.cell.as_mut().unwrap()[1][2].y = f64::NAN;
         let err = Telemetry::decode(&t.encode()).unwrap_err();
-        assert!(err.to_string().contains("`cell[2]`"), "{err}");
+        assert!(err.to_string().contains("`cell[1][2]`"), "{err}");
     }
 }

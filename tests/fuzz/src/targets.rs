@@ -175,11 +175,11 @@ fn telemetry() -> Vec<Telemetry> {
             rows: 7,
             active: vec!["collision(3)".into(), "connectivity(1)".into()],
             unheard_required: vec![AgentId(5)],
-            cell: Some(vec![
+            cell: Some(vec![vec![
                 Vec2::new(0.0, 0.0),
                 Vec2::new(1.0, 0.0),
                 Vec2::new(0.0, 1.0),
-            ]),
+            ]]),
             ..Telemetry::default()
         },
     ]

@@ -187,4 +187,48 @@ impl Cell {
         }
         out
     }
+
+    /// The cell's boundary ([`Cell::boundary`]) joined into closed rings:
+    /// one per part's outer boundary and one per hole inside it, in no set
+    /// orientation, each ring's last point joining its first (not
+    /// repeated). Segments meet where they end up to rounding: an end is
+    /// matched to the nearest free end within 1e-9 of the domain's size.
+    /// A chain that does not close (it should not happen) comes back open
+    /// rather than being dropped.
+    pub fn rings(&self, domain: &Domain) -> Vec<Vec<Vec2>> {
+        let mut segments: Vec<Segment> = self
+            .boundary(domain)
+            .into_iter()
+            .filter(|s| (s.b - s.a).norm() > 0.0)
+            .collect();
+        let (min, max) = domain.bounds();
+        let tolerance = 1e-9 * (1.0 + (max - min).norm());
+        let mut rings = Vec::new();
+        while let Some(first) = segments.pop() {
+            let mut ring = vec![first.a, first.b];
+            loop {
+                let end = *ring.last().expect("a ring has points");
+                if (end - ring[0]).norm() <= tolerance && ring.len() > 2 {
+                    ring.pop();
+                    break;
+                }
+                let next = segments
+                    .iter()
+                    .enumerate()
+                    .map(|(k, s)| (k, (s.a - end).norm().min((s.b - end).norm())))
+                    .filter(|&(_, d)| d <= tolerance)
+                    .min_by(|x, y| x.1.total_cmp(&y.1));
+                let Some((k, _)) = next else { break };
+                let s = segments.swap_remove(k);
+                let far = if (s.a - end).norm() <= (s.b - end).norm() {
+                    s.b
+                } else {
+                    s.a
+                };
+                ring.push(far);
+            }
+            rings.push(ring);
+        }
+        rings
+    }
 }

@@ -457,3 +457,82 @@ fn a_cell_from_the_sites_in_range_is_exact_when_its_radius_is_at_most_half_the_r
         "{exact_cases} {inexact_cases}"
     );
 }
+
+/// Whether `p` lies inside the closed ring (even–odd rule).
+fn ring_contains(ring: &[Vec2], p: Vec2) -> bool {
+    let mut inside = false;
+    for k in 0..ring.len() {
+        let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+fn ring_area(ring: &[Vec2]) -> f64 {
+    (0..ring.len())
+        .map(|k| {
+            let (a, b) = (ring[k], ring[(k + 1) % ring.len()]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        .abs()
+        / 2.0
+}
+
+#[test]
+fn two_robots_in_a_square_get_one_closed_ring_each() {
+    let d = square();
+    let x = [Vec2::new(1.0, 2.0), Vec2::new(3.0, 2.0)];
+    for (i, cell) in partition(&d, &x).iter().enumerate() {
+        let rings = cell.rings(&d);
+        assert_eq!(rings.len(), 1, "cell {i}: {rings:?}");
+        // Left half: (0,0) (2,0) (2,4) (0,4) in some order and direction.
+        assert_eq!(rings[0].len(), 4, "cell {i}: {rings:?}");
+        assert!((ring_area(&rings[0]) - cell.area()).abs() < 1e-12);
+        assert!(ring_contains(&rings[0], x[i]));
+        assert!(!ring_contains(&rings[0], x[1 - i]));
+    }
+}
+
+#[test]
+fn rings_of_random_partitions_enclose_their_robot_and_the_cell_area() {
+    // Non-convex domains with several robots: each cell's rings are closed
+    // (every segment used), the robot lies inside by the even–odd rule, and
+    // the rings' areas (outer minus holes) give the cell's area.
+    let mut rng = Rng::new(7);
+    for (name, d) in all_domains() {
+        for n in 1..8 {
+            let x: Vec<Vec2> = (0..n).map(|_| rng.in_domain(&d)).collect();
+            for (i, cell) in partition(&d, &x).iter().enumerate() {
+                let rings = cell.rings(&d);
+                let inside = rings.iter().filter(|r| ring_contains(r, x[i])).count();
+                assert_eq!(
+                    inside % 2,
+                    1,
+                    "{name}: robot {i} of {n}: inside {inside} rings"
+                );
+                // A ring inside another (odd depth) bounds a hole.
+                let area: f64 = rings
+                    .iter()
+                    .map(|r| {
+                        let depth = (rings.iter())
+                            .filter(|o| !std::ptr::eq(*o, r) && ring_contains(o, r[0]))
+                            .count();
+                        if depth % 2 == 0 {
+                            ring_area(r)
+                        } else {
+                            -ring_area(r)
+                        }
+                    })
+                    .sum();
+                assert!(
+                    (area - cell.area()).abs() < 1e-9,
+                    "{name}: {area} vs {}",
+                    cell.area()
+                );
+            }
+        }
+    }
+}

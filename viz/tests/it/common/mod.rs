@@ -224,11 +224,11 @@ impl Fake {
                         rows: 12,
                         active: vec!["input_bound".into()],
                         solve_ns: 800 + 10 * i as u64,
-                        cell: Some(
+                        cell: Some(vec![
                             [(-0.05, -0.05), (0.05, -0.05), (0.05, 0.05), (-0.05, 0.05)]
                                 .map(|(dx, dy)| c + Vec2::new(dx, dy))
                                 .to_vec(),
-                        ),
+                        ]),
                         ..Telemetry::default()
                     };
                     put_message(session, &self.keys.agent_telemetry(id), &telemetry)
