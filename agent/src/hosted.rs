@@ -8,17 +8,22 @@
 //!
 //! States are fed to the radio only once the tick after theirs is stepped:
 //! a state with `seq ≥ t` (a neighbour that already stepped tick t) waits,
-//! so the agent at tick t sees exactly the team at tick t − 1, as in the
-//! lockstep simulation. The radio receives a state at the sender's sim time
+//! so the agent at tick t hears exactly the team's states of tick t − 1, as
+//! in the lockstep simulation (and sees them moved to tick t, below). The radio receives a state at the sender's sim time
 //! and delivers at the tick's time against the tick's link graph, so range,
 //! delay and loss act in sim time.
 //!
-//! A state the radio delayed past the previous tick (seq < t − 1) is moved
-//! along the sender's velocity up to that tick's time (at most
-//! [`NEIGHBOR_HOLD`]), so the collision rows see where the neighbour is,
-//! not where it was: without it, U[0, 100 ms] delays with 20 % loss let
-//! securing-a-building robots dip below Dₐ (deploy/engine/tests/it/
-//! radio_faults.rs). On time (a perfect radio) nothing moves.
+//! Every delivered state is moved along the sender's velocity (the command
+//! it executes over the tick after its state) up to this tick's time (at
+//! most [`NEIGHBOR_HOLD`]), so the collision rows see where the neighbour
+//! is now, not where it was: with the state of tick t − 1 as it came, the
+//! sampled pair rows let securing-a-building robots dip 0.65 mm below Dₐ
+//! on a perfect radio (min 0.16935 m, Dₐ = 0.17 m, seeds 0..10), and with
+//! U[0, 100 ms] delays and 20 % loss further (deploy/engine/tests/it/
+//! radio_faults.rs). Moved to tick t the minimum is 0.17000 m (seeds
+//! 0..10; robotarium-5 0.1843 m): the discrete-time margin of the pair
+//! rows is then the ZOH step's own, h(t + dt) ≥ (1 − γ·dt)·h(t) for the
+//! linear α = γh (γ·dt = 0.2 here).
 //!
 //! A neighbour that is still linked but whose state was lost or is late
 //! this tick is taken from its last delivered state, extrapolated along its
@@ -77,9 +82,6 @@ pub struct HostedAgent {
     /// The phase it joined its team in, until [`HostedAgent::take_joined`].
     joined: Option<mission_kit::Phase>,
     last_tick: Option<u64>,
-    /// The time of the last tick stepped: a neighbour's state from then is
-    /// on time (the team at t − 1); an older one was delayed.
-    last_time: Option<f64>,
 }
 
 impl HostedAgent {
@@ -104,7 +106,6 @@ impl HostedAgent {
             joining: None,
             joined: None,
             last_tick: None,
-            last_time: None,
         })
     }
 
@@ -203,15 +204,13 @@ impl HostedAgent {
                 self.lost.remove(id);
             }
         }
-        // A state the radio delayed past the previous tick is brought up to
-        // it along the sender's velocity (its command), so the agent sees
-        // every neighbour as of t − 1, as with a perfect radio (where this
-        // moves nothing).
-        let on_time = self.last_time;
+        // Every state is brought up to this tick along the sender's
+        // velocity (its command, executed since): the agent sees every
+        // neighbour as of tick t (module docs).
         let mut neighbors: Vec<NeighborReport> = latest
             .values()
             .map(|s| {
-                let late = on_time.map_or(0.0, |t| (t - s.time).clamp(0.0, NEIGHBOR_HOLD));
+                let late = (now - s.time).clamp(0.0, NEIGHBOR_HOLD);
                 NeighborReport {
                     id: s.id,
                     position: s.pose.position + late * s.velocity,
@@ -275,7 +274,6 @@ impl HostedAgent {
         });
         self.finished = out.finished;
         self.last_tick = Some(t);
-        self.last_time = Some(now);
 
         let own = Sighting {
             id: me,

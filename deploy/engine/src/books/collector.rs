@@ -241,7 +241,7 @@ impl Collector {
                 .values()
                 .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
             tracker.observe_filter(relaxed, braked);
-            tracker.observe_positions(after.time, &x_after);
+            tracker.observe_positions(after.time, &x_after, Some(&after.links));
             let done = tracker.all_finished();
             self.count_contacts(&after);
             self.reports.remove(&t);

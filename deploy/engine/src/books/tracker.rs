@@ -4,8 +4,9 @@
 //! graph. [`Tracker::finish`] turns it all into a [`RunReport`].
 
 use crate::report::{
-    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters, Provenance,
-    REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent, TransitionReport,
+    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters,
+    OccludedEdge, Provenance, REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent,
+    TransitionReport,
 };
 use crate::scenario::Scenario;
 use agent::consensus::ConsensusRule;
@@ -43,6 +44,8 @@ pub struct Tracker {
     min_time: f64,
     collision_ticks: u64,
     violations: u64,
+    occluded: u64,
+    first_occluded: Option<OccludedEdge>,
     max_edge: f64,
     keep_violations: u64,
     max_keep_excess: f64,
@@ -85,6 +88,8 @@ impl Tracker {
             min_time: 0.0,
             collision_ticks: 0,
             violations: 0,
+            occluded: 0,
+            first_occluded: None,
             max_edge: 0.0,
             keep_violations: 0,
             max_keep_excess: f64::NEG_INFINITY,
@@ -108,7 +113,7 @@ impl Tracker {
             team: n,
         });
         t.open_transition(0, 0.0, positions);
-        t.observe_positions(0.0, positions);
+        t.observe_positions(0.0, positions, None);
         t
     }
 
@@ -339,7 +344,10 @@ impl Tracker {
         }
     }
 
-    pub fn observe_positions(&mut self, time: f64, positions: &[Vec2]) {
+    /// Books the positions reached at `time`; `links` is the world's link
+    /// graph there (range and line of sight), `None` where there is no
+    /// world (the kinematic transport: range only, no walls).
+    pub fn observe_positions(&mut self, time: f64, positions: &[Vec2], links: Option<&Graph>) {
         let n = self.ids.len();
         // Control effort ∫‖u‖² dt with the velocity the robot executed over
         // the last interval (after the world's clipping and contacts).
@@ -373,7 +381,10 @@ impl Tracker {
             self.collision_ticks += 1;
         }
         let delta = self.barrier.delta;
-        let mut violated = false;
+        // A required edge is broken when it is too long, or in range but
+        // cut by a wall (not in the world's link graph): either way the
+        // two agents cannot hear each other.
+        let (mut violated, mut occluded) = (false, false);
         for (i, &phase) in self.phases.iter().enumerate() {
             let Some(graph) = self.plan.running_graph(phase).filter(|_| self.counts(i)) else {
                 continue;
@@ -381,11 +392,26 @@ impl Tracker {
             for j in graph.neighbors(self.ids[i]) {
                 let d = (positions[i] - positions[self.index[&j]]).norm();
                 self.max_edge = self.max_edge.max(d);
-                violated |= d > delta + CONNECTIVITY_TOLERANCE;
+                let cut = d <= delta && links.is_some_and(|g| !g.has_pair(self.ids[i], j));
+                if cut && self.first_occluded.is_none() {
+                    self.first_occluded = Some(OccludedEdge {
+                        a: self.ids[i].0.min(j.0),
+                        b: self.ids[i].0.max(j.0),
+                        time,
+                        behavior: (self.plan.behavior(phase.k as usize))
+                            .map_or_else(String::new, |b| format!("{} ({})", phase.k, b.name())),
+                        distance: d,
+                    });
+                }
+                violated |= d > delta + CONNECTIVITY_TOLERANCE || cut;
+                occluded |= cut;
             }
         }
         if violated {
             self.violations += 1;
+        }
+        if occluded {
+            self.occluded += 1;
         }
         // Extra constraints (Section IV-B) of each agent's executing stage.
         let mut broken = false;
@@ -531,6 +557,8 @@ impl Tracker {
             collision_ticks: self.collision_ticks,
             collision_tolerance: COLLISION_TOLERANCE,
             connectivity_violations: self.violations,
+            occluded_required_edges: self.occluded,
+            first_occluded_edge: self.first_occluded,
             connectivity_tolerance: CONNECTIVITY_TOLERANCE,
             max_required_edge: self.max_edge,
             keep_violations: self.keep_violations,

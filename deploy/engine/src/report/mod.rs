@@ -206,6 +206,18 @@ pub struct AgentTimeline {
     pub behaviors: Vec<BehaviorSpan>,
 }
 
+/// The first required edge seen in range but cut by a wall: which pair,
+/// when, and in which behavior (so a plan's author can find the corner).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OccludedEdge {
+    pub a: u32,
+    pub b: u32,
+    pub time: f64,
+    pub behavior: String,
+    /// Centre-to-centre distance then (m, within Δ).
+    pub distance: f64,
+}
+
 /// Contacts the rapier world saw up to the run's last tick (Zenoh runs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct WorldContacts {
@@ -310,6 +322,10 @@ pub struct RunReport {
     /// Ticks with an edge of a running behavior's graph longer than
     /// Δ + `connectivity_tolerance`, and the longest such edge seen (m).
     pub connectivity_violations: u64,
+    /// Of those, ticks with a required edge in range but cut by a wall
+    /// (not in the world's link graph; 0 without a world).
+    pub occluded_required_edges: u64,
+    pub first_occluded_edge: Option<OccludedEdge>,
     pub connectivity_tolerance: f64,
     pub max_required_edge: f64,
     /// Ticks with an extra constraint (Section IV-B: a `keep` of an
@@ -433,9 +449,19 @@ impl RunReport {
         }
         let _ = writeln!(
             s,
-            "connectivity violations while executing: {} ticks (longest required edge {:.5} m, Delta = {} m)",
-            self.connectivity_violations, self.max_required_edge, self.delta
+            "connectivity violations while executing: {} ticks, {} of them with a required edge cut by a wall (longest required edge {:.5} m, Delta = {} m)",
+            self.connectivity_violations,
+            self.occluded_required_edges,
+            self.max_required_edge,
+            self.delta
         );
+        if let Some(e) = &self.first_occluded_edge {
+            let _ = writeln!(
+                s,
+                "  first cut by a wall: edge ({}, {}) at {:.2} s in {} ({:.3} m apart)",
+                e.a, e.b, e.time, e.behavior, e.distance
+            );
+        }
         if let Some(excess) = self.max_keep_excess {
             let _ = writeln!(
                 s,

@@ -163,7 +163,7 @@ pub fn run(
             *xi += dt * ui;
         }
         tick += 1;
-        tracker.observe_positions(tick as f64 * dt, &x);
+        tracker.observe_positions(tick as f64 * dt, &x, None);
         on_event(RunEvent::Progress {
             time: tick as f64 * dt,
         });

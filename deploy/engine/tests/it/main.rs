@@ -17,6 +17,7 @@ mod golden;
 mod keeps;
 mod local;
 mod losses;
+mod occlusion;
 mod radio_faults;
 mod robotarium_5;
 mod secure;
