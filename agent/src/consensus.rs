@@ -28,6 +28,7 @@
 
 use mission_kit::{AgentId, Graph};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
 
 /// The phase types live in the vocabulary (one type for the sequencer,
 /// the wire and the books); re-exported here where Algorithm 1 uses them.
@@ -169,11 +170,33 @@ impl Sequencer {
 }
 
 /// The largest value any agent's averaging update settles at when one agent
-/// is stuck at s = 0 and all others have s = 1, over every choice of the
-/// stuck agent: the fixed point of vᵢ = (Σⱼ vⱼ + 1)/(dᵢ + 1), v_z = 0.
-/// More stuck agents only lower the values, so this is the worst case.
-/// Returns 0 for graphs with fewer than two nodes.
+/// is stuck at s = 0 and all others of its connected component have s = 1,
+/// over every choice of the stuck agent: the fixed point of
+/// vᵢ = (Σⱼ vⱼ + 1)/(dᵢ + 1), v_z = 0, on z's component. More stuck agents
+/// only lower the values, so this is the worst case. Returns 0 for graphs
+/// whose components all have fewer than two nodes.
+///
+/// Per component, because no value crosses from one component to another:
+/// on the whole graph a component without the stuck agent settles at
+/// exactly 1, so the threshold would be 1 and `v > v̄` would never pass (the
+/// deadlock of Algorithm 1 on a disconnected 𝒢ₖ: two teams, as in every
+/// securing-a-building stage). With the threshold above every component's
+/// own fixed point, each component switches when all of *its* agents are
+/// done, which is what the min-plus rule does too (its count is at most the
+/// hop distance to the nearest stuck agent, within the component).
 pub fn stuck_agent_fixed_point(graph: &Graph) -> f64 {
+    graph
+        .components()
+        .iter()
+        .map(|c| {
+            let others: BTreeSet<AgentId> = graph.nodes().filter(|n| !c.contains(n)).collect();
+            connected_fixed_point(&graph.without(&others))
+        })
+        .fold(0.0, f64::max)
+}
+
+/// [`stuck_agent_fixed_point`] of a connected graph.
+fn connected_fixed_point(graph: &Graph) -> f64 {
     let ids: Vec<AgentId> = graph.nodes().collect();
     let n = ids.len();
     if n < 2 {

@@ -19,6 +19,7 @@ mod options;
 mod parts;
 mod router;
 mod run;
+mod sweep;
 mod viz;
 mod world;
 

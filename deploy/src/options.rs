@@ -113,6 +113,11 @@ pub struct ScenarioOpts {
     /// Seed of the scenario's random start (must match across parts).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Change a plan field before the run, e.g. `--set framework.gamma=1.0`
+    /// or `--set stage.3.teams.all.speed=0.1` (repeatable; the edited plan
+    /// is the one hashed and served, so every part needs the same).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<engine::PlanSet>,
     /// The swarm's name (default: the scenario's name; must match across
     /// parts).
     #[arg(long, value_name = "NAME")]
@@ -123,7 +128,8 @@ impl ScenarioOpts {
     /// The scenario and its swarm's keys, or a set-up error listing the
     /// known scenarios.
     pub fn build(&self) -> Result<(Scenario, Keys), PartError> {
-        let scenario = build_scenario(&self.scenario, self.seed).map_err(PartError::Setup)?;
+        let scenario =
+            build_scenario(&self.scenario, self.seed, &self.set).map_err(PartError::Setup)?;
         let keys = swarm_keys(&scenario, self.swarm.as_deref())?;
         Ok((scenario, keys))
     }
@@ -141,6 +147,11 @@ pub struct JoinOpts {
     /// scenario given, 0).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Change a plan field of the scenario given (with none, the world's plan is taken as served), e.g. `--set framework.gamma=1.0`
+    /// or `--set stage.3.teams.all.speed=0.1` (repeatable; the edited plan
+    /// is the one hashed and served, so every part needs the same).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<engine::PlanSet>,
     /// The swarm's name (default: the scenario's; with no scenario, the
     /// one swarm whose world answers).
     #[arg(long, value_name = "NAME")]
@@ -151,9 +162,10 @@ impl JoinOpts {
     /// What the part knows of the plan before it asks the world.
     pub fn to_joining(&self) -> Result<Joining, PartError> {
         let scenario = match &self.scenario {
-            Some(name) => {
-                Some(build_scenario(name, self.seed.unwrap_or(0)).map_err(PartError::Setup)?)
-            }
+            Some(name) => Some(
+                build_scenario(name, self.seed.unwrap_or(0), &self.set)
+                    .map_err(PartError::Setup)?,
+            ),
             None => None,
         };
         Ok(Joining {
@@ -164,9 +176,10 @@ impl JoinOpts {
     }
 }
 
-/// The scenario `name` with `seed`, or an error that lists the known ones.
-pub fn build_scenario(name: &str, seed: u64) -> Result<Scenario, String> {
-    engine::build(name, seed).map_err(|e| {
+/// The scenario `name` with `seed` and its plan changed by `sets`, or an
+/// error that lists the known ones.
+pub fn build_scenario(name: &str, seed: u64, sets: &[engine::PlanSet]) -> Result<Scenario, String> {
+    engine::scenario::build_set(name, seed, sets).map_err(|e| {
         let known: Vec<String> = (engine::SCENARIOS.iter())
             .map(|s| format!("  {:<20} {}", s.name, s.summary))
             .collect();

@@ -42,6 +42,20 @@ pub struct RunArgs {
     /// Seed of the scenario's random start.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Run seeds A to B − 1 one after another (e.g. `--seeds 0..10`;
+    /// `0..=9` includes 9): one JSON report per seed and `summary.csv`, one
+    /// row per seed, in --report-dir. Nothing is recorded.
+    #[arg(long, value_name = "A..B", value_parser = crate::sweep::parse_seeds, conflicts_with_all = ["seed", "report"])]
+    pub seeds: Option<std::ops::Range<u64>>,
+    /// With --seeds: the folder for the reports and summary.csv (default:
+    /// <scenario>-seeds).
+    #[arg(long, value_name = "DIR", requires = "seeds")]
+    pub report_dir: Option<PathBuf>,
+    /// Change a plan field before the run, e.g. `--set framework.gamma=1.0`
+    /// or `--set stage.3.teams.all.speed=0.1` (repeatable; the dotted path
+    /// as the plan file nests it, `[[stage]]` entries counted from 0).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<engine::PlanSet>,
     /// Also write the report as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
@@ -94,18 +108,41 @@ fn parse_kill(text: &str) -> Result<(mission_kit::AgentId, f64), String> {
 /// Runs `baton run`; returns the exit code (0 finished, 1 not finished or
 /// the report could not be written, 2 bad arguments or set-up failure).
 pub fn main(args: RunArgs) -> ExitCode {
-    let fail = |msg: String, code: u8| {
-        eprintln!("baton: {msg}");
-        ExitCode::from(code)
+    if let Some(seeds) = args.seeds.clone() {
+        return crate::sweep::main(&args, seeds);
+    }
+    let (report, options) = match run_seed(&args, args.seed, true) {
+        Ok(done) => done,
+        Err((msg, code)) => return fail(msg, code),
     };
-    let scenario = match build_scenario(&args.scenario, args.seed) {
-        Ok(s) => s,
-        Err(e) => return fail(e, 2),
-    };
-    let radio = match args.radio.to_config(args.seed) {
-        Ok(r) => r,
-        Err(e) => return fail(e, 2),
-    };
+    if let Some(path) = &args.report {
+        if let Err(e) = report.write(path) {
+            return fail(e, 1);
+        }
+        say(&format!("report written to {}", path.display()));
+    }
+    match report.failure(options.max_time) {
+        Some(msg) => fail(msg, 1),
+        None => ExitCode::SUCCESS,
+    }
+}
+
+/// Prints `baton: msg` and gives exit code `code`.
+pub fn fail(msg: String, code: u8) -> ExitCode {
+    eprintln!("baton: {msg}");
+    ExitCode::from(code)
+}
+
+/// One run of `args`' scenario with `seed` (recorded if `record` and the
+/// transport records), its summary printed; the report and the options it
+/// ran with, or the message and exit code of a failure to start.
+pub fn run_seed(
+    args: &RunArgs,
+    seed: u64,
+    record: bool,
+) -> Result<(engine::RunReport, RunOptions), (String, u8)> {
+    let scenario = build_scenario(&args.scenario, seed, &args.set).map_err(|e| (e, 2))?;
+    let radio = args.radio.to_config(seed).map_err(|e| (e, 2))?;
     let transport = Transport::from(args.transport);
     let mut options = RunOptions::for_scenario(&scenario)
         .with_transport(transport)
@@ -119,15 +156,13 @@ pub fn main(args: RunArgs) -> ExitCode {
     if args.realtime {
         options.clock = Clock::Realtime;
     }
-    let target = args.record.target(&scenario.name);
+    let target = args.record.target(&scenario.name).filter(|_| record);
     if transport == Transport::Zenoh {
         options.recording = target.clone();
     } else if target.is_some() && !args.record.no_recording {
         say("(only --transport zenoh is recorded: the Rerun bridge listens on Zenoh)");
     }
-    if let Err(e) = options.check() {
-        return fail(e.to_string(), 2);
-    }
+    options.check().map_err(|e| (e.to_string(), 2))?;
     let how = match (transport, options.clock) {
         (Transport::Kinematic, _) => "kinematic, in one loop",
         (Transport::Local, _) => "world and agents in one loop, lockstep",
@@ -158,10 +193,7 @@ pub fn main(args: RunArgs) -> ExitCode {
     let outcome = engine::run(&scenario, &options, &mut |event| shown.event(event));
     let progress = shown.progress;
     progress.finish();
-    let report = match outcome {
-        Ok(r) => r,
-        Err(e) => return fail(e.to_string(), 2),
-    };
+    let report = outcome.map_err(|e| (e.to_string(), 2))?;
     say(&report.summary());
     if let (Some(target), Some(r)) = (&options.recording, &report.recording) {
         say(&format!(
@@ -173,16 +205,7 @@ pub fn main(args: RunArgs) -> ExitCode {
         }
         say(&how_to_open(target));
     }
-    if let Some(path) = &args.report {
-        if let Err(e) = report.write(path) {
-            return fail(e, 1);
-        }
-        say(&format!("report written to {}", path.display()));
-    }
-    match report.failure(options.max_time) {
-        Some(msg) => fail(msg, 1),
-        None => ExitCode::SUCCESS,
-    }
+    Ok((report, options))
 }
 
 /// What `baton run` shows as the run goes: the team's phase changes (with

@@ -215,3 +215,35 @@ fn a_whole_plan_runs_to_the_end_when_every_phase_completes() {
         }
     }
 }
+
+/// Two disjoint 4-paths (0–1–2–3 and 4–5–6–7), as a securing-a-building
+/// stage's two teams: with the threshold of the whole graph taken at face
+/// value the component without the stuck agent settles at exactly 1 and
+/// nobody could ever switch (v > 1 never holds); per component, the
+/// averaging rule switches each team when its own agents are done, and a
+/// team with an agent not done stays, as min-plus does.
+#[test]
+fn two_disconnected_components_switch_under_averaging() {
+    let all = ids();
+    let (a, b) = all.split_at(4);
+    let g = Graph::line(a).union(&Graph::line(b));
+    assert_eq!(g.components().len(), 2);
+    let fp = stuck_agent_fixed_point(&g);
+    assert!(
+        fp < 1.0 - 1e-6,
+        "fixed point {fp}: the threshold would be 1"
+    );
+    assert_eq!(fp, stuck_agent_fixed_point(&Graph::line(a)));
+    let start = [Phase::START; N];
+    for (rname, rule) in rules(&g) {
+        // Everyone done: everyone switches.
+        let ticks = simulate(&g, rule, &start, |_, _| true, 10_000);
+        assert!(ticks.iter().all(Option::is_some), "{rname}: {ticks:?}");
+        // Agent 1 (first team) never done: the second team switches, the
+        // first does not.
+        let ticks = simulate(&g, rule, &start, |i, _| i != 1, 10_000);
+        println!("{rname}: agent 1 stuck: {ticks:?}");
+        assert!(ticks[..4].iter().all(Option::is_none), "{rname}: {ticks:?}");
+        assert!(ticks[4..].iter().all(Option::is_some), "{rname}: {ticks:?}");
+    }
+}

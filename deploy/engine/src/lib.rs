@@ -36,6 +36,7 @@ pub mod interrupt;
 pub mod options;
 pub mod parts;
 pub mod plan;
+pub mod plan_set;
 pub mod recording;
 pub mod report;
 pub mod scenario;
@@ -43,6 +44,7 @@ pub mod transport;
 
 pub use interrupt::{Interrupt, InterruptTrigger};
 pub use options::{Clock, RunError, RunOptions, Transport};
+pub use plan_set::PlanSet;
 pub use report::{LostAgent, RunEvent, RunReport, Stopped, SwitchSpread, TeamEvent};
 pub use scenario::{SCENARIOS, Scenario, ScenarioError, build};
 pub use transport::run;

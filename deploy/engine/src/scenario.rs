@@ -9,13 +9,14 @@
 //!
 //! # `robotarium-5` (docs/design.md §7, `missions/robotarium-5.toml`)
 //! Five robots, ids 1..5, in a Robotarium-sized arena (3.2 m × 2 m):
-//! cyclic pursuit on the cycle 1-2-3-4-5-1 at R = 0.4 m, then formation
+//! the paper's relative cyclic pursuit on the cycle 1-2-3-4-5-1, then formation
 //! with leader 1 on a minimally rigid fan around robot 5, whose only new
 //! edges are (2,5) and (3,5). Barrier: u_max = 0.2 m/s (octagon),
 //! Dₐ = 0.17 m, ᾱ(h) = 0.5·sign(h)|h|^0.5 (ρ = 0.5), α = 10h for
-//! collisions; consensus: min-plus with n = 5. The file's comments give
+//! collisions; consensus: the paper's averaging. The file's comments give
 //! the geometry.
 
+use crate::plan_set::{self, PlanSet};
 use agent::consensus::ConsensusRule;
 use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
 use mission_kit::{AgentId, Map, Plan, Pose, Segment, TargetChoice};
@@ -138,7 +139,7 @@ pub struct ScenarioInfo {
 pub const SCENARIOS: &[ScenarioInfo] = &[
     ScenarioInfo {
         name: "robotarium-5",
-        summary: "5 robots: cyclic pursuit (cycle graph), then formation with leader 1 (assembles (2,5), (3,5))",
+        summary: "5 robots: the paper's cyclic pursuit (relative positions), then formation with leader 1 (assembles (2,5), (3,5))",
         file: "missions/robotarium-5.toml",
         text: include_str!("../../../missions/robotarium-5.toml"),
     },
@@ -224,16 +225,37 @@ pub fn build(name: &str, seed: u64) -> Result<Scenario, ScenarioError> {
 
 /// [`build`] with `compiler`, which may know behaviors of the program's own.
 pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario, ScenarioError> {
+    build_with_sets(name, seed, compiler, &[])
+}
+
+/// [`build`] with the plan's fields changed by `sets` first
+/// (`--set`, [`crate::plan_set`]).
+pub fn build_set(name: &str, seed: u64, sets: &[PlanSet]) -> Result<Scenario, ScenarioError> {
+    build_with_sets(name, seed, &Compiler::new(), sets)
+}
+
+/// [`build_with`] with the plan's fields changed by `sets` first
+/// (`--set`, [`crate::plan_set`]).
+pub fn build_with_sets(
+    name: &str,
+    seed: u64,
+    compiler: &Compiler,
+    sets: &[PlanSet],
+) -> Result<Scenario, ScenarioError> {
+    let edit =
+        |file: &str, text: &str| plan_set::apply(file, text, sets).map_err(ScenarioError::Plan);
     if let Some(info) = SCENARIOS.iter().find(|s| s.name == name) {
         let read = |map: &str| {
             let (file, text) = shipped_map_text(map)?;
             Ok((format!("missions/{file}"), text.to_string()))
         };
-        return compile(compiler, info.file, info.text.to_string(), seed, &read);
+        let text = edit(info.file, info.text)?;
+        return compile(compiler, info.file, text, seed, &read).map_err(|e| with_sets(e, sets));
     }
     if name.ends_with(".toml") {
         let text = std::fs::read_to_string(name)
             .map_err(|e| ScenarioError::Plan(format!("{name}: cannot read the plan file: {e}")))?;
+        let text = edit(name, &text)?;
         let folder = Path::new(name)
             .parent()
             .map(Path::to_path_buf)
@@ -244,7 +266,7 @@ pub fn build_with(name: &str, seed: u64, compiler: &Compiler) -> Result<Scenario
                 .map_err(|e| format!("{}: cannot read the map file: {e}", path.display()))?;
             Ok((path.display().to_string(), text))
         };
-        return compile(compiler, name, text, seed, &read);
+        return compile(compiler, name, text, seed, &read).map_err(|e| with_sets(e, sets));
     }
     Err(ScenarioError::Unknown {
         name: name.to_string(),
@@ -275,6 +297,21 @@ pub fn from_source(
 /// Finds a map by the name a plan gives it: the name errors show and its
 /// text.
 type ReadMap<'a> = dyn Fn(&str) -> Result<(String, String), String> + 'a;
+
+/// A plan error of a plan changed by `sets` says so: its line and column
+/// are in the changed text (the same lines, `crate::plan_set`).
+fn with_sets(e: ScenarioError, sets: &[PlanSet]) -> ScenarioError {
+    match e {
+        ScenarioError::Plan(msg) if !sets.is_empty() => {
+            let sets: Vec<String> = sets.iter().map(|s| format!("--set {s}")).collect();
+            ScenarioError::Plan(format!(
+                "{msg}\n  (the plan as changed by {})",
+                sets.join(", ")
+            ))
+        }
+        other => other,
+    }
+}
 
 /// Compiles the plan `text` (named `file`), loading its maps with `read`
 /// and keeping every map's text in the scenario's [`PlanSource`].

@@ -16,6 +16,7 @@
 //! - `signals`: SIGTERM and Ctrl-C end every part cleanly, reports written.
 //! - `plans`: parts with another plan or seed are refused; a plan-less
 //!   agent takes the world's.
+//! - `study`: `--set` and `--seeds` (a report per seed, a CSV row each).
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
 //! - `trust`: the open mode: the same rogue, on the router with no
@@ -32,4 +33,5 @@ mod recording;
 mod rogue;
 mod secure;
 mod signals;
+mod study;
 mod trust;

@@ -18,6 +18,9 @@
 //! - [`Rendezvous`]: the consensus protocol ûᵢ = k Σⱼ (xⱼ − xᵢ).
 //! - [`CyclicPursuit`]: circle a point at radius R, evenly spaced, on a
 //!   cycle graph (circulant pursuit plus radius and circulation terms).
+//! - [`RelativeCyclicPursuit`]: the paper's law ûᵢ = k·R(−π/n)(x_next − xᵢ),
+//!   relative positions only: a regular polygon about the start's
+//!   centroid, turning, of the size the start gives.
 //! - [`FormationWithLeader`]: the paper's distance-based formation law
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
@@ -66,6 +69,7 @@ mod leader_follower;
 mod offset_path;
 mod perimeter_patrol;
 mod persistent_coverage;
+mod relative_pursuit;
 mod rendezvous;
 #[cfg(test)]
 mod saturated_runs;
@@ -95,6 +99,7 @@ pub use leader_follower::{LeaderFollower, LeaderFollowerError};
 pub use offset_path::{ClosedPath, PathError, Projection};
 pub use perimeter_patrol::{PatrolError, PerimeterPatrol};
 pub use persistent_coverage::PersistentCoverage;
+pub use relative_pursuit::RelativeCyclicPursuit;
 pub use rendezvous::Rendezvous;
 pub use scatter::{Scatter, ScatterError};
 pub use stage::{Stage, StageError, TeamPart};

@@ -9,7 +9,7 @@ use super::places::Places;
 use behaviors::voronoi::Domain;
 use behaviors::{
     Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, Hold, LeaderFollower,
-    PerimeterPatrol, Rendezvous, Scatter, cyclic_pursuit_around,
+    PerimeterPatrol, RelativeCyclicPursuit, Rendezvous, Scatter, cyclic_pursuit_around,
 };
 use mission_kit::behavior::Behavior;
 use mission_kit::geometry::{Polygon, Vec2};
@@ -168,6 +168,31 @@ pub(super) fn behavior_of(
                 .map_err(|e| e.to_string())?;
             if let Some(w) = angular_speed {
                 b.angular_speed = *w;
+            }
+            if let Some(t) = min_time {
+                b.min_time = *t;
+            }
+            Arc::new(b)
+        }
+        BehaviorDoc::RelativeCyclicPursuit {
+            order,
+            gain,
+            phi,
+            min_time,
+        } => {
+            let order: Vec<AgentId> = match order {
+                Some(o) => o
+                    .iter()
+                    .map(|&i| member(i, members))
+                    .collect::<Result<_, _>>()?,
+                None => members.to_vec(),
+            };
+            let mut b = RelativeCyclicPursuit::new(&order).map_err(|e| e.to_string())?;
+            if let Some(k) = gain {
+                b.gain = *k;
+            }
+            if let Some(p) = phi {
+                b.phi = *p;
             }
             if let Some(t) = min_time {
                 b.min_time = *t;

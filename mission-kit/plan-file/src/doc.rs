@@ -191,6 +191,16 @@ pub enum BehaviorDoc {
         angular_speed: Option<f64>,
         min_time: Option<f64>,
     },
+    /// The paper's cyclic pursuit, relative positions only: each agent
+    /// chases the next in team order (or `order`) with ûᵢ = k·R(φ)(x_next −
+    /// xᵢ), φ = −π/n unless given (ids counter-clockwise); no centre.
+    RelativeCyclicPursuit {
+        #[serde(default)]
+        order: Option<Vec<u32>>,
+        gain: Option<f64>,
+        phi: Option<f64>,
+        min_time: Option<f64>,
+    },
     /// The paper's distance-based formation on `edges`, with `shape`
     /// (agent id → [x, y]) giving the distances and `leader` pulled to `goal`.
     FormationWithLeader {
@@ -287,6 +297,7 @@ impl BehaviorDoc {
         "hold",
         "rendezvous",
         "cyclic-pursuit",
+        "relative-cyclic-pursuit",
         "formation-with-leader",
         "go-to-goal",
         "leader-follower",

@@ -186,18 +186,33 @@ impl Tracker {
                 let (a, b) = e.ends();
                 let d = self.distance(positions, a, b);
                 let h0 = delta2 - d * d;
+                let gap = (d - self.barrier.delta).max(0.0);
                 EdgeReport {
                     a: a.0,
                     b: b.0,
                     distance_at_start: d,
                     h0,
                     bound: self.barrier.connectivity.time_bound(h0),
+                    input_limited_time: self.barrier.u_max.map_or(0.0, |u| gap / (2.0 * u)),
                     distance_at_first_execute: None,
                     distance_at_last_execute: None,
                 }
             })
             .collect();
         let bound = new_edges.iter().map(|e| e.bound).fold(0.0, f64::max);
+        let input_limited_time = (new_edges.iter())
+            .map(|e| e.input_limited_time)
+            .fold(0.0, f64::max);
+        let bound_reachable = new_edges.iter().all(|e| e.input_limited_time <= e.bound);
+        if !bound_reachable {
+            let behavior = self.plan.behavior(kk).map_or("?", |b| b.name());
+            tracing::warn!(
+                target: "baton::books",
+                "transition to {k} ({behavior}): the finite-time bound ({bound:.2} s) cannot hold, \
+                 u_max = {:.3} m/s needs at least {input_limited_time:.2} s to close its longest new edge",
+                self.barrier.u_max.unwrap_or(f64::INFINITY)
+            );
+        }
         let assembled = new_edges
             .iter()
             .all(|e| e.distance_at_start <= self.barrier.delta);
@@ -209,6 +224,8 @@ impl Tracker {
             duration: None,
             assembled_at: assembled.then_some(time),
             bound,
+            input_limited_time,
+            bound_reachable,
             new_edges,
             relaxed_steps: 0,
             braked_steps: 0,

@@ -70,6 +70,19 @@ pub enum Stopped {
     AgentLost,
 }
 
+impl Stopped {
+    /// The name the JSON report gives it (`"max_time"`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Stopped::Finished => "finished",
+            Stopped::MaxTime => "max_time",
+            Stopped::EveryoneLeft => "everyone_left",
+            Stopped::Interrupted => "interrupted",
+            Stopped::AgentLost => "agent_lost",
+        }
+    }
+}
+
 /// An agent the world lost during a run.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct LostAgent {
@@ -144,8 +157,13 @@ pub struct EdgeReport {
     pub distance_at_start: f64,
     /// h₀ = Δ² − d² at that moment.
     pub h0: f64,
-    /// FiniteTimeAlpha::time_bound(h₀) (s).
+    /// FiniteTimeAlpha::time_bound(h₀) (s): the paper's bound, which
+    /// assumes unbounded inputs.
     pub bound: f64,
+    /// The least time the input bound allows: both ends at u_max straight
+    /// towards each other, (d − Δ)/(2·u_max) (s; 0 when already within Δ
+    /// or without u_max).
+    pub input_limited_time: f64,
     /// Distance when the first / the last agent entered execution (m).
     pub distance_at_first_execute: Option<f64>,
     pub distance_at_last_execute: Option<f64>,
@@ -165,6 +183,12 @@ pub struct TransitionReport {
     pub assembled_at: Option<f64>,
     /// Max over new edges of the finite-time bound at the start (s).
     pub bound: f64,
+    /// Max over new edges of [`EdgeReport::input_limited_time`] (s).
+    pub input_limited_time: f64,
+    /// Whether the bound can hold at all: `false` when u_max makes some
+    /// edge take longer than its bound even at full speed (the bound is
+    /// then meaningless for this transition; the run warns).
+    pub bound_reachable: bool,
     pub new_edges: Vec<EdgeReport>,
     /// Agent-steps of the transition whose QP needed slack on connectivity
     /// rows, or had to brake (summed over agents).
@@ -398,6 +422,21 @@ impl RunReport {
                 secs(t.assembled_at.map(|a| a - t.start)),
                 t.bound
             );
+            if !t.bound_reachable {
+                let _ = writeln!(
+                    s,
+                    "  BOUND UNREACHABLE: u_max needs at least {:.3} s to close the longest new edge (the bound assumes unbounded inputs)",
+                    t.input_limited_time
+                );
+            } else if let Some(late) = t.assembled_at.map(|a| a - t.start - t.bound)
+                && late > self.dt + 1e-9
+            {
+                let _ = writeln!(
+                    s,
+                    "  assembled {late:.3} s past its bound: u_max alone allowed it ({:.3} s at full speed), so other rows (walls, robots in the way, keeps) slowed it; the bound counts the connectivity rows alone",
+                    t.input_limited_time
+                );
+            }
             if t.needed_slack || t.braked_steps > 0 {
                 let _ = writeln!(
                     s,
@@ -571,5 +610,23 @@ impl RunReport {
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self)
             .expect("a report of plain numbers and strings serialises")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Stopped;
+
+    #[test]
+    fn stopped_names_are_the_json_reports_own() {
+        for s in [
+            Stopped::Finished,
+            Stopped::MaxTime,
+            Stopped::EveryoneLeft,
+            Stopped::Interrupted,
+            Stopped::AgentLost,
+        ] {
+            assert_eq!(serde_json::to_value(s).unwrap(), s.name());
+        }
     }
 }

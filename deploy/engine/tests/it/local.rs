@@ -8,6 +8,11 @@
 //!    contact, no connectivity violation, the subject in the safe zone,
 //!    two robots in the target building and six at the base. (How fast it
 //!    runs is measured by the `real_time` benchmark, not asserted here.)
+//! 3. Both missions under the paper's averaging consensus (`--set
+//!    framework.consensus=averaging`), ten seeds each: finished, no robot
+//!    ever closer than Dₐ. Every securing-a-building stage has two teams
+//!    out of each other's range, which deadlocked averaging before its
+//!    thresholds were taken per connected component.
 
 use engine::{RunOptions, RunReport, Transport, scenario};
 
@@ -52,6 +57,14 @@ fn securing_a_building_completes_for_ten_seeds() {
             .unwrap_or_else(|e| panic!("seed {seed}: {e}"));
         assert!(r.finished, "seed {seed}");
         assert_eq!(r.collision_ticks, 0, "seed {seed}");
+        // The sampled system keeps D_a itself, with no tolerance (agents
+        // see their neighbours as of the tick: agent/src/hosted.rs).
+        assert!(
+            r.min_distance >= r.safety_distance,
+            "seed {seed}: min distance {} < D_a {}",
+            r.min_distance,
+            r.safety_distance
+        );
         // Edges too long: none. Edges cut by a wall: with the target in the
         // south-east building, robots 7 and 8 lose sight of each other for
         // 24 ticks at its north-east corner while closing in (the robots'
@@ -115,4 +128,44 @@ fn securing_a_building_completes_for_ten_seeds() {
         3,
         "the seeds cover every candidate: {targets:?}"
     );
+}
+
+/// Both shipped missions under the paper's averaging rule (Algorithm 1),
+/// seeds 0..10: every run finishes, no collision, the minimum distance at
+/// least Dₐ, no required edge too long.
+#[test]
+fn both_missions_finish_under_averaging_consensus_for_ten_seeds() {
+    let averaging: engine::PlanSet = "framework.consensus=averaging".parse().unwrap();
+    for name in ["robotarium-5", "securing-a-building"] {
+        let mut times = Vec::new();
+        for seed in 0..10 {
+            let scenario =
+                scenario::build_set(name, seed, std::slice::from_ref(&averaging)).unwrap();
+            assert!(
+                matches!(
+                    scenario.config.consensus,
+                    agent::consensus::ConsensusRule::Averaging { .. }
+                ),
+                "{name}: {:?}",
+                scenario.config.consensus
+            );
+            let options = RunOptions::for_scenario(&scenario).with_transport(Transport::Local);
+            let r = engine::run(&scenario, &options, &mut |_| {})
+                .unwrap_or_else(|e| panic!("{name} seed {seed}: {e}"));
+            assert!(r.finished, "{name} seed {seed}: {}", r.summary());
+            assert_eq!(r.collision_ticks, 0, "{name} seed {seed}");
+            assert!(
+                r.min_distance >= r.safety_distance,
+                "{name} seed {seed}: {}",
+                r.min_distance
+            );
+            assert_eq!(
+                r.connectivity_violations - r.occluded_required_edges,
+                0,
+                "{name} seed {seed}"
+            );
+            times.push(r.sim_time);
+        }
+        println!("{name} under averaging, seeds 0..10: finished at {times:?} s");
+    }
 }

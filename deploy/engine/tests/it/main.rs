@@ -4,15 +4,19 @@
 //! - `robotarium_5`: the kinematic transport, safety, connectivity and the
 //!   formation's assembly; a short time limit ends in a partial report.
 //! - `local`: the local transport equals Zenoh lockstep bit for bit;
-//!   securing-a-building completes for ten seeds.
+//!   securing-a-building completes for ten seeds; both missions under the
+//!   paper's averaging consensus.
 //! - `keeps`: Section IV-B's extra constraints in a run.
 //! - `swarm_run`: the Zenoh transport in lockstep (reproducible) and real
 //!   time, and with the paper's radio delay and loss.
 //! - `secure`: secure mode (QUIC, mutual TLS, access control) runs both
 //!   missions and equals the local run.
+//! - `bounds`: a finite-time bound the input bound cannot meet is reported.
+//! - `occlusion`: a required edge cut by a wall is counted broken.
 //! - `golden`: the deterministic part of robotarium-5's and
 //!   securing-a-building's reports equals the recorded one.
 
+mod bounds;
 mod golden;
 mod keeps;
 mod local;
