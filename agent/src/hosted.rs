@@ -9,9 +9,10 @@
 //! States are fed to the radio only once the tick after theirs is stepped:
 //! a state with `seq ≥ t` (a neighbour that already stepped tick t) waits,
 //! so the agent at tick t hears exactly the team's states of tick t − 1, as
-//! in the lockstep simulation (and sees them moved to tick t, below). The radio receives a state at the sender's sim time
-//! and delivers at the tick's time against the tick's link graph, so range,
-//! delay and loss act in sim time.
+//! in the lockstep simulation (and sees them moved to tick t, below). The
+//! radio receives a state at the sender's sim time and delivers at the
+//! tick's time against the tick's link graph, so range, delay and loss act
+//! in sim time.
 //!
 //! Every delivered state is moved along the sender's velocity (the command
 //! it executes over the tick after its state) up to this tick's time (at
@@ -21,7 +22,7 @@
 //! on a perfect radio (min 0.16935 m, Dₐ = 0.17 m, seeds 0..10), and with
 //! U[0, 100 ms] delays and 20 % loss further (deploy/engine/tests/it/
 //! radio_faults.rs). Moved to tick t the minimum is 0.17000 m (seeds
-//! 0..10; robotarium-5 0.1843 m): the discrete-time margin of the pair
+//! 0..10): the discrete-time margin of the pair
 //! rows is then the ZOH step's own, h(t + dt) ≥ (1 − γ·dt)·h(t) for the
 //! linear α = γh (γ·dt = 0.2 here).
 //!

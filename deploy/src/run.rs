@@ -111,7 +111,8 @@ pub fn main(args: RunArgs) -> ExitCode {
     if let Some(seeds) = args.seeds.clone() {
         return crate::sweep::main(&args, seeds);
     }
-    let (report, options) = match run_seed(&args, args.seed, true) {
+    let interrupt = crate::parts::interrupt_on_signals("baton run");
+    let (report, options) = match run_seed(&args, args.seed, true, interrupt) {
         Ok(done) => done,
         Err((msg, code)) => return fail(msg, code),
     };
@@ -134,19 +135,21 @@ pub fn fail(msg: String, code: u8) -> ExitCode {
 }
 
 /// One run of `args`' scenario with `seed` (recorded if `record` and the
-/// transport records), its summary printed; the report and the options it
-/// ran with, or the message and exit code of a failure to start.
+/// transport records), its summary printed, stopped early by `interrupt`;
+/// the report and the options it ran with, or the message and exit code of
+/// a failure to start.
 pub fn run_seed(
     args: &RunArgs,
     seed: u64,
     record: bool,
+    interrupt: engine::Interrupt,
 ) -> Result<(engine::RunReport, RunOptions), (String, u8)> {
     let scenario = build_scenario(&args.scenario, seed, &args.set).map_err(|e| (e, 2))?;
     let radio = args.radio.to_config(seed).map_err(|e| (e, 2))?;
     let transport = Transport::from(args.transport);
     let mut options = RunOptions::for_scenario(&scenario)
         .with_transport(transport)
-        .with_interrupt(crate::parts::interrupt_on_signals("baton run"));
+        .with_interrupt(interrupt);
     options.dt = args.dt.unwrap_or(options.dt);
     options.max_time = args.max_time.unwrap_or(options.max_time);
     options.radio = radio;

@@ -3,8 +3,9 @@
 //! a study needs (with `--set` for the parameter under study).
 //!
 //! The summary is rewritten after every seed (to a `.partial` file, then
-//! renamed), so an interrupted sweep leaves the rows of the seeds it ran,
-//! never a half-written line.
+//! renamed), so an interrupted sweep (Ctrl-C, SIGTERM: the running seed
+//! stops, its report says `interrupted`, no further seed starts) leaves the
+//! rows of the seeds it ran, never a half-written line.
 
 use crate::logging::say;
 use crate::run::{RunArgs, fail, run_seed};
@@ -106,8 +107,9 @@ pub fn main(args: &RunArgs, seeds: Range<u64>) -> ExitCode {
     let summary = dir.join("summary.csv");
     let mut csv = COLUMNS.join(",") + "\n";
     let (mut finished, total) = (0, seeds.end - seeds.start);
+    let interrupt = crate::parts::interrupt_on_signals("baton run");
     for seed in seeds {
-        let (report, _) = match run_seed(args, seed, false) {
+        let (report, _) = match run_seed(args, seed, false, interrupt.clone()) {
             Ok(done) => done,
             Err((msg, code)) => return fail(format!("seed {seed}: {msg}"), code),
         };
@@ -120,6 +122,15 @@ pub fn main(args: &RunArgs, seeds: Range<u64>) -> ExitCode {
         csv.push('\n');
         if let Err(e) = write_atomically(&summary, &csv) {
             return fail(e, 1);
+        }
+        if report.stopped == engine::Stopped::Interrupted {
+            return fail(
+                format!(
+                    "interrupted at seed {seed}: {} has the seeds run so far",
+                    summary.display()
+                ),
+                1,
+            );
         }
     }
     say(&format!(

@@ -49,7 +49,7 @@ fn the_shipped_robotarium_5_plan_loads() {
     assert_eq!(m.plan.len(), 2);
     assert_eq!(m.plan.behavior(0).unwrap().name(), "cyclic-pursuit");
     assert_eq!(m.framework.delta, 0.6);
-    assert_eq!(m.framework.consensus, ConsensusSpec::MinPlus { n: 5 });
+    assert_eq!(m.framework.consensus, ConsensusSpec::Averaging);
     assert_eq!(m.arena, Some((3.2, 2.0)));
     let pursuit = m.plan.required_graph(0);
     assert_eq!(pursuit, Graph::cycle(&m.agents));

@@ -9,10 +9,13 @@
 //!   in tick order, fed to a tracker; the one end-of-run path
 //!   ([`Collector::finish`]) of the local and Zenoh transports and of
 //!   `baton world`.
+//! - `connectivity`: required edges of running behaviors too long or cut
+//!   by a wall.
 //! - [`outcome`]: a mission's outcome on its map (target, phases,
 //!   sightings, where everyone ended).
 
 pub mod collector;
+mod connectivity;
 pub mod outcome;
 pub mod tracker;
 

@@ -3,10 +3,10 @@
 //! minimum distance and collisions, connectivity of the running behavior's
 //! graph. [`Tracker::finish`] turns it all into a [`RunReport`].
 
+use super::connectivity::{Connectivity, RunningEdge};
 use crate::report::{
-    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters,
-    OccludedEdge, Provenance, REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent,
-    TransitionReport,
+    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters, Provenance,
+    REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent, TransitionReport,
 };
 use crate::scenario::Scenario;
 use agent::consensus::ConsensusRule;
@@ -43,10 +43,7 @@ pub struct Tracker {
     min_pair: (u32, u32),
     min_time: f64,
     collision_ticks: u64,
-    violations: u64,
-    occluded: u64,
-    first_occluded: Option<OccludedEdge>,
-    max_edge: f64,
+    connectivity: Connectivity,
     keep_violations: u64,
     max_keep_excess: f64,
     /// The team's (relaxed, braked) filter totals after the last tick.
@@ -87,10 +84,7 @@ impl Tracker {
             min_pair: (0, 0),
             min_time: 0.0,
             collision_ticks: 0,
-            violations: 0,
-            occluded: 0,
-            first_occluded: None,
-            max_edge: 0.0,
+            connectivity: Connectivity::default(),
             keep_violations: 0,
             max_keep_excess: f64::NEG_INFINITY,
             filter_totals: (0, 0),
@@ -397,39 +391,19 @@ impl Tracker {
         if tick_min < self.barrier.safety_distance - COLLISION_TOLERANCE {
             self.collision_ticks += 1;
         }
-        let delta = self.barrier.delta;
-        // A required edge is broken when it is too long, or in range but
-        // cut by a wall (not in the world's link graph): either way the
-        // two agents cannot hear each other.
-        let (mut violated, mut occluded) = (false, false);
+        let mut running: Vec<RunningEdge> = Vec::new();
         for (i, &phase) in self.phases.iter().enumerate() {
             let Some(graph) = self.plan.running_graph(phase).filter(|_| self.counts(i)) else {
                 continue;
             };
             for j in graph.neighbors(self.ids[i]) {
                 let d = (positions[i] - positions[self.index[&j]]).norm();
-                self.max_edge = self.max_edge.max(d);
-                let cut = d <= delta && links.is_some_and(|g| !g.has_pair(self.ids[i], j));
-                if cut && self.first_occluded.is_none() {
-                    self.first_occluded = Some(OccludedEdge {
-                        a: self.ids[i].0.min(j.0),
-                        b: self.ids[i].0.max(j.0),
-                        time,
-                        behavior: (self.plan.behavior(phase.k as usize))
-                            .map_or_else(String::new, |b| format!("{} ({})", phase.k, b.name())),
-                        distance: d,
-                    });
-                }
-                violated |= d > delta + CONNECTIVITY_TOLERANCE || cut;
-                occluded |= cut;
+                running.push((self.ids[i], j, phase.k, d));
             }
         }
-        if violated {
-            self.violations += 1;
-        }
-        if occluded {
-            self.occluded += 1;
-        }
+        let delta = self.barrier.delta;
+        self.connectivity
+            .observe(time, delta, &running, links, &self.plan);
         // Extra constraints (Section IV-B) of each agent's executing stage.
         let mut broken = false;
         for (i, &phase) in self.phases.iter().enumerate() {
@@ -573,11 +547,11 @@ impl Tracker {
             min_distance_time: self.min_time,
             collision_ticks: self.collision_ticks,
             collision_tolerance: COLLISION_TOLERANCE,
-            connectivity_violations: self.violations,
-            occluded_required_edges: self.occluded,
-            first_occluded_edge: self.first_occluded,
+            connectivity_violations: self.connectivity.violations,
+            occluded_required_edges: self.connectivity.occluded,
+            first_occluded_edge: self.connectivity.first_occluded,
             connectivity_tolerance: CONNECTIVITY_TOLERANCE,
-            max_required_edge: self.max_edge,
+            max_required_edge: self.connectivity.max_edge,
             keep_violations: self.keep_violations,
             max_keep_excess: self
                 .max_keep_excess
