@@ -30,25 +30,10 @@ pub struct AgentArgs {
 
 /// Parses `A..B` (B excluded) or `A..=B` (B included).
 pub fn parse_range(text: &str) -> Result<Vec<u32>, String> {
-    let bad = || format!("--ids {text:?}: expected A..B (B excluded) or A..=B");
-    let (a, b, inclusive) = match text.split_once("..=") {
-        Some((a, b)) => (a, b, true),
-        None => {
-            let (a, b) = text.split_once("..").ok_or_else(bad)?;
-            (a, b, false)
-        }
-    };
-    let a: u32 = a.trim().parse().map_err(|_| bad())?;
-    let b: u32 = b.trim().parse().map_err(|_| bad())?;
-    let ids: Vec<u32> = if inclusive {
-        (a..=b).collect()
-    } else {
-        (a..b).collect()
-    };
-    if ids.is_empty() {
-        return Err(format!("--ids {text:?} is empty"));
-    }
-    Ok(ids)
+    let span = crate::options::parse_span(text, "--ids")?;
+    let end = u32::try_from(span.end)
+        .map_err(|_| format!("--ids {text:?}: agent ids are below {}", u32::MAX))?;
+    Ok((span.start as u32..end).collect())
 }
 
 /// Runs `baton agent`; returns the process's exit code.

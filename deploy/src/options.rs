@@ -176,6 +176,30 @@ impl JoinOpts {
     }
 }
 
+/// `A..B` (B excluded) or `A..=B` (B included), the value of option
+/// `flag`, as a half-open range; an empty one is an error.
+pub fn parse_span(text: &str, flag: &str) -> Result<std::ops::Range<u64>, String> {
+    let bad = || format!("{flag} {text:?}: expected A..B (B excluded) or A..=B");
+    let (a, b, inclusive) = match text.split_once("..=") {
+        Some((a, b)) => (a, b, true),
+        None => {
+            let (a, b) = text.split_once("..").ok_or_else(bad)?;
+            (a, b, false)
+        }
+    };
+    let a: u64 = a.trim().parse().map_err(|_| bad())?;
+    let b: u64 = b.trim().parse().map_err(|_| bad())?;
+    let end = if inclusive {
+        b.checked_add(1).ok_or_else(bad)?
+    } else {
+        b
+    };
+    if end <= a {
+        return Err(format!("{flag} {text:?} is empty"));
+    }
+    Ok(a..end)
+}
+
 /// The scenario `name` with `seed` and its plan changed by `sets`, or an
 /// error that lists the known ones.
 pub fn build_scenario(name: &str, seed: u64, sets: &[engine::PlanSet]) -> Result<Scenario, String> {

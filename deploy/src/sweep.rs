@@ -16,25 +16,7 @@ use std::process::ExitCode;
 
 /// `0..10` (10 not included) or `0..=9`.
 pub fn parse_seeds(text: &str) -> Result<Range<u64>, String> {
-    let bad = || format!("`{text}`: expected seeds A..B (B not included) or A..=B, e.g. 0..10");
-    let (a, b, inclusive) = match text.split_once("..=") {
-        Some((a, b)) => (a, b, true),
-        None => {
-            let (a, b) = text.split_once("..").ok_or_else(bad)?;
-            (a, b, false)
-        }
-    };
-    let a: u64 = a.trim().parse().map_err(|_| bad())?;
-    let b: u64 = b.trim().parse().map_err(|_| bad())?;
-    let end = if inclusive {
-        b.checked_add(1).ok_or_else(bad)?
-    } else {
-        b
-    };
-    if end <= a {
-        return Err(format!("`{text}`: no seed in that range"));
-    }
-    Ok(a..end)
+    crate::options::parse_span(text, "--seeds")
 }
 
 /// The CSV's columns, in order.
@@ -156,8 +138,8 @@ mod tests {
     fn seed_ranges_exclude_or_include_the_end() {
         assert_eq!(parse_seeds("0..10"), Ok(0..10));
         assert_eq!(parse_seeds("3..=5"), Ok(3..6));
-        assert!(parse_seeds("5..5").unwrap_err().contains("no seed"));
-        assert!(parse_seeds("a..3").unwrap_err().contains("expected seeds"));
-        assert!(parse_seeds("7").unwrap_err().contains("expected seeds"));
+        assert!(parse_seeds("5..5").unwrap_err().contains("is empty"));
+        assert!(parse_seeds("a..3").unwrap_err().contains("expected A..B"));
+        assert!(parse_seeds("7").unwrap_err().contains("expected A..B"));
     }
 }

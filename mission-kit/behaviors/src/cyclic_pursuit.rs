@@ -138,9 +138,32 @@ impl CyclicPursuit {
 }
 
 /// Rotation of `v` by `theta` radians.
-fn rotate(v: Vec2, theta: f64) -> Vec2 {
+pub(crate) fn rotate(v: Vec2, theta: f64) -> Vec2 {
     let (s, c) = theta.sin_cos();
     Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// The cycle `order` without the agents in `lost`: `None` if none of
+/// them is on it, else the agents left in order, or why no cycle can be
+/// made of them (fewer than three). Both pursuit laws close their cycle so.
+pub(crate) fn cycle_without(
+    order: &[AgentId],
+    lost: &BTreeSet<AgentId>,
+) -> Result<Option<Vec<AgentId>>, String> {
+    if !order.iter().any(|a| lost.contains(a)) {
+        return Ok(None);
+    }
+    let left: Vec<AgentId> = (order.iter())
+        .filter(|a| !lost.contains(a))
+        .copied()
+        .collect();
+    if left.len() < 3 {
+        return Err(format!(
+            "a cyclic pursuit needs 3 robots, {} are left",
+            left.len()
+        ));
+    }
+    Ok(Some(left))
 }
 
 impl Behavior for CyclicPursuit {
@@ -175,19 +198,11 @@ impl Behavior for CyclicPursuit {
     /// The cycle closed over the robots left, spaced 2π/(n − k): agent i
     /// chases the next one still there. Needs three.
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
-        if !self.order.iter().any(|a| lost.contains(a)) {
-            return Without::SameLaw;
-        }
-        let left: Vec<AgentId> = (self.order.iter())
-            .filter(|a| !lost.contains(a))
-            .copied()
-            .collect();
-        if left.len() < 3 {
-            return Without::Cannot(format!(
-                "a cyclic pursuit needs 3 robots, {} are left",
-                left.len()
-            ));
-        }
+        let left = match cycle_without(&self.order, lost) {
+            Ok(Some(left)) => left,
+            Ok(None) => return Without::SameLaw,
+            Err(why) => return Without::Cannot(why),
+        };
         Without::Replaced(Arc::new(CyclicPursuit {
             graph: Graph::cycle(&left),
             order: left,

@@ -44,6 +44,7 @@ use std::f64::consts::{PI, TAU};
 use std::sync::Arc;
 
 pub use crate::cyclic_pursuit::CyclicPursuitError;
+use crate::cyclic_pursuit::{cycle_without, rotate};
 
 /// Cyclic pursuit by relative positions (module docs). Gains and
 /// tolerances are public fields with working defaults.
@@ -101,12 +102,6 @@ impl RelativeCyclicPursuit {
     }
 }
 
-/// Rotation of `v` by `theta` radians.
-fn rotate(v: Vec2, theta: f64) -> Vec2 {
-    let (s, c) = theta.sin_cos();
-    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
-}
-
 impl Behavior for RelativeCyclicPursuit {
     fn name(&self) -> &str {
         "relative-cyclic-pursuit"
@@ -152,19 +147,11 @@ impl Behavior for RelativeCyclicPursuit {
     /// The cycle closed over the robots left (φ = ∓π/(n − k) if φ was
     /// ∓π/n). Needs three.
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
-        if !self.order.iter().any(|a| lost.contains(a)) {
-            return Without::SameLaw;
-        }
-        let left: Vec<AgentId> = (self.order.iter())
-            .filter(|a| !lost.contains(a))
-            .copied()
-            .collect();
-        if left.len() < 3 {
-            return Without::Cannot(format!(
-                "a cyclic pursuit needs 3 robots, {} are left",
-                left.len()
-            ));
-        }
+        let left = match cycle_without(&self.order, lost) {
+            Ok(Some(left)) => left,
+            Ok(None) => return Without::SameLaw,
+            Err(why) => return Without::Cannot(why),
+        };
         let circling = (self.phi.abs() - PI / self.order.len() as f64).abs() < 1e-12;
         let phi = if circling {
             self.phi.signum() * PI / left.len() as f64

@@ -157,13 +157,7 @@ pub(super) fn behavior_of(
             angular_speed,
             min_time,
         } => {
-            let order: Vec<AgentId> = match order {
-                Some(o) => o
-                    .iter()
-                    .map(|&i| member(i, members))
-                    .collect::<Result<_, _>>()?,
-                None => members.to_vec(),
-            };
+            let order = order_of(order, members)?;
             let mut b = CyclicPursuit::new(&order, places.point(center, "center")?, *radius)
                 .map_err(|e| e.to_string())?;
             if let Some(w) = angular_speed {
@@ -180,13 +174,7 @@ pub(super) fn behavior_of(
             phi,
             min_time,
         } => {
-            let order: Vec<AgentId> = match order {
-                Some(o) => o
-                    .iter()
-                    .map(|&i| member(i, members))
-                    .collect::<Result<_, _>>()?,
-                None => members.to_vec(),
-            };
+            let order = order_of(order, members)?;
             let mut b = RelativeCyclicPursuit::new(&order).map_err(|e| e.to_string())?;
             if let Some(k) = gain {
                 b.gain = *k;
