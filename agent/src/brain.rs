@@ -5,9 +5,10 @@
 //! build the rows (connectivity over ℰₖ while executing bₖ, over
 //! ℰₖ₋₁ ∪ ℰₖ while assembling 𝒢ₖ; collision against every neighbour heard;
 //! walls and ellipses within the horizon; the stage's extra constraints of
-//! Section IV-B ([`mission_kit::Keep`]: in range of a point as an FCBF like
-//! connectivity, off an area as wall rows), under the same rule as the
-//! graph; the input bound); filter.
+//! Section V-B ([`mission_kit::Keep`]: in range of a point, off an area,
+//! both finite-time barriers reached within T), under the same rule as the
+//! graph; the input bound); filter. A behavior's keeps are part of its
+//! assembly: bₖ starts once 𝒢ₖ is assembled and its keeps hold.
 //!
 //! While assembling 𝒢ₖ the robots keep running bₖ₋₁ (the graph bₖ needs is
 //! not there yet), so the transition bends bₖ₋₁'s motion only as much as
@@ -19,15 +20,17 @@
 
 use crate::consensus::{ConsensusRule, ConsensusValue, Mode, Phase, Sequencer, Switch};
 use crate::constraints::{
-    BarrierParams, Row, RowKind, collision_row, connectivity_row, ellipse_row, input_bound_rows,
-    wall_row,
+    BarrierParams, Row, RowKind, away_rows, collision_row, connectivity_row, ellipse_row,
+    input_bound_rows, near_row, wall_row,
 };
 use crate::detour::{Side, around_stopped};
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
+use crate::unicycle::NearIdentity;
 use mission_kit::{
     AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, OnAgentLost,
     Plan, PlanError, Polygon, Pose, Segment, Vec2,
 };
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::sync::Arc;
 
@@ -53,7 +56,36 @@ pub struct BrainConfig {
     /// [`OnAgentLost::Drop`] the brain runs the plan without it
     /// ([`AgentBrain::drop_agent`]).
     pub on_agent_lost: OnAgentLost,
+    /// How the robots get from one graph to the next.
+    pub transition: Transition,
+    /// Unicycle robots: the brain controls the point d ahead of the axle
+    /// (the near-identity map, [`crate::unicycle`]); its rows use Δ − 2d
+    /// and Dₐ + 2d, so the robots' centres keep Δ and Dₐ ([`Self::point_barrier`]).
+    /// `None`: single integrators.
+    pub unicycle: Option<NearIdentity>,
 }
+
+/// How a transition from bₖ₋₁ to bₖ moves the robots while 𝒢ₖ is
+/// assembled (the first graph is always assembled the FCBF way, from û = 0).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Transition {
+    /// The paper's minimally invasive transition: bₖ₋₁ keeps running,
+    /// with FCBF rows over ℰₖ₋₁ ∪ ℰₖ bending it only as far as the new
+    /// edges require.
+    #[default]
+    Fcbf,
+    /// The baseline the paper compares with: rendezvous over 𝒢ₖ₋₁ (the
+    /// graph still held), ûᵢ = k_g Σⱼ∈𝒩ᵢ(𝒢ₖ₋₁) (xⱼ − xᵢ) with k_g =
+    /// [`GLUE_GAIN`], its edges kept by their rows and no rows for the new
+    /// ones, until 𝒢ₖ is assembled (the contraction brings them in range
+    /// when 𝒢ₖ₋₁ is connected).
+    RendezvousGlue,
+}
+
+/// k_g of [`Transition::RendezvousGlue`] (1/s): the rendezvous behavior's
+/// default gain.
+pub const GLUE_GAIN: f64 = 1.0;
 
 impl BrainConfig {
     pub fn new(barrier: BarrierParams, consensus: ConsensusRule) -> Self {
@@ -65,6 +97,33 @@ impl BrainConfig {
             ellipses: Vec::new(),
             assembly_margin: 2e-3,
             on_agent_lost: OnAgentLost::Continue,
+            transition: Transition::Fcbf,
+            unicycle: None,
+        }
+    }
+
+    /// The barrier the rows use: [`Self::barrier`] as given for single
+    /// integrators; for unicycles, Δ − 2d and Dₐ + 2d on the controlled
+    /// points: two points within Δ − 2d have their centres within Δ, two
+    /// points Dₐ + 2d apart have their centres at least Dₐ apart (each point
+    /// is d from its centre). The Robotarium's certificate adds d only.
+    pub fn point_barrier(&self) -> BarrierParams {
+        match self.unicycle {
+            None => self.barrier,
+            Some(m) => BarrierParams {
+                delta: self.barrier.delta - 2.0 * m.projection_distance,
+                safety_distance: m.inflate_safety_distance(self.barrier.safety_distance),
+                ..self.barrier
+            },
+        }
+    }
+
+    /// The point the brain controls on a robot at `pose`: its centre, or
+    /// for unicycles the point d ahead.
+    pub fn control_point(&self, pose: &Pose) -> Vec2 {
+        match self.unicycle {
+            None => pose.position,
+            Some(m) => m.point(pose),
         }
     }
 
@@ -159,12 +218,15 @@ pub struct AgentBrain {
     rows: Vec<Row>,
     /// What this agent knows of the world (its sensors and gossip).
     facts: Facts,
+    /// The rows' barrier ([`BrainConfig::point_barrier`]).
+    barrier: BarrierParams,
 }
 
 impl AgentBrain {
     pub fn new(id: AgentId, plan: Arc<Plan>, config: BrainConfig) -> Self {
         let sequencer = Sequencer::new(config.consensus, plan.len());
         let mut filter = SafetyFilter::new(config.barrier.u_max);
+        let barrier = config.point_barrier();
         filter.slack_penalty = config.slack_penalty;
         AgentBrain {
             id,
@@ -177,7 +239,13 @@ impl AgentBrain {
             behavior_started: 0.0,
             rows: Vec::new(),
             facts: Facts::new(),
+            barrier,
         }
+    }
+
+    /// The configuration it runs with.
+    pub fn config(&self) -> &BrainConfig {
+        &self.config
     }
 
     /// What this agent knows: its own detections and what gossip brought.
@@ -260,29 +328,30 @@ impl AgentBrain {
         self.plan.constrained_graph(phase)
     }
 
-    /// The extra constraints (Section IV-B) in force in `phase`
+    /// The extra constraints (Section V-B) in force in `phase`
     /// ([`Plan::keeps_in`]).
     pub fn keeps(&self, phase: Phase) -> Vec<&Keep> {
         self.plan.keeps_in(phase)
     }
 
     /// sᵢ for the phase: the behavior's test while executing; while
-    /// assembling 𝒢ₖ, every required neighbour of 𝒢ₖ heard and within Δ.
+    /// assembling 𝒢ₖ, every required neighbour of 𝒢ₖ heard and within Δ,
+    /// and every keep of bₖ that binds this agent holding (Section V-B:
+    /// bₖ starts only once its initial constraints hold).
     fn local_done(&self, phase: Phase, ctx: &BehaviorContext<'_>) -> bool {
+        let k = phase.k as usize;
         match phase.mode {
-            Mode::Execute => self
-                .plan
-                .behavior(phase.k as usize)
-                .is_some_and(|b| b.is_complete(ctx)),
+            Mode::Execute => self.plan.behavior(k).is_some_and(|b| b.is_complete(ctx)),
             Mode::Assemble => {
-                let reach = self.config.barrier.delta;
-                self.plan
-                    .required_graph(phase.k as usize)
-                    .neighbors(self.id)
-                    .all(|j| {
-                        ctx.neighbor(j)
-                            .is_some_and(|n| (n.position - ctx.position).norm() <= reach)
-                    })
+                let reach = self.barrier.delta;
+                let edges = (self.plan.required_graph(k).neighbors(self.id)).all(|j| {
+                    ctx.neighbor(j)
+                        .is_some_and(|n| (n.position - ctx.position).norm() <= reach)
+                });
+                let keeps = (self.plan.behavior(k).map_or(&[][..], |b| b.keeps()))
+                    .iter()
+                    .all(|keep| keep.excess(self.id, ctx.position) <= 0.0);
+                edges && keeps
             }
         }
     }
@@ -290,7 +359,9 @@ impl AgentBrain {
     /// One tick.
     pub fn step(&mut self, percept: &Percept<'_>) -> StepOutput {
         let me = self.id;
-        let x = percept.pose.position;
+        // The controlled point: the centre, or ahead of a unicycle's axle
+        // (neighbours' positions arrive as their points too).
+        let x = self.config.control_point(&percept.pose);
         let states: Vec<NeighborState> = percept
             .neighbors
             .iter()
@@ -335,15 +406,22 @@ impl AgentBrain {
             .copied()
             .collect();
         let running = self.running_behavior(phase);
-        let nominal = running
-            .map(|b| b.nominal_control(&ctx))
-            .unwrap_or_else(Vec2::zeros);
+        let glue = phase.mode == Mode::Assemble
+            && phase.k > 0
+            && self.config.transition == Transition::RendezvousGlue;
+        let held = glue.then(|| self.plan.required_graph(phase.k as usize - 1));
+        let nominal = match &held {
+            Some(g) => (g.neighbors(me).filter_map(|j| ctx.neighbor(j)))
+                .map(|n| GLUE_GAIN * (n.position - x))
+                .sum(),
+            None => (running.map(|b| b.nominal_control(&ctx))).unwrap_or_else(Vec2::zeros),
+        };
         let cell = running.and_then(|b| b.cell(&ctx));
 
         // 3. Rows.
-        let p = &self.config.barrier;
+        let p = &self.barrier;
         self.rows.clear();
-        let graph = self.constrained_graph(phase);
+        let graph = held.unwrap_or_else(|| self.constrained_graph(phase));
         let aim = p.delta - self.config.assembly_margin;
         let mut unheard_required = Vec::new();
         for j in graph.neighbors(me) {
@@ -378,29 +456,27 @@ impl AgentBrain {
             }
         }
         let plan = self.plan.clone();
+        let margin = self.config.assembly_margin;
         for (index, keep) in plan.keeps_in(phase).into_iter().enumerate() {
+            // Aimed `margin` inside, as the edges are, so a keep counts as
+            // holding (the assembly's gate below) without chattering.
             match keep {
                 Keep::Near {
                     agent,
                     point,
                     range,
                 } if *agent == me => {
-                    let mut row = connectivity_row(x, *point, me, *range, &p.connectivity);
-                    row.kind = RowKind::Near { index };
-                    self.rows.push(row);
+                    let aim = range - margin;
+                    (self.rows).push(near_row(x, *point, index, aim, &p.connectivity));
                 }
                 Keep::Away {
                     agents,
                     area,
                     distance,
                 } if agents.contains(&me) => {
-                    for edge in area.edges() {
-                        if edge.distance(x) <= p.obstacle_horizon + distance {
-                            let mut row = wall_row(x, &edge, index, *distance, &p.obstacle);
-                            row.kind = RowKind::Away { index };
-                            self.rows.push(row);
-                        }
-                    }
+                    let (aim, horizon) = (distance + margin, p.obstacle_horizon);
+                    let rows = away_rows(x, area, index, aim, horizon, &p.connectivity);
+                    self.rows.extend(rows);
                 }
                 _ => {}
             }
@@ -415,7 +491,7 @@ impl AgentBrain {
 
         // 4. Filter; near a stopped robot, both ways round it, keeping the
         // one that moves the robot more (crate::detour).
-        let d_a = self.config.barrier.safety_distance;
+        let d_a = self.barrier.safety_distance;
         let right = around_stopped(nominal, x, &silent, d_a, Side::Right);
         let (nominal, outcome) = if right == nominal {
             (nominal, self.filter.filter(nominal, &self.rows))

@@ -16,7 +16,7 @@
 //! whole term.
 
 use crate::class_k::{ClassK, FiniteTimeAlpha};
-use mission_kit::{AgentId, Ellipse, Segment, Vec2};
+use mission_kit::{AgentId, Ellipse, Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// A half-plane aᵀu ≤ b in the 2-D velocity space.
@@ -49,10 +49,10 @@ pub enum RowKind {
     Ellipse { index: usize },
     /// Stay `r` away from wall segment number `index` of the map.
     Wall { index: usize },
-    /// Keep number `index` of the running stage (Section IV-B): stay in
-    /// range of a point (FCBF, soft like connectivity) …
+    /// Keep number `index` of the running stage (Section V-B): stay in
+    /// range of a point (FCBF with the full ᾱ, soft like connectivity) …
     Near { index: usize },
-    /// … or off an area (one row per edge, hard like walls).
+    /// … or off an area (FCBF on the signed distance, hard like walls).
     Away { index: usize },
     /// One side of the input-bound polygon.
     InputBound,
@@ -133,6 +133,65 @@ pub fn connectivity_row(
         plane: HalfPlane::new(2.0 * e, alpha.eval(h) / 2.0),
         kind: RowKind::Connectivity { peer },
         h,
+    }
+}
+
+/// Row of a keep-near (Section V-B: agent i stays within `range` of the
+/// fixed point p, e.g. a base operator's radio): h = range² − ‖xᵢ − p‖²,
+/// 2(xᵢ − p)ᵀuᵢ ≤ ᾱ(h). The full ᾱ, where an edge row takes ᾱ/2: a point
+/// does not move, so this robot alone makes ḣ ≥ −ᾱ(h) hold, and from
+/// h₀ < 0 it is in range within T = |h₀|^(1−ρ)/(γ(1−ρ)) (the bound of the
+/// paper's theorem, not 2T).
+pub fn near_row(x: Vec2, point: Vec2, index: usize, range: f64, alpha: &FiniteTimeAlpha) -> Row {
+    let e = x - point;
+    let h = range * range - e.norm_squared();
+    Row {
+        plane: HalfPlane::new(2.0 * e, alpha.eval(h)),
+        kind: RowKind::Near { index },
+        h,
+    }
+}
+
+/// Rows of a keep-away (Section V-B: stay `distance` off an unsafe area)
+/// as a finite-time barrier on the signed distance s(x) to the area's
+/// boundary (positive outside): h = s(x) − distance, −∇sᵀu ≤ ᾱ(h), ∇s the
+/// unit vector away from the closest boundary point. Outside the area,
+/// one row per edge within `horizon` of it (as wall rows: right at
+/// concave corners); inside, one row on the nearest edge, which drives the
+/// robot out and `distance` beyond within T = |h₀|^(1−ρ)/(γ(1−ρ)), h₀ =
+/// −(depth + distance). The unit gradient keeps the row feasible up to the
+/// edge (a squared distance's gradient vanishes there).
+pub fn away_rows(
+    x: Vec2,
+    area: &Polygon,
+    index: usize,
+    distance: f64,
+    horizon: f64,
+    alpha: &FiniteTimeAlpha,
+) -> Vec<Row> {
+    let row = |c: Vec2, sign: f64| {
+        let d = (x - c).norm();
+        if !(d > 1e-12) {
+            return None;
+        }
+        let grad = sign * (x - c) / d;
+        let h = sign * d - distance;
+        Some(Row {
+            plane: HalfPlane::new(-grad, alpha.eval(h)),
+            kind: RowKind::Away { index },
+            h,
+        })
+    };
+    if area.contains(x) {
+        let nearest = (area.edges())
+            .map(|e| e.closest_point(x))
+            .min_by(|a, b| (x - a).norm().total_cmp(&(x - b).norm()));
+        nearest.and_then(|c| row(c, -1.0)).into_iter().collect()
+    } else {
+        (area.edges())
+            .filter(|e| e.distance(x) <= horizon + distance)
+            .filter_map(|e| row(e.closest_point(x), 1.0))
+            .collect()
     }
 }
 

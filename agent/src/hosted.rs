@@ -207,14 +207,17 @@ impl HostedAgent {
         }
         // Every state is brought up to this tick along the sender's
         // velocity (its command, executed since): the agent sees every
-        // neighbour as of tick t (module docs).
+        // neighbour as of tick t (module docs). For unicycles the position
+        // is the neighbour's controlled point, which its command moves.
+        let unicycle = self.brain.config().unicycle;
+        let point = |s: &AgentState| unicycle.map_or(s.pose.position, |m| m.point(&s.pose));
         let mut neighbors: Vec<NeighborReport> = latest
             .values()
             .map(|s| {
                 let late = (now - s.time).clamp(0.0, NEIGHBOR_HOLD);
                 NeighborReport {
                     id: s.id,
-                    position: s.pose.position + late * s.velocity,
+                    position: point(s) + late * s.velocity,
                     consensus: consensus_of(s),
                 }
             })
@@ -227,7 +230,7 @@ impl HostedAgent {
             {
                 neighbors.push(NeighborReport {
                     id: *id,
-                    position: s.pose.position + age.max(0.0) * s.velocity,
+                    position: point(s) + age.max(0.0) * s.velocity,
                     consensus: consensus_of(s),
                 });
             }
@@ -278,7 +281,7 @@ impl HostedAgent {
 
         let own = Sighting {
             id: me,
-            position: pose.position,
+            position: unicycle.map_or(pose.position, |m| m.point(&pose)),
             velocity: out.command,
             measured_at: now,
             hops: 0,
@@ -319,7 +322,18 @@ impl HostedAgent {
             id: me,
             tick: t,
             seq: t,
-            control: Control::Velocity { u: out.command },
+            // The brain's command moves the controlled point; a unicycle
+            // gets it as (v, ω) through the near-identity map.
+            control: match unicycle {
+                None => Control::Velocity { u: out.command },
+                Some(m) => {
+                    let c = m.to_unicycle(&pose, out.command);
+                    Control::Unicycle {
+                        v: c.v,
+                        omega: c.omega,
+                    }
+                }
+            },
             ..Command::default()
         };
         Some(Outbox {

@@ -232,6 +232,11 @@ pub struct RecordOpts {
 }
 
 impl RecordOpts {
+    /// Whether a target was named (`--save`, `--spawn`, `--viewer`).
+    pub fn named(&self) -> bool {
+        self.save.is_some() || self.spawn || self.viewer.is_some()
+    }
+
     /// The target, `None` with `--no-recording`.
     pub fn target(&self, scenario: &str) -> Option<Target> {
         if self.no_recording {

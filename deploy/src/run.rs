@@ -17,7 +17,8 @@ pub enum TransportArg {
     Zenoh,
     /// No network: the same world (rapier2d, walls, sensors, subject) and
     /// agent code stepped in one loop in lockstep; the fastest faithful
-    /// run; no message counters, not recorded.
+    /// run; no message counters; recorded when given --save, --spawn or
+    /// --viewer.
     Local,
     /// No network, no physics: the agents' brains in one loop with Euler
     /// integration and a range radio (no walls, sensors or contacts).
@@ -56,6 +57,12 @@ pub struct RunArgs {
     /// as the plan file nests it, `[[stage]]` entries counted from 0).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub set: Vec<engine::PlanSet>,
+    /// Write the run's figures (consensus.png: σ and η; control.png: mean
+    /// ‖u‖ with its min–max band; transitions.png: assembly against the
+    /// bound) and their numbers (series.csv) into DIR; with --seeds, one
+    /// folder per seed, DIR/seed-N.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
     /// Also write the report as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub report: Option<PathBuf>,
@@ -80,7 +87,8 @@ pub struct RunArgs {
     /// (mutual TLS on every link, access control by certificate).
     #[arg(long, value_name = "DIR")]
     pub secure: Option<PathBuf>,
-    /// Rerun recording (Zenoh runs): by default saved to <scenario>.rrd.
+    /// Rerun recording: a Zenoh run saves to <scenario>.rrd by default; a
+    /// local run records when given --save, --spawn or --viewer.
     #[command(flatten)]
     pub record: RecordOpts,
     /// Local transport: kill agent ID's process at SECONDS of simulated
@@ -156,15 +164,22 @@ pub fn run_seed(
     options.secure = args.secure.clone();
     options.kills = args.kill_agent.clone();
     options.restarts = args.restart_agent.clone();
+    options.series = args.plots.is_some();
     if args.realtime {
         options.clock = Clock::Realtime;
     }
     let target = args.record.target(&scenario.name).filter(|_| record);
-    if transport == Transport::Zenoh {
-        options.recording = target.clone();
-    } else if target.is_some() && !args.record.no_recording {
-        say("(only --transport zenoh is recorded: the Rerun bridge listens on Zenoh)");
-    }
+    options.recording = match transport {
+        Transport::Zenoh => target,
+        // The fast mode records only when asked to (`--save` and the like).
+        Transport::Local => target.filter(|_| args.record.named()),
+        Transport::Kinematic => {
+            if args.record.named() {
+                say("(the kinematic transport is not recorded: it has no world to show)");
+            }
+            None
+        }
+    };
     options.check().map_err(|e| (e.to_string(), 2))?;
     let how = match (transport, options.clock) {
         (Transport::Kinematic, _) => "kinematic, in one loop",
@@ -207,6 +222,31 @@ pub fn run_seed(
             eprintln!("baton: flushing the recording failed: {e}");
         }
         say(&how_to_open(target));
+    }
+    if let Some(dir) = &args.plots {
+        let dir = match args.seeds {
+            Some(_) => dir.join(format!("seed-{seed}")),
+            None => dir.clone(),
+        };
+        let thresholds = match scenario.config.consensus {
+            agent::consensus::ConsensusRule::Averaging { sigma_bar, eta_bar } => {
+                Some(plot::Thresholds { sigma_bar, eta_bar })
+            }
+            agent::consensus::ConsensusRule::MinPlus { .. } => None,
+        };
+        // A figure that cannot be written does not cost the run its
+        // report: said here, the report is still written.
+        match plot::write_run_plots(&report, thresholds, &dir) {
+            Ok(written) => say(&format!(
+                "plots written to {}: {}",
+                dir.display(),
+                (written.iter())
+                    .filter_map(|p| p.file_name().map(|n| n.to_string_lossy().into_owned()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+            Err(e) => eprintln!("baton: the plots were not written: {e}"),
+        }
     }
     Ok((report, options))
 }

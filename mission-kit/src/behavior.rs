@@ -55,22 +55,26 @@ pub struct Parameter {
 }
 
 /// An extra constraint a behavior asks the framework to keep while it runs
-/// (paper, Section IV-B, "initial constraints"), turned into barrier rows
-/// by the agent crate like the graph's own.
+/// (paper, Section V-B, "initial constraints"), turned into barrier rows
+/// by the agent crate like the graph's own. Both are finite-time barriers
+/// with the connectivity rows' ᾱ: a robot that starts the transition out
+/// of range, or inside the area, is brought to the constraint within the
+/// theorem's T, and the behavior starts only once it holds (its keeps are
+/// part of its assembly).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Keep {
     /// Agent `agent` stays within `range` of `point` (e.g. the base
-    /// operator's radio): h = range² − ‖xᵢ − point‖², with the
-    /// finite-time ᾱ of the connectivity rows, so a robot that starts out
-    /// of range is brought in within the same bound.
+    /// operator's radio): h = range² − ‖xᵢ − point‖², with the full ᾱ (a
+    /// point does not move: no ᾱ/2 as on an edge).
     Near {
         agent: AgentId,
         point: Vec2,
         range: f64,
     },
     /// Every agent in `agents` stays at least `distance` from the edges of
-    /// `area` (an unsafe area), with the wall rows' linear α. Agents must
-    /// start outside it: a robot inside is kept from its edges, not pushed out.
+    /// `area` (an unsafe area): h = s(x) − distance on the signed distance
+    /// s to its boundary (positive outside), so a robot inside is driven
+    /// out.
     Away {
         agents: Vec<AgentId>,
         area: Polygon,

@@ -203,7 +203,7 @@ impl Plan {
         }
     }
 
-    /// The extra constraints (Section IV-B) in force in `phase`: those of
+    /// The extra constraints (Section V-B) in force in `phase`: those of
     /// bₖ while executing it, of bₖ₋₁ and bₖ while assembling 𝒢ₖ (the same
     /// rule as [`Plan::constrained_graph`]).
     pub fn keeps_in(&self, phase: Phase) -> Vec<&Keep> {

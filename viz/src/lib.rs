@@ -1,6 +1,6 @@
 //! # viz: the Rerun bridge
 //!
-//! A Zenoh subscriber that turns what a swarm says on the wire (docs/design.md §5)
+//! A Zenoh subscriber (or, in one process, a [`Feed`]) that turns what a swarm says on the wire (docs/design.md §5)
 //! into a Rerun recording (docs/design.md §8): live in a viewer it spawns or
 //! connects to, or saved as an `.rrd` file. It works the same whether the
 //! swarm runs in one process (`baton run` hands it the world's session) or
@@ -43,18 +43,23 @@
 //! - [`style`]: entity paths, timelines, colours, widths.
 //! - [`blueprint`]: the viewer layout (world, plots, graph, event log).
 //! - [`target`]: [`Target`] (save, spawn, connect) and [`open`].
-//! - [`bridge`]: [`Bridge`], the Zenoh subscriber and worker thread, and
-//!   its [`BridgeReport`].
+//! - [`bridge`]: [`Bridge`], the Zenoh subscriber, and its [`BridgeReport`].
+//! - [`feed`]: [`Feed`], the same without a wire (a swarm in one process
+//!   hands its messages over).
+//! - `worker`: the thread both run: decode, gather, paint, flush.
 
 pub mod blueprint;
 pub mod bridge;
+pub mod feed;
 pub mod frame;
 pub mod paint;
 pub mod scene;
 pub mod style;
 pub mod target;
+mod worker;
 
 pub use bridge::{Bridge, BridgeError, BridgeOptions, BridgeReport};
+pub use feed::Feed;
 pub use frame::{Assembler, Frame};
 pub use paint::Painter;
 pub use scene::{Area, Polygon, Scene, Stage, Team};

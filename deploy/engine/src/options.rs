@@ -49,8 +49,8 @@ pub struct RunOptions {
     /// Every agent's radio: delay and loss on top of range (Zenoh and
     /// local transports; the kinematic one has a perfect range radio).
     pub radio: RadioConfig,
-    /// Where the Rerun bridge records (Zenoh transport only: the bridge
-    /// listens on Zenoh), `None` for no recording.
+    /// Where the Rerun bridge records (Zenoh and local transports; the
+    /// kinematic one has no world to show), `None` for no recording.
     pub recording: Option<viz::Target>,
     /// Stops the run early (its report says `stopped: interrupted`).
     pub interrupt: Interrupt,
@@ -68,6 +68,9 @@ pub struct RunOptions {
     /// kill (local transport only): a new agent, knowing nothing but the
     /// plan, that joins the running team (docs/deploy.md).
     pub restarts: Vec<(mission_kit::AgentId, f64)>,
+    /// Keep the run's numbers tick by tick (the report's `series`, behind
+    /// `baton run --plots`).
+    pub series: bool,
 }
 
 impl RunOptions {
@@ -88,6 +91,7 @@ impl RunOptions {
             secure: None,
             kills: Vec::new(),
             restarts: Vec::new(),
+            series: false,
         }
     }
 
@@ -117,6 +121,9 @@ impl RunOptions {
                 "max-time must be a positive number of seconds, got {}",
                 self.max_time
             ));
+        }
+        if self.recording.is_some() && self.transport == Transport::Kinematic {
+            return bad("the kinematic transport cannot be recorded (it has no world); use --transport local or zenoh".into());
         }
         if self.secure.is_some() && self.transport != Transport::Zenoh {
             return bad("secure mode needs the zenoh transport (it secures Zenoh's links)".into());

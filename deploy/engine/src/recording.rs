@@ -9,12 +9,16 @@
 //! - [`Recorder`]: a started bridge and where it records, with the line
 //!   that tells the user how to open the result; its report's part
 //!   ([`RecordingSummary`]).
+//! - [`LocalRecorder`]: the same for a swarm in one process (the local
+//!   transport), fed what the world node and the agents would publish.
 
 use crate::report::RecordingSummary;
 use crate::scenario::Scenario;
 use std::path::PathBuf;
-use viz::{Area, Bridge, BridgeOptions, BridgeReport, Scene, Stage, Target, Team};
-use wire::Keys;
+use viz::{Area, Bridge, BridgeOptions, BridgeReport, Feed, Scene, Stage, Target, Team};
+use wire::{AgentState, Event, EventKind, Keys, Telemetry, WorldTick};
+use world::TickReport;
+use world::node::publish::{detection_event, new_sightings, world_event};
 
 /// The static picture of `scenario` (see the module docs).
 pub fn scene_of(scenario: &Scenario) -> Scene {
@@ -116,6 +120,59 @@ impl Recorder {
     /// Stops the bridge and flushes the recording.
     pub async fn finish(self) -> (BridgeReport, Target) {
         (self.bridge.finish().await, self.target)
+    }
+}
+
+/// A recording of a swarm run in one process: the bridge's worker, fed
+/// directly (nothing is encoded), so the recording and its summary are
+/// those of a Zenoh run of the same swarm.
+pub struct LocalRecorder {
+    feed: Feed,
+    target: Target,
+    /// The world's previous tick report (for when a sighting starts).
+    previous: Option<TickReport>,
+}
+
+impl LocalRecorder {
+    /// Opens `target` for `scene`.
+    pub fn start(scene: Scene, target: Target) -> Result<LocalRecorder, String> {
+        let rec = viz::open(&target, &scene).map_err(|e| e.to_string())?;
+        let feed = Feed::start(scene, rec).map_err(|e| e.to_string())?;
+        Ok(LocalRecorder {
+            feed,
+            target,
+            previous: None,
+        })
+    }
+
+    /// The world's tick as the world node publishes it, with an event for
+    /// each sighting that starts at it (as the node does).
+    pub fn world(&mut self, report: &TickReport, tick: &WorldTick) {
+        self.feed.world(tick.clone());
+        for d in new_sightings(report, self.previous.as_ref()) {
+            self.feed.event(detection_event(report.time, d));
+        }
+        self.previous = Some(report.clone());
+    }
+
+    /// What an agent published after a step.
+    pub fn agent(&self, state: &AgentState, telemetry: &Telemetry, event: Option<&Event>) {
+        self.feed.state(state.clone());
+        self.feed.telemetry(telemetry.clone());
+        if let Some(e) = event {
+            self.feed.event(e.clone());
+        }
+    }
+
+    /// The world's event that `id` is gone, at `time`.
+    pub fn lost(&self, id: mission_kit::AgentId, time: f64) {
+        self.feed
+            .event(world_event(time, EventKind::AgentLost { id }));
+    }
+
+    /// Logs what is queued and flushes; the summary for the report.
+    pub fn finish(self) -> (BridgeReport, Target) {
+        (self.feed.finish(), self.target)
     }
 }
 

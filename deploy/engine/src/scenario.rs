@@ -15,19 +15,30 @@
 //! Dₐ = 0.17 m, ᾱ(h) = 0.5·sign(h)|h|^0.5 (ρ = 0.5), α = 10h for
 //! collisions; consensus: the paper's averaging. The file's comments give
 //! the geometry.
+//!
+//! # `glue-7` (docs/glue.md, `missions/glue-7.toml`)
+//! The same five robots and barrier through seven behaviors (relative
+//! cyclic pursuit, formation with leader, a leader-follower chain, cyclic
+//! pursuit about the centre, go-to-goal, Voronoi coverage, rendezvous),
+//! each with a new edge beyond Δ when the one before ends: the paper's
+//! comparison of FCBF transitions with rendezvous as glue
+//! (`framework.transition`).
 
 use crate::plan_set::{self, PlanSet};
+use agent::brain::Transition;
 use agent::consensus::ConsensusRule;
 use agent::{BarrierParams, BrainConfig, ClassK, FiniteTimeAlpha};
 use mission_kit::{AgentId, Map, Plan, Pose, Segment, TargetChoice};
-use plan_file::{Compiler, ConsensusSpec, FrameworkSpec, MissionPlan, StageTeam};
+use plan_file::{
+    Compiler, ConsensusSpec, FrameworkSpec, MissionPlan, RobotsSpec, StageTeam, TransitionSpec,
+};
 use sha2::{Digest, Sha256};
 use std::cell::RefCell;
 use std::path::Path;
 use std::sync::Arc;
 use thiserror::Error;
 use wire::PlanMap;
-use world::{Arena, World, WorldConfig};
+use world::{Arena, Dynamics, UnicycleLimits, World, WorldConfig};
 
 /// Robot radius = Dₐ/2 minus this (m): bodies touch just inside Dₐ, so a
 /// contact in the world means the safety distance was broken.
@@ -92,8 +103,17 @@ impl Scenario {
     pub fn world_config(&self, dt: f64) -> WorldConfig {
         let barrier = &self.config.barrier;
         let u_max = barrier.u_max.unwrap_or(1.0);
+        // Unicycles: GRITSbot limits (wheels, turn rate), top speed u_max.
+        let dynamics = match self.config.unicycle {
+            None => Dynamics::SingleIntegrator { max_speed: u_max },
+            Some(_) => Dynamics::Unicycle(UnicycleLimits {
+                max_linear: u_max,
+                ..UnicycleLimits::robotarium()
+            }),
+        };
         let template = WorldConfig {
             robot_radius: barrier.safety_distance / 2.0 - RADIUS_MARGIN,
+            dynamics,
             ..WorldConfig::single_integrator(self.arena, u_max)
                 .with_radio_range(barrier.delta)
                 .with_dt(dt)
@@ -148,6 +168,12 @@ pub const SCENARIOS: &[ScenarioInfo] = &[
         summary: "8 robots, 6 buildings: find the target, isolate it, rescue the subject, leave two beacons (Pierpaoli et al.)",
         file: "missions/securing-a-building.toml",
         text: include_str!("../../../missions/securing-a-building.toml"),
+    },
+    ScenarioInfo {
+        name: "glue-7",
+        summary: "5 robots, 7 behaviors, every transition with new edges beyond Delta: the paper's comparison of transition glue (--set framework.transition=rendezvous-glue)",
+        file: "missions/glue-7.toml",
+        text: include_str!("../../../missions/glue-7.toml"),
     },
 ];
 
@@ -385,7 +411,12 @@ pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, Strin
             }
         }
     };
-    Ok(BrainConfig::new(barrier, consensus))
+    let mut config = BrainConfig::new(barrier, consensus);
+    config.transition = match f.transition {
+        TransitionSpec::Fcbf => Transition::Fcbf,
+        TransitionSpec::RendezvousGlue => Transition::RendezvousGlue,
+    };
+    Ok(config)
 }
 
 /// A scenario from a checked plan and the texts it was compiled from
@@ -401,6 +432,10 @@ pub fn from_plan(
     };
     let mut config = brain_config(&plan.framework, &plan.plan).map_err(invalid)?;
     config.on_agent_lost = plan.on_agent_lost;
+    if plan.robots == RobotsSpec::Unicycle {
+        // The Robotarium's projection distance and turn-rate limit.
+        config.unicycle = Some(agent::unicycle::NearIdentity::robotarium());
+    }
     let (w, h) = plan.arena.unwrap_or((10.0, 10.0));
     let mut arena = Arena::centered(w, h);
     let map = plan.map.clone().map(|m| {

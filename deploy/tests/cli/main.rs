@@ -17,6 +17,8 @@
 //! - `plans`: parts with another plan or seed are refused; a plan-less
 //!   agent takes the world's.
 //! - `study`: `--set` and `--seeds` (a report per seed, a CSV row each).
+//! - `plots`: `--plots` (figures not blank, their numbers the report's)
+//!   and a local run's recording.
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
 //! - `trust`: the open mode: the same rogue, on the router with no
@@ -28,6 +30,7 @@ mod logging;
 mod losses;
 mod multi_host;
 mod plans;
+mod plots;
 mod processes;
 mod recording;
 mod rogue;

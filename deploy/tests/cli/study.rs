@@ -4,7 +4,8 @@
 //! - `baton run robotarium-5 --transport local --seeds 0..3 --set
 //!   framework.gamma=1.0`: exit 0, three reports whose framework has
 //!   γ = 1.0, and `summary.csv` with a header and one row per seed whose
-//!   numbers are the reports' own;
+//!   numbers are the reports' own; with `--plots`, a folder of figures
+//!   per seed;
 //! - a `--set` of a field the plan does not have, or with a value of the
 //!   wrong type, exits 2 naming it, and writes nothing.
 
@@ -25,6 +26,8 @@ fn seeds_and_set_write_a_report_per_seed_and_a_csv_row_each() {
         ])
         .args(["--set", "framework.gamma=1.0", "--report-dir"])
         .arg(&dir)
+        .arg("--plots")
+        .arg(dir.join("plots"))
         .output()
         .unwrap();
     let said =
@@ -33,6 +36,17 @@ fn seeds_and_set_write_a_report_per_seed_and_a_csv_row_each() {
     assert!(said.contains("3 of 3 seeds finished"), "{said}");
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     println!("{csv}");
+    for seed in 0..3 {
+        let figures = dir.join(format!("plots/seed-{seed}"));
+        for name in [
+            "series.csv",
+            "consensus.png",
+            "control.png",
+            "transitions.png",
+        ] {
+            assert!(figures.join(name).is_file(), "{}/{name}", figures.display());
+        }
+    }
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + 3, "a header and one row per seed");
     let header: Vec<&str> = lines[0].split(',').collect();

@@ -5,7 +5,9 @@
 use super::behavior::{behavior_of, point};
 use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
 use super::places::Places;
-use super::{ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StageTeam, StartSpec};
+use super::{
+    ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StageTeam, StartSpec, TransitionSpec,
+};
 use crate::entry::{BehaviorArgs, Entries, Resolved};
 use behaviors::{ByFact, Stage, TeamPart};
 use mission_kit::behavior::{Behavior, Keep};
@@ -113,6 +115,7 @@ pub(super) fn build(
         dt: positive(&doc.mission.dt, "dt")?,
         max_time: positive(&doc.mission.max_time, "max_time")?,
         on_agent_lost: doc.mission.on_agent_lost,
+        robots: doc.mission.robots,
         agents,
         teams: teams
             .into_iter()
@@ -233,6 +236,18 @@ fn framework(
             ));
         }
     };
+    let transition = match f.transition.get_ref().as_str() {
+        "fcbf" => TransitionSpec::Fcbf,
+        "rendezvous-glue" => TransitionSpec::RendezvousGlue,
+        other => {
+            return Err(src.err(
+                f.transition.span(),
+                format!(
+                    "framework.transition `{other}` is not known; expected `fcbf` or `rendezvous-glue`"
+                ),
+            ));
+        }
+    };
     Ok(FrameworkSpec {
         delta,
         safety_distance,
@@ -246,6 +261,7 @@ fn framework(
             "a positive number",
         )?,
         consensus,
+        transition,
     })
 }
 

@@ -45,6 +45,10 @@ pub struct MissionDoc {
     /// agent is lost mid-run ([`mission_kit::OnAgentLost`]).
     #[serde(default)]
     pub on_agent_lost: mission_kit::OnAgentLost,
+    /// `single-integrator` (the default) or `unicycle` (differential-drive
+    /// robots like the Robotarium's GRITSbots).
+    #[serde(default)]
+    pub robots: crate::RobotsSpec,
 }
 
 fn default_dt() -> Spanned<f64> {
@@ -73,6 +77,9 @@ pub struct FrameworkDoc {
     /// `min-plus` (exact, needs `n` ≥ the graph's diameter; default n =
     /// team size) or `averaging`.
     pub consensus: Spanned<String>,
+    /// `fcbf` (the paper's minimally invasive transitions) or
+    /// `rendezvous-glue` (rendezvous until the next graph is assembled).
+    pub transition: Spanned<String>,
 }
 
 impl Default for FrameworkDoc {
@@ -86,6 +93,7 @@ impl Default for FrameworkDoc {
             rho: s(0.5),
             collision_gamma: s(10.0),
             consensus: Spanned::new(0..0, "min-plus".to_string()),
+            transition: Spanned::new(0..0, "fcbf".to_string()),
         }
     }
 }

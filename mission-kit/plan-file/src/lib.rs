@@ -7,6 +7,7 @@
 //! agents = [1, 2, 3, 4]
 //! arena = [4.0, 3.0]          # width, height (m), centred on the origin
 //! on_agent_lost = "continue"  # or "drop": go on without it; "abort": stop every robot
+//! robots = "single-integrator" # or "unicycle": GRITSbot-like differential drive
 //!
 //! [framework]                 # docs/design.md §3; every field optional
 //! delta = 0.6                 # Δ (m)
@@ -15,6 +16,7 @@
 //! gamma = 0.5                 # ᾱ(h) = γ·sign(h)|h|^ρ
 //! rho = 0.5
 //! consensus = "min-plus"      # or "averaging"
+//! transition = "fcbf"         # or "rendezvous-glue" (the paper's baseline)
 //!
 //! [teams]                     # optional: without it, team `all`
 //! red = [1, 2]
@@ -100,6 +102,31 @@ pub enum ConsensusSpec {
     Averaging,
 }
 
+/// How the robots get from one behavior's graph to the next (the paper's
+/// comparison of transition "glue").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TransitionSpec {
+    /// The paper's minimally invasive transition: bₖ₋₁ keeps running,
+    /// bent only as far as FCBF rows on 𝒢ₖ's new edges require.
+    #[default]
+    Fcbf,
+    /// The baseline: rendezvous over 𝒢ₖ₋₁ (the graph still held) until
+    /// 𝒢ₖ is assembled, without rows for the new edges.
+    RendezvousGlue,
+}
+
+/// What kind of robot the mission runs on (`mission.robots`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RobotsSpec {
+    /// ẋ = u: the robot goes where the barrier filter says.
+    #[default]
+    SingleIntegrator,
+    /// Differential drive (v, ω) within GRITSbot-like limits; the agents
+    /// control a point ahead of the axle through the near-identity map.
+    Unicycle,
+}
+
 /// The framework's parameters as numbers; the agent crate turns them into
 /// its barrier and sequencer settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,6 +138,7 @@ pub struct FrameworkSpec {
     pub rho: f64,
     pub collision_gamma: f64,
     pub consensus: ConsensusSpec,
+    pub transition: TransitionSpec,
 }
 
 /// Where the robots start, before the seed's jitter.
@@ -193,6 +221,8 @@ pub struct MissionPlan {
     pub max_time: f64,
     /// What the world does when an agent is lost (`mission.on_agent_lost`).
     pub on_agent_lost: mission_kit::OnAgentLost,
+    /// Single integrators or unicycles (`mission.robots`).
+    pub robots: RobotsSpec,
     /// The map the plan names (`mission.map`), if any.
     pub map: Option<Arc<Map>>,
     /// Each stage's mission phase (`phase = "FIND"`), in stage order.

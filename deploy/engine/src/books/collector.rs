@@ -22,7 +22,7 @@
 
 use super::outcome;
 use super::tracker::Tracker;
-use crate::report::{AgentCounters, RunReport, TeamEvent, WorldContacts};
+use crate::report::{AgentCounters, RunReport, Series, TeamEvent, WorldContacts};
 use crate::scenario::Scenario;
 use mission_kit::{AgentId, Phase, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
@@ -33,6 +33,8 @@ use world::{Contact, TickReport};
 #[derive(Clone, Copy, Debug, Default)]
 struct Heard {
     phase: Option<Phase>,
+    /// Its consensus value after the tick (σ or η, by the phase's mode).
+    consensus: Option<f64>,
     /// The filter's running (relaxed, braked) counters.
     filter: Option<(u64, u64)>,
 }
@@ -57,6 +59,8 @@ pub struct Collector {
     filter: BTreeMap<AgentId, (u64, u64)>,
     /// First sighting of each kind of detection (s), for the mission outcome.
     first_sighting: BTreeMap<String, f64>,
+    /// Tick by tick, if asked for ([`Collector::keep_series`]).
+    series: Option<Series>,
 }
 
 impl Collector {
@@ -76,7 +80,14 @@ impl Collector {
             touching: BTreeSet::new(),
             filter: BTreeMap::new(),
             first_sighting: BTreeMap::new(),
+            series: None,
         }
+    }
+
+    /// Keeps the run's [`Series`] (the report's `series`).
+    pub fn keep_series(mut self, keep: bool) -> Self {
+        self.series = keep.then(|| Series::new(self.ids.iter().map(|id| id.0).collect()));
+        self
     }
 
     /// The ticks counted once every agent finished, if they have.
@@ -110,6 +121,7 @@ impl Collector {
     pub fn state(&mut self, s: &AgentState) {
         if let Some(h) = self.heard_at(s.id, s.seq) {
             h.phase = Some(s.phase);
+            h.consensus = Some(s.consensus);
         }
     }
 
@@ -234,6 +246,14 @@ impl Collector {
                 }
             }
             let (x_now, x_after) = (self.positions(&now), self.positions(&after));
+            if let Some(series) = &mut self.series {
+                let values: Vec<_> = (self.ids.iter())
+                    .map(|id| heard.get(id).and_then(|h| h.phase.zip(h.consensus)))
+                    .collect();
+                let dt = after.time - now.time;
+                let at = (t, now.time, dt);
+                series.push(at, &x_now, &x_after, &values, self.scenario.plan.len());
+            }
             let tracker = self.tracker.as_mut().expect("made above");
             events.extend(tracker.observe_phases(t, now.time, &x_now, &phases));
             let (relaxed, braked) = self
@@ -299,6 +319,7 @@ impl Collector {
         );
         report.transport = transport.to_string();
         report.world = Some(self.contacts);
+        report.series = self.series;
         report.mission = outcome::outcome(
             &self.scenario,
             self.reports.get(&ticks),

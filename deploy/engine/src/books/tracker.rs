@@ -50,6 +50,8 @@ pub struct Tracker {
     filter_totals: (u64, u64),
     /// Per transition, the totals before its first tick.
     transition_baselines: Vec<(u64, u64)>,
+    /// Per transition, the sum of its ticks' mean robot speed and their count.
+    transition_speeds: Vec<(f64, u64)>,
     /// Per agent (id order): each phase it entered and when.
     entered: Vec<Vec<(Phase, f64)>>,
     /// Per agent: ∫‖u‖² dt so far, from the executed displacement.
@@ -89,6 +91,7 @@ impl Tracker {
             max_keep_excess: f64::NEG_INFINITY,
             filter_totals: (0, 0),
             transition_baselines: Vec::new(),
+            transition_speeds: Vec::new(),
             entered: vec![vec![(Phase::START, 0.0)]; n],
             effort: vec![0.0; n],
             last_positions: positions.to_vec(),
@@ -224,8 +227,11 @@ impl Tracker {
             relaxed_steps: 0,
             braked_steps: 0,
             needed_slack: false,
+            mean_speed: None,
+            max_speed: None,
         });
         self.transition_baselines.push(self.filter_totals);
+        self.transition_speeds.push((0.0, 0));
     }
 
     /// Records the phases after tick `tick` (decided at `time` on
@@ -365,11 +371,24 @@ impl Tracker {
         let elapsed = time - self.last_time;
         if elapsed > 0.0 && positions.len() == n {
             let moves = positions.iter().zip(&self.last_positions);
+            let (mut sum, mut fastest) = (0.0, 0.0f64);
             for (effort, (x, last)) in self.effort.iter_mut().zip(moves) {
                 let dx = x - last;
                 if dx.norm_squared().is_finite() {
                     *effort += dx.norm_squared() / elapsed;
+                    sum += dx.norm() / elapsed;
+                    fastest = fastest.max(dx.norm() / elapsed);
                 }
+            }
+            // The interval's speeds count for every transition still open.
+            let mean = sum / n.max(1) as f64;
+            let open = (self.transitions.iter_mut().zip(&mut self.transition_speeds))
+                .filter(|(t, _)| t.end.is_none());
+            for (t, (total, ticks)) in open {
+                *total += mean;
+                *ticks += 1;
+                t.mean_speed = Some(*total / *ticks as f64);
+                t.max_speed = Some(t.max_speed.unwrap_or(0.0).max(fastest));
             }
         }
         if positions.len() == n {
@@ -404,7 +423,7 @@ impl Tracker {
         let delta = self.barrier.delta;
         self.connectivity
             .observe(time, delta, &running, links, &self.plan);
-        // Extra constraints (Section IV-B) of each agent's executing stage.
+        // Extra constraints (Section V-B) of each agent's executing stage.
         let mut broken = false;
         for (i, &phase) in self.phases.iter().enumerate() {
             if phase.mode != Mode::Execute || !self.counts(i) {
@@ -529,6 +548,7 @@ impl Tracker {
                 0.0
             },
             mission: None,
+            series: None,
             scenario: scenario.name.clone(),
             seed: scenario.seed,
             dt,
@@ -589,6 +609,15 @@ pub fn provenance(scenario: &Scenario) -> Provenance {
                 ConsensusRule::Averaging { sigma_bar, eta_bar } => {
                     format!("averaging(sigma_bar = {sigma_bar}, eta_bar = {eta_bar})")
                 }
+            },
+            transition: match scenario.config.transition {
+                agent::brain::Transition::Fcbf => "fcbf",
+                agent::brain::Transition::RendezvousGlue => "rendezvous-glue",
+            }
+            .to_string(),
+            robots: match scenario.config.unicycle {
+                None => "single-integrator".to_string(),
+                Some(m) => format!("unicycle(d = {})", m.projection_distance),
             },
         },
     }

@@ -8,10 +8,12 @@
 
 mod mission;
 mod recording;
+mod series;
 mod spread;
 
 pub use mission::{MissionOutcome, PhaseSpan};
 pub use recording::RecordingSummary;
+pub use series::{ConsensusSample, Series, SeriesRow, Spread};
 pub use spread::{SwitchSpread, switch_spreads};
 
 use serde::Serialize;
@@ -51,6 +53,13 @@ pub struct FrameworkParameters {
     pub collision: String,
     /// `min-plus(n = 5)` or `averaging(sigma_bar = …, eta_bar = …)`.
     pub consensus: String,
+    /// `fcbf` or `rendezvous-glue` (how transitions move the robots).
+    pub transition: String,
+    /// `single-integrator`, or `unicycle(d = 0.05)` with the near-identity
+    /// map's projection distance (the rows then use Δ − 2d and Dₐ + 2d on
+    /// the controlled points; `delta` and `safety_distance` above are the
+    /// robots' own).
+    pub robots: String,
 }
 
 /// Why a run stopped (the report's `stopped`).
@@ -197,6 +206,11 @@ pub struct TransitionReport {
     /// Whether any agent needed slack during the transition: the
     /// finite-time bound is only guaranteed without it.
     pub needed_slack: bool,
+    /// Over the transition's ticks (start to end, or to the run's end):
+    /// the mean of the robots' mean speed ‖u‖ (m/s), and the largest speed
+    /// of a robot; `null` before a tick of it is counted.
+    pub mean_speed: Option<f64>,
+    pub max_speed: Option<f64>,
 }
 
 /// One agent's safety-filter counters (agent::safety::FilterCounters).
@@ -352,7 +366,7 @@ pub struct RunReport {
     pub first_occluded_edge: Option<OccludedEdge>,
     pub connectivity_tolerance: f64,
     pub max_required_edge: f64,
-    /// Ticks with an extra constraint (Section IV-B: a `keep` of an
+    /// Ticks with an extra constraint (Section V-B: a `keep` of an
     /// executing stage) broken by more than `connectivity_tolerance`, and
     /// the largest excess seen (m; negative: always kept with that margin;
     /// `null` if the plan has none).
@@ -376,6 +390,10 @@ pub struct RunReport {
     pub real_time_factor: f64,
     /// The mission's outcome on its map (scenarios with a map only).
     pub mission: Option<MissionOutcome>,
+    /// Tick by tick, when asked for (`RunOptions::series`); not written to
+    /// the JSON report (see [`Series`]).
+    #[serde(skip)]
+    pub series: Option<Series>,
 }
 
 /// The radio's added delay (uniform, s) and loss probability.

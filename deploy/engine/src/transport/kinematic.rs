@@ -21,7 +21,7 @@
 
 use crate::books::{Tracker, brain_counters};
 use crate::options::{RunError, RunOptions};
-use crate::report::{RunEvent, RunReport, Stopped};
+use crate::report::{RunEvent, RunReport, Series, Stopped};
 use crate::scenario::Scenario;
 use agent::{AgentBrain, NeighborReport, Percept, PositionEstimate};
 use mission_kit::{AgentId, Phase, Pose, Vec2};
@@ -71,6 +71,11 @@ pub fn run(
     options: &RunOptions,
     on_event: &mut (dyn FnMut(RunEvent<'_>) + Send),
 ) -> Result<RunReport, RunError> {
+    if scenario.config.unicycle.is_some() {
+        return Err(RunError::BadOptions(
+            "unicycle robots need the local or zenoh transport (the kinematic one integrates single integrators)".into(),
+        ));
+    }
     let dt = options.dt;
     let wall = Instant::now();
     let ids: Vec<AgentId> = scenario.start.iter().map(|(id, _)| *id).collect();
@@ -99,6 +104,7 @@ pub fn run(
     let mut heard: Vec<NeighborReport> = Vec::with_capacity(n);
     let mut relayed: Vec<PositionEstimate> = Vec::with_capacity(n);
     let mut commands = vec![Vec2::zeros(); n];
+    let mut series = (options.series).then(|| Series::new(ids.iter().map(|id| id.0).collect()));
     while tick < max_ticks {
         let time = tick as f64 * dt;
         history.push_front(x.clone());
@@ -159,8 +165,18 @@ pub fn run(
             (r + brain.counters().relaxed, b + brain.counters().braked)
         });
         tracker.observe_filter(relaxed, braked);
+        let before = series.as_ref().map(|_| x.clone());
         for (xi, ui) in x.iter_mut().zip(&commands) {
             *xi += dt * ui;
+        }
+        if let (Some(series), Some(before)) = (&mut series, before) {
+            let values: Vec<_> = (brains.iter())
+                .map(|b| {
+                    let c = b.shared();
+                    Some((c.phase, c.value))
+                })
+                .collect();
+            series.push((tick, time, dt), &before, &x, &values, scenario.plan.len());
         }
         tick += 1;
         tracker.observe_positions(tick as f64 * dt, &x, None);
@@ -183,6 +199,7 @@ pub fn run(
         brain_counters(&brains),
     );
     report.transport = options.report_name().to_string();
+    report.series = series;
     if !finished && options.interrupt.is_set() {
         report.stopped = Stopped::Interrupted;
     }

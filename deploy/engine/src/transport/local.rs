@@ -16,10 +16,12 @@
 //!
 //! The books are kept by the same [`Collector`] as the Zenoh run, handed
 //! the states and telemetry as they are (nothing is encoded), so the
-//! report is the same report. What is left out is only what needs a
-//! network: message counters, a Rerun recording, delays other than the
+//! report is the same report. With a recording target the same bridge
+//! worker as the Zenoh run's records it, handed each tick's world tick,
+//! states, telemetry and events ([`LocalRecorder`]). What is left out is
+//! only what needs a network: message counters, delays other than the
 //! radio model's. Deterministic: the same seed gives the same run, bit for
-//! bit.
+//! bit (recording or not).
 //!
 //! `RunOptions::kills` stops agents at a simulated time as a killed process
 //! would stop (the world node sees its token go within the tick): from that
@@ -31,7 +33,8 @@
 
 use crate::books::Collector;
 use crate::options::{RunError, RunOptions};
-use crate::report::{LostAgent, RunEvent, RunReport, Stopped};
+use crate::recording::{LocalRecorder, scene_of};
+use crate::report::{LostAgent, RecordingSummary, RunEvent, RunReport, Stopped};
 use crate::scenario::Scenario;
 use agent::AgentBrain;
 use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent};
@@ -73,7 +76,14 @@ pub fn run(
         ticks
     };
     let (kills, restarts) = (at_tick(&options.kills), at_tick(&options.restarts));
-    let mut books = Collector::new(scenario);
+    let mut recorder = match &options.recording {
+        Some(target) => Some(
+            LocalRecorder::start(scene_of(scenario), target.clone())
+                .map_err(|e| RunError::Setup(format!("the recording: {e}")))?,
+        ),
+        None => None,
+    };
+    let mut books = Collector::new(scenario).keep_series(options.series);
     let mut report = world.snapshot();
     let max_ticks = options.max_ticks();
     let mut lost: Vec<LostAgent> = Vec::new();
@@ -95,6 +105,9 @@ pub fn run(
                 let _ = a.mark_lost(*id);
             }
             books.lost(*id);
+            if let Some(r) = &recorder {
+                r.lost(*id, now as f64 * options.dt);
+            }
             let gone: BTreeSet<AgentId> = lost.iter().map(|l| AgentId(l.id)).collect();
             stopped = match scenario.config.on_agent_lost {
                 OnAgentLost::Abort => Some((Stopped::AgentLost, None)),
@@ -131,6 +144,9 @@ pub fn run(
         }
         let tick = world_tick(&report, &world.counters().contacts);
         let links = tick.link_graph();
+        if let Some(r) = &mut recorder {
+            r.world(&report, &tick);
+        }
         books.tick(report);
         let mut commands = BTreeMap::new();
         let mut states = Vec::with_capacity(agents.len());
@@ -140,6 +156,9 @@ pub fn run(
             };
             books.state(&out.state);
             books.telemetry(&out.telemetry);
+            if let Some(r) = &recorder {
+                r.agent(&out.state, &out.telemetry, out.event.as_ref());
+            }
             commands.insert(id, world_command(&out.command.control));
             states.push(out.state);
         }
@@ -174,6 +193,10 @@ pub fn run(
         report.stopped = Stopped::Interrupted;
     }
     report.lost = lost;
+    if let Some(r) = recorder {
+        let (bridge, target) = r.finish();
+        report.recording = Some(RecordingSummary::new(&bridge, &target));
+    }
     if let Some((why, refused)) = stopped {
         report.stopped = why;
         report.drop_refused = refused;

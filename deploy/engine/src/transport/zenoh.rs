@@ -183,7 +183,7 @@ pub async fn run(
         world: node_end,
         interrupted,
     } = books_loop::keep_books(
-        Collector::new(scenario),
+        Collector::new(scenario).keep_series(options.series),
         &mut rx,
         world_task,
         &stop,

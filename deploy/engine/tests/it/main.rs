@@ -6,7 +6,10 @@
 //! - `local`: the local transport equals Zenoh lockstep bit for bit;
 //!   securing-a-building completes for ten seeds; both missions under the
 //!   paper's averaging consensus.
-//! - `keeps`: Section IV-B's extra constraints in a run.
+//! - `keeps`: Section V-B's extra constraints in a run: kept, reached
+//!   within T, gating their behavior.
+//! - `glue`: `glue-7` under FCBF and rendezvous-glue transitions.
+//! - `unicycle`: robotarium-5 on differential-drive robots.
 //! - `swarm_run`: the Zenoh transport in lockstep (reproducible) and real
 //!   time, and with the paper's radio delay and loss.
 //! - `secure`: secure mode (QUIC, mutual TLS, access control) runs both
@@ -17,6 +20,7 @@
 //!   securing-a-building's reports equals the recorded one.
 
 mod bounds;
+mod glue;
 mod golden;
 mod keeps;
 mod local;
@@ -26,3 +30,4 @@ mod radio_faults;
 mod robotarium_5;
 mod secure;
 mod swarm_run;
+mod unicycle;
