@@ -106,16 +106,24 @@ impl BrainConfig {
     /// integrators; for unicycles, Δ − 2d and Dₐ + 2d on the controlled
     /// points: two points within Δ − 2d have their centres within Δ, two
     /// points Dₐ + 2d apart have their centres at least Dₐ apart (each point
-    /// is d from its centre). The Robotarium's certificate adds d only.
+    /// is d from its centre), and walls kept at their clearance + d. The
+    /// Robotarium's certificate adds d only to Dₐ.
     pub fn point_barrier(&self) -> BarrierParams {
         match self.unicycle {
             None => self.barrier,
             Some(m) => BarrierParams {
                 delta: self.barrier.delta - 2.0 * m.projection_distance,
                 safety_distance: m.inflate_safety_distance(self.barrier.safety_distance),
+                wall_clearance: self.barrier.wall_clearance + m.projection_distance,
                 ..self.barrier
             },
         }
+    }
+
+    /// How far the controlled point may be from the robot's centre (m): 0,
+    /// or d for unicycles. Keeps are held this much inside at the point.
+    pub fn point_offset(&self) -> f64 {
+        self.unicycle.map_or(0.0, |m| m.projection_distance)
     }
 
     /// The point the brain controls on a robot at `pose`: its centre, or
@@ -348,9 +356,10 @@ impl AgentBrain {
                     ctx.neighbor(j)
                         .is_some_and(|n| (n.position - ctx.position).norm() <= reach)
                 });
+                let offset = self.config.point_offset();
                 let keeps = (self.plan.behavior(k).map_or(&[][..], |b| b.keeps()))
                     .iter()
-                    .all(|keep| keep.excess(self.id, ctx.position) <= 0.0);
+                    .all(|keep| keep.excess(self.id, ctx.position) + offset <= 0.0);
                 edges && keeps
             }
         }
@@ -456,10 +465,11 @@ impl AgentBrain {
             }
         }
         let plan = self.plan.clone();
-        let margin = self.config.assembly_margin;
+        // Aimed `margin` inside, as the edges are, so a keep counts as
+        // holding (the assembly's gate, `local_done`) without chattering;
+        // and a unicycle's point another d inside, so its centre keeps it.
+        let margin = self.config.assembly_margin + self.config.point_offset();
         for (index, keep) in plan.keeps_in(phase).into_iter().enumerate() {
-            // Aimed `margin` inside, as the edges are, so a keep counts as
-            // holding (the assembly's gate below) without chattering.
             match keep {
                 Keep::Near {
                     agent,

@@ -171,7 +171,7 @@ pub fn away_rows(
 ) -> Vec<Row> {
     let row = |c: Vec2, sign: f64| {
         let d = (x - c).norm();
-        if !(d > 1e-12) {
+        if d.is_nan() || d <= 1e-12 {
             return None;
         }
         let grad = sign * (x - c) / d;

@@ -136,9 +136,8 @@ fn main() {
         let (df, dg, uf, ug) = (over(&d[0]), over(&d[1]), over(&u[0]), over(&u[1]));
         // Seed by seed, where both runs have the transition.
         let (mut lower, mut faster, mut both) = (0, 0, 0);
-        for seed in 0..(SEEDS.end - SEEDS.start) as usize {
-            let t = |p: usize| runs[p][seed].transitions.get(k).cloned();
-            if let (Some(a), Some(b)) = (t(0), t(1))
+        for (fcbf, glue) in runs[0].iter().zip(&runs[1]) {
+            if let (Some(a), Some(b)) = (fcbf.transitions.get(k), glue.transitions.get(k))
                 && let (Some(da), Some(db), Some(ua), Some(ub)) =
                     (a.duration, b.duration, a.mean_speed, b.mean_speed)
             {

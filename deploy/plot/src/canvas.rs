@@ -103,6 +103,28 @@ pub fn draw(
     })
 }
 
+/// A chart of every figure: f64 against f64, drawn in an RGB buffer.
+pub type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// Draws `chart`'s legend at `at`, in every figure's style.
+pub fn legend<'a, 'b: 'a>(
+    chart: &mut Chart<'a, 'b>,
+    at: SeriesLabelPosition,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(at)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font((FONT, 13))
+        .draw()
+        .map_err(err)
+}
+
 /// Turns a plotters error into the figure's message.
 pub fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()

@@ -8,7 +8,7 @@
 //!   min–max as a whisker.
 
 use crate::Figure;
-use crate::canvas::{FONT, PlotError, colour, draw, err};
+use crate::canvas::{FONT, PlotError, colour, draw, err, legend};
 use engine::report::{RunReport, Spread};
 use plotters::prelude::*;
 
@@ -73,14 +73,7 @@ pub fn control_by_policy(
                     PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -186,14 +179,7 @@ pub fn transitions_by_policy(
                     .map_err(err)?;
             }
             if i == 0 {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::MiddleRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font((FONT, 13))
-                    .draw()
-                    .map_err(err)?;
+                legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
             }
         }
         Ok(())

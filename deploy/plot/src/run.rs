@@ -1,7 +1,7 @@
 //! The figures of one run, from its report and series (see the crate docs).
 
 use crate::Figure;
-use crate::canvas::{PlotError, colour, draw, err, padded, write_atomically};
+use crate::canvas::{PlotError, colour, draw, err, legend, padded, write_atomically};
 use engine::report::{RunReport, Series};
 use mission_kit::Mode;
 use plotters::prelude::*;
@@ -143,14 +143,7 @@ fn consensus(
                     .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
             }
             if i == 0 || bar.is_some() {
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::LowerRight)
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .label_font((crate::canvas::FONT, 13))
-                    .draw()
-                    .map_err(err)?;
+                legend(&mut chart, SeriesLabelPosition::LowerRight)?;
             }
         }
         Ok(())
@@ -228,14 +221,7 @@ fn control(title: &str, report: &RunReport, series: &Series) -> Result<Figure, P
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2))
             });
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((crate::canvas::FONT, 13))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -324,14 +310,7 @@ fn transitions(title: &str, report: &RunReport) -> Result<Figure, PlotError> {
                 .draw(&Text::new(label, at, style.clone()))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((crate::canvas::FONT, 13))
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }

@@ -13,10 +13,12 @@
 //!   by a wall.
 //! - [`outcome`]: a mission's outcome on its map (target, phases,
 //!   sightings, where everyone ended).
+//! - [`provenance`]: what produced a report (version, plan, parameters).
 
 pub mod collector;
 mod connectivity;
 pub mod outcome;
+pub mod provenance;
 pub mod tracker;
 
 pub use collector::Collector;

@@ -5,12 +5,11 @@
 
 use super::connectivity::{Connectivity, RunningEdge};
 use crate::report::{
-    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, FrameworkParameters, Provenance,
-    REPORT_SCHEMA_VERSION, RunReport, Stopped, TeamEvent, TransitionReport,
+    AgentCounters, AgentTimeline, BehaviorSpan, EdgeReport, Entry, RunReport, Stopped, TeamEvent,
+    TransitionReport,
 };
 use crate::scenario::Scenario;
-use agent::consensus::ConsensusRule;
-use agent::{AgentBrain, BarrierParams, ClassK};
+use agent::{AgentBrain, BarrierParams};
 use mission_kit::{AgentId, Graph, Mode, Phase, Plan, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -527,7 +526,7 @@ impl Tracker {
             where_
         });
         RunReport {
-            provenance: provenance(scenario),
+            provenance: super::provenance::provenance(scenario),
             transport: String::new(),
             unfinished,
             stopped: if finished {
@@ -582,44 +581,6 @@ impl Tracker {
             solver_faults: agents.iter().map(|a| a.solver_faults).sum(),
             agents,
         }
-    }
-}
-
-/// What produced a report of `scenario` (the report's `provenance`).
-pub fn provenance(scenario: &Scenario) -> Provenance {
-    let b = &scenario.config.barrier;
-    let class_k = |k: &ClassK| match k {
-        ClassK::Linear { gamma } => format!("linear({gamma})"),
-        ClassK::Cubic { gamma } => format!("cubic({gamma})"),
-    };
-    Provenance {
-        schema_version: REPORT_SCHEMA_VERSION,
-        baton_version: env!("CARGO_PKG_VERSION").to_string(),
-        plan: scenario.name.clone(),
-        plan_hash: scenario.plan_hash.clone(),
-        framework: FrameworkParameters {
-            delta: b.delta,
-            safety_distance: b.safety_distance,
-            u_max: b.u_max,
-            gamma: b.connectivity.gamma,
-            rho: b.connectivity.rho,
-            collision: class_k(&b.collision),
-            consensus: match scenario.config.consensus {
-                ConsensusRule::MinPlus { n } => format!("min-plus(n = {n})"),
-                ConsensusRule::Averaging { sigma_bar, eta_bar } => {
-                    format!("averaging(sigma_bar = {sigma_bar}, eta_bar = {eta_bar})")
-                }
-            },
-            transition: match scenario.config.transition {
-                agent::brain::Transition::Fcbf => "fcbf",
-                agent::brain::Transition::RendezvousGlue => "rendezvous-glue",
-            }
-            .to_string(),
-            robots: match scenario.config.unicycle {
-                None => "single-integrator".to_string(),
-                Some(m) => format!("unicycle(d = {})", m.projection_distance),
-            },
-        },
     }
 }
 
