@@ -15,6 +15,7 @@
 //! ```
 //!
 //! # Layout (each module uses only those above it)
+//! - [`swarm`]: `swarm-N`, a plan generated from N (teams on a grid).
 //! - [`scenario`]: [`Scenario`], built from a plan file (shipped or on
 //!   disk) and a seed, and the world it runs in.
 //! - [`interrupt`]: [`Interrupt`], a request to stop from outside.
@@ -40,6 +41,7 @@ pub mod plan_set;
 pub mod recording;
 pub mod report;
 pub mod scenario;
+pub mod swarm;
 pub mod transport;
 
 pub use interrupt::{Interrupt, InterruptTrigger};

@@ -16,6 +16,10 @@
 //! collisions; consensus: the paper's averaging. The file's comments give
 //! the geometry.
 //!
+//! # `swarm-N` ([`crate::swarm`])
+//! N robots in teams of five (and four), one team per cell of a grid, each
+//! running robotarium-5's mission: a plan generated from N.
+//!
 //! # `glue-7` (docs/glue.md, `missions/glue-7.toml`)
 //! The same five robots and barrier through seven behaviors (relative
 //! cyclic pursuit, formation with leader, a leader-follower chain, cyclic
@@ -233,7 +237,7 @@ impl PlanSource {
 #[derive(Debug, Error, PartialEq)]
 pub enum ScenarioError {
     #[error(
-        "unknown scenario `{name}`; known scenarios: {known} (or give a plan file, e.g. missions/robotarium-5.toml)"
+        "unknown scenario `{name}`; known scenarios: {known}, swarm-N (N robots, N ≥ 8; or give a plan file, e.g. missions/robotarium-5.toml)"
     )]
     Unknown { name: String, known: String },
     /// The plan file is wrong; the message is `file:line:column: …`.
@@ -277,6 +281,13 @@ pub fn build_with_sets(
         };
         let text = edit(info.file, info.text)?;
         return compile(compiler, info.file, text, seed, &read).map_err(|e| with_sets(e, sets));
+    }
+    if let Some(n) = crate::swarm::size_of(name) {
+        let n = n.map_err(ScenarioError::Plan)?;
+        let file = crate::swarm::file_of(n);
+        let text = edit(&file, &crate::swarm::plan_text(n))?;
+        let no_map = |map: &str| Err(format!("swarm-N names no map, got `{map}`"));
+        return compile(compiler, &file, text, seed, &no_map).map_err(|e| with_sets(e, sets));
     }
     if name.ends_with(".toml") {
         let text = std::fs::read_to_string(name)

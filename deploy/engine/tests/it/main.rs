@@ -10,6 +10,7 @@
 //!   within T, gating their behavior.
 //! - `glue`: `glue-7` under FCBF and rendezvous-glue transitions.
 //! - `unicycle`: robotarium-5 on differential-drive robots.
+//! - `swarm_n`: the generated `swarm-N` scenarios.
 //! - `swarm_run`: the Zenoh transport in lockstep (reproducible) and real
 //!   time, and with the paper's radio delay and loss.
 //! - `secure`: secure mode (QUIC, mutual TLS, access control) runs both
@@ -29,5 +30,6 @@ mod occlusion;
 mod radio_faults;
 mod robotarium_5;
 mod secure;
+mod swarm_n;
 mod swarm_run;
 mod unicycle;
