@@ -54,6 +54,18 @@ pub struct Parameter {
     pub meaning: &'static str,
 }
 
+impl Parameter {
+    /// Parameter `name` = `value` (`unit`): `meaning`.
+    pub fn new(name: &'static str, value: f64, unit: &'static str, meaning: &'static str) -> Self {
+        Parameter {
+            name,
+            value,
+            unit,
+            meaning,
+        }
+    }
+}
+
 /// An extra constraint a behavior asks the framework to keep while it runs
 /// (paper, Section V-B, "initial constraints"), turned into barrier rows
 /// by the agent crate like the graph's own. Both are finite-time barriers

@@ -125,6 +125,50 @@ pub fn legend<'a, 'b: 'a>(
         .map_err(err)
 }
 
+/// A bar chart's frame on `area`: categories at x = 0, 1, …, `n` − 1 (no
+/// x labels: name them with [`label`]), values 0..`top` described by
+/// `y_desc`.
+pub fn category_chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    caption: &str,
+    n: usize,
+    top: f64,
+    y_desc: &str,
+) -> Result<Chart<'a, 'b>, String> {
+    let n = n.max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 22))
+        .margin(10)
+        .x_label_area_size(30)
+        .y_label_area_size(60)
+        .build_cartesian_2d(-0.5..n - 0.5, 0.0..top)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(y_desc)
+        .label_style((FONT, 13))
+        .draw()
+        .map_err(err)?;
+    Ok(chart)
+}
+
+/// Writes `text` centred on `at`, its top (`VPos::Top`) or bottom
+/// (`VPos::Bottom`) there.
+pub fn label(
+    chart: &Chart<'_, '_>,
+    text: String,
+    at: (f64, f64),
+    anchor: plotters::style::text_anchor::VPos,
+) -> Result<(), String> {
+    use plotters::style::text_anchor::{HPos, Pos};
+    let style = TextStyle::from((FONT, 13).into_font()).pos(Pos::new(HPos::Center, anchor));
+    (chart.plotting_area())
+        .draw(&Text::new(text, at, style))
+        .map_err(err)
+}
+
 /// Turns a plotters error into the figure's message.
 pub fn err<E: std::fmt::Display>(e: E) -> String {
     e.to_string()

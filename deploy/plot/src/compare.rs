@@ -8,9 +8,10 @@
 //!   min–max as a whisker.
 
 use crate::Figure;
-use crate::canvas::{FONT, PlotError, colour, draw, err, legend};
+use crate::canvas::{FONT, PlotError, category_chart, colour, draw, err, label, legend};
 use engine::report::{RunReport, Spread};
 use plotters::prelude::*;
+use plotters::style::text_anchor::VPos;
 
 /// Mean ‖u‖ with its min–max band for each `(label, report)`; each report
 /// must carry its series.
@@ -98,7 +99,6 @@ pub fn transitions_by_policy(
     names: &[String],
     policies: &[PolicyTransitions<'_>],
 ) -> Result<Figure, PlotError> {
-    let n = names.len().max(1) as f64;
     let groups = policies.len().max(1) as f64;
     let width = 0.8 / groups;
     draw(name, |root| {
@@ -123,21 +123,7 @@ pub fn transitions_by_policy(
             } else {
                 String::new()
             };
-            let mut chart = ChartBuilder::on(panel)
-                .caption(caption, (FONT, 22))
-                .margin(10)
-                .x_label_area_size(30)
-                .y_label_area_size(60)
-                .build_cartesian_2d(-0.5..n - 0.5, 0.0..top)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .disable_x_mesh()
-                .x_labels(0)
-                .y_desc(axis)
-                .label_style((FONT, 13))
-                .draw()
-                .map_err(err)?;
+            let mut chart = category_chart(panel, &caption, names.len(), top, axis)?;
             for (j, (p, values)) in policies.iter().zip(&values).enumerate() {
                 let c = colour(j);
                 let x0 = |k: usize| k as f64 - 0.4 + width * j as f64;
@@ -163,20 +149,8 @@ pub fn transitions_by_policy(
                     });
                 chart.draw_series(whiskers).map_err(err)?;
             }
-            let style = TextStyle::from((FONT, 12).into_font()).pos(
-                plotters::style::text_anchor::Pos::new(
-                    plotters::style::text_anchor::HPos::Center,
-                    plotters::style::text_anchor::VPos::Top,
-                ),
-            );
-            for (k, label) in names.iter().enumerate() {
-                (chart.plotting_area())
-                    .draw(&Text::new(
-                        label.clone(),
-                        (k as f64, top * 0.98),
-                        style.clone(),
-                    ))
-                    .map_err(err)?;
+            for (k, name) in names.iter().enumerate() {
+                label(&chart, name.clone(), (k as f64, top * 0.98), VPos::Top)?;
             }
             if i == 0 {
                 legend(&mut chart, SeriesLabelPosition::MiddleRight)?;

@@ -1,10 +1,13 @@
 //! The figures of one run, from its report and series (see the crate docs).
 
 use crate::Figure;
-use crate::canvas::{PlotError, colour, draw, err, legend, padded, write_atomically};
+use crate::canvas::{
+    PlotError, category_chart, colour, draw, err, label, legend, padded, write_atomically,
+};
 use engine::report::{RunReport, Series};
 use mission_kit::Mode;
 use plotters::prelude::*;
+use plotters::style::text_anchor::VPos;
 use std::path::{Path, PathBuf};
 
 /// The averaging rule's switching thresholds σ̄ and η̄ (Algorithm 1), drawn
@@ -246,26 +249,9 @@ fn transitions(title: &str, report: &RunReport) -> Result<Figure, PlotError> {
         .fold(0.0, f64::max)
         .max(1e-3)
         * 1.3;
-    let n = rows.len().max(1) as f64;
     draw("transitions.png", |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!("{title}: transitions against their bound"),
-                (crate::canvas::FONT, 22),
-            )
-            .margin(10)
-            .x_label_area_size(60)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-0.5..n - 0.5, 0.0..top)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(0)
-            .y_desc("time (s)")
-            .label_style((crate::canvas::FONT, 14))
-            .draw()
-            .map_err(err)?;
+        let caption = format!("{title}: transitions against their bound");
+        let mut chart = category_chart(root, &caption, rows.len(), top, "time (s)")?;
         let kinds = [
             "edges assembled after",
             "finite-time bound",
@@ -289,26 +275,16 @@ fn transitions(title: &str, report: &RunReport) -> Result<Figure, PlotError> {
                 .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], c.filled()));
         }
         // Each group's name just above its tallest bar.
-        let style = TextStyle::from((crate::canvas::FONT, 13).into_font()).pos(
-            plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Bottom,
-            ),
-        );
-        for (i, (label, took, bound, limited)) in rows.iter().enumerate() {
-            let label = if took.is_none() {
-                format!("{label} (never assembled)")
-            } else {
-                label.clone()
+        for (i, (name, took, bound, limited)) in rows.iter().enumerate() {
+            let text = match took {
+                None => format!("{name} (never assembled)"),
+                Some(_) => name.clone(),
             };
             let tallest = [took.unwrap_or(0.0), *bound, *limited]
                 .into_iter()
                 .filter(|v| v.is_finite())
                 .fold(0.0, f64::max);
-            let at = (i as f64, tallest + top * 0.02);
-            (chart.plotting_area())
-                .draw(&Text::new(label, at, style.clone()))
-                .map_err(err)?;
+            label(&chart, text, (i as f64, tallest + top * 0.02), VPos::Bottom)?;
         }
         legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         Ok(())

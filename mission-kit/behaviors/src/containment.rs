@@ -260,12 +260,7 @@ impl Behavior for Containment {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p("goal_x", self.goal.x, "m", "x of the safe zone"),
             p("goal_y", self.goal.y, "m", "y of the safe zone"),

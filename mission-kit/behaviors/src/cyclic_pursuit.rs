@@ -226,12 +226,7 @@ impl Behavior for CyclicPursuit {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p("center_x", self.center.x, "m", "x of the centre c circled"),
             p("center_y", self.center.y, "m", "y of the centre c circled"),

@@ -229,12 +229,7 @@ impl Behavior for FormationWithLeader {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p(
                 "leader",

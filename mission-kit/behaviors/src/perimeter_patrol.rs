@@ -255,12 +255,7 @@ impl Behavior for PerimeterPatrol {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p(
                 "offset",

@@ -167,12 +167,7 @@ impl Behavior for RelativeCyclicPursuit {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p(
                 "gain",

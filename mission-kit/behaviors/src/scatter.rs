@@ -158,12 +158,7 @@ impl Behavior for Scatter {
     }
 
     fn parameters(&self) -> Vec<Parameter> {
-        let p = |name, value, unit, meaning| Parameter {
-            name,
-            value,
-            unit,
-            meaning,
-        };
+        let p = Parameter::new;
         vec![
             p(
                 "distance",
