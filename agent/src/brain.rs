@@ -27,8 +27,8 @@ use crate::detour::{Side, around_stopped};
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use crate::unicycle::NearIdentity;
 use mission_kit::{
-    AgentId, Behavior, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, OnAgentLost,
-    Plan, PlanError, Polygon, Pose, Segment, Vec2,
+    AgentId, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, OnAgentLost, Plan,
+    PlanError, Polygon, Pose, Segment, Vec2,
 };
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -325,14 +325,9 @@ impl AgentBrain {
         }
     }
 
-    /// The behavior whose controller runs in `phase` ([`Plan::running_behavior`]).
-    fn running_behavior(&self, phase: Phase) -> Option<&Arc<dyn Behavior>> {
-        self.plan.running_behavior(phase)
-    }
-
     /// The graph whose edges get connectivity rows in `phase`
     /// ([`Plan::constrained_graph`]).
-    pub fn constrained_graph(&self, phase: Phase) -> Graph {
+    pub fn constrained_graph(&self, phase: Phase) -> &Graph {
         self.plan.constrained_graph(phase)
     }
 
@@ -414,11 +409,16 @@ impl AgentBrain {
             .filter(|n| states.iter().all(|s| s.id != n.id))
             .copied()
             .collect();
-        let running = self.running_behavior(phase);
+        let running = self.plan.running_behavior(phase);
         let glue = phase.mode == Mode::Assemble
             && phase.k > 0
             && self.config.transition == Transition::RendezvousGlue;
-        let held = glue.then(|| self.plan.required_graph(phase.k as usize - 1));
+        // The rows are written beside the plan's graphs (borrowed, not
+        // cloned: every agent's plan is one allocation, and a thousand
+        // agents cloning its Arc on two cores fight over its counter).
+        let plan = &self.plan;
+        let mut rows = std::mem::take(&mut self.rows);
+        let held = glue.then(|| plan.required_graph(phase.k as usize - 1));
         let nominal = match &held {
             Some(g) => (g.neighbors(me).filter_map(|j| ctx.neighbor(j)))
                 .map(|n| GLUE_GAIN * (n.position - x))
@@ -429,8 +429,8 @@ impl AgentBrain {
 
         // 3. Rows.
         let p = &self.barrier;
-        self.rows.clear();
-        let graph = held.unwrap_or_else(|| self.constrained_graph(phase));
+        rows.clear();
+        let graph = held.unwrap_or_else(|| plan.constrained_graph(phase));
         let aim = p.delta - self.config.assembly_margin;
         let mut unheard_required = Vec::new();
         for j in graph.neighbors(me) {
@@ -443,14 +443,12 @@ impl AgentBrain {
                     .map(|e| e.position)
             };
             match heard.or_else(relayed) {
-                Some(xj) => self
-                    .rows
-                    .push(connectivity_row(x, xj, j, aim, &p.connectivity)),
+                Some(xj) => rows.push(connectivity_row(x, xj, j, aim, &p.connectivity)),
                 None => unheard_required.push(j),
             }
         }
         for n in states.iter().chain(&silent) {
-            self.rows.push(collision_row(
+            rows.push(collision_row(
                 x,
                 n.position,
                 n.id,
@@ -460,11 +458,9 @@ impl AgentBrain {
         }
         for (index, wall) in self.config.walls.iter().enumerate() {
             if wall.distance(x) <= p.obstacle_horizon {
-                self.rows
-                    .push(wall_row(x, wall, index, p.wall_clearance, &p.obstacle));
+                rows.push(wall_row(x, wall, index, p.wall_clearance, &p.obstacle));
             }
         }
-        let plan = self.plan.clone();
         // Aimed `margin` inside, as the edges are, so a keep counts as
         // holding (the assembly's gate, `local_done`) without chattering;
         // and a unicycle's point another d inside, so its centre keeps it.
@@ -477,7 +473,7 @@ impl AgentBrain {
                     range,
                 } if *agent == me => {
                     let aim = range - margin;
-                    (self.rows).push(near_row(x, *point, index, aim, &p.connectivity));
+                    rows.push(near_row(x, *point, index, aim, &p.connectivity));
                 }
                 Keep::Away {
                     agents,
@@ -485,19 +481,20 @@ impl AgentBrain {
                     distance,
                 } if agents.contains(&me) => {
                     let (aim, horizon) = (distance + margin, p.obstacle_horizon);
-                    let rows = away_rows(x, area, index, aim, horizon, &p.connectivity);
-                    self.rows.extend(rows);
+                    let away = away_rows(x, area, index, aim, horizon, &p.connectivity);
+                    rows.extend(away);
                 }
                 _ => {}
             }
         }
         for (index, e) in self.config.ellipses.iter().enumerate() {
-            self.rows.push(ellipse_row(x, e, index, &p.obstacle));
+            rows.push(ellipse_row(x, e, index, &p.obstacle));
         }
         if let Some(u_max) = p.u_max {
-            self.rows
-                .extend(input_bound_rows(u_max, p.input_polygon_sides));
+            rows.extend(input_bound_rows(u_max, p.input_polygon_sides));
         }
+
+        self.rows = rows;
 
         // 4. Filter; near a stopped robot, both ways round it, keeping the
         // one that moves the robot more (crate::detour).

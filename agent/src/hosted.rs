@@ -83,6 +83,8 @@ pub struct HostedAgent {
     /// The phase it joined its team in, until [`HostedAgent::take_joined`].
     joined: Option<mission_kit::Phase>,
     last_tick: Option<u64>,
+    /// How long the brain's step of the last tick took (wall clock).
+    brain_time: std::time::Duration,
 }
 
 impl HostedAgent {
@@ -107,6 +109,7 @@ impl HostedAgent {
             joining: None,
             joined: None,
             last_tick: None,
+            brain_time: std::time::Duration::ZERO,
         })
     }
 
@@ -136,6 +139,13 @@ impl HostedAgent {
     /// The last tick stepped.
     pub fn last_tick(&self) -> Option<u64> {
         self.last_tick
+    }
+
+    /// How long the brain's part of the last step took on the wall clock
+    /// (behavior, consensus, rows and QP; not the radio or the messages):
+    /// for benchmarks, never part of a result.
+    pub fn brain_time(&self) -> std::time::Duration {
+        self.brain_time
     }
 
     /// Agent `id`'s liveliness was lost (its process or host is gone): from
@@ -269,6 +279,7 @@ impl HostedAgent {
                 })
             })
             .collect();
+        let began = std::time::Instant::now();
         let out = self.brain.step(&Percept {
             time: now,
             pose,
@@ -276,6 +287,7 @@ impl HostedAgent {
             estimates: &estimates,
             silent: &silent,
         });
+        self.brain_time = began.elapsed();
         self.finished = out.finished;
         self.last_tick = Some(t);
 

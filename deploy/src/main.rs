@@ -13,6 +13,7 @@
 //!   progress line.
 
 mod agent;
+mod bench;
 mod certs;
 mod logging;
 mod options;
@@ -25,6 +26,10 @@ mod world;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
+
+/// mimalloc, not glibc's malloc: see deploy/Cargo.toml and docs/scale.md.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -120,6 +125,21 @@ enum Command {
     /// link, and agent K's certificate may publish only agent K's state,
     /// telemetry and commands (docs/security.md).
     Certs(certs::CertsArgs),
+    /// Measure how the swarm's cost grows with N (docs/scale.md).
+    ///
+    /// Runs swarm-N at each of --sizes in process (`--transport local`)
+    /// and at --zenoh-sizes over Zenoh (one process, or with --processes K
+    /// a world and K agent processes), each a child process, for
+    /// --max-time simulated seconds; writes OUT/bench.json (per run: wall
+    /// time per tick with p50 and p99, real-time factor, µs per
+    /// agent-tick, the control step's time, peak memory per agent),
+    /// OUT/runs/*.json (the reports) and OUT/scale-tick.png,
+    /// scale-real-time.png, scale-memory.png. --robotarium also times the
+    /// Robotarium simulator's barrier certificate (in a venv it makes)
+    /// against Baton's whole-swarm control step at --robotarium-sizes and
+    /// prints the ratio. Exits 0 when every run counted ticks, 1 when one
+    /// did not, 2 on bad arguments or a run that could not start.
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -132,5 +152,6 @@ fn main() -> ExitCode {
         Command::Viz(args) => viz::main(args),
         Command::Router(args) => router::main(args),
         Command::Certs(args) => certs::main(args),
+        Command::Bench(args) => bench::main(args),
     }
 }

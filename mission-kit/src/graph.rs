@@ -58,10 +58,41 @@ impl fmt::Display for Edge {
 
 /// An undirected graph over a set of agents. Nodes without edges are kept:
 /// a behavior may need a robot that talks to nobody.
+///
+/// Besides its edges {a, b} (a < b) it keeps each edge reversed, (b, a), so
+/// that [`Graph::neighbors`] is two range look-ups, O(log E + degree),
+/// not a scan of every edge: the link graph of a thousand robots has
+/// thousands of edges and every agent asks for its neighbours every tick.
+/// Serialized as nodes and edges only.
 #[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(from = "GraphRepr", into = "GraphRepr")]
 pub struct Graph {
     nodes: BTreeSet<AgentId>,
     edges: BTreeSet<Edge>,
+    /// (b, a) for every edge {a, b}, a < b.
+    reversed: BTreeSet<(AgentId, AgentId)>,
+}
+
+/// A [`Graph`] as it is written: its nodes and edges.
+#[derive(Clone, Serialize, Deserialize)]
+struct GraphRepr {
+    nodes: BTreeSet<AgentId>,
+    edges: BTreeSet<Edge>,
+}
+
+impl From<GraphRepr> for Graph {
+    fn from(r: GraphRepr) -> Graph {
+        Graph::from_parts(r.nodes, r.edges)
+    }
+}
+
+impl From<Graph> for GraphRepr {
+    fn from(g: Graph) -> GraphRepr {
+        GraphRepr {
+            nodes: g.nodes,
+            edges: g.edges,
+        }
+    }
 }
 
 impl Graph {
@@ -69,7 +100,18 @@ impl Graph {
     pub fn empty(nodes: impl IntoIterator<Item = AgentId>) -> Self {
         Graph {
             nodes: nodes.into_iter().collect(),
-            edges: BTreeSet::new(),
+            ..Graph::default()
+        }
+    }
+
+    /// A graph of `nodes` and `edges` (whose ends are among the nodes).
+    fn from_parts(mut nodes: BTreeSet<AgentId>, edges: BTreeSet<Edge>) -> Self {
+        let reversed = edges.iter().map(|e| (e.b, e.a)).collect();
+        nodes.extend(edges.iter().flat_map(|e| [e.a, e.b]));
+        Graph {
+            nodes,
+            edges,
+            reversed,
         }
     }
 
@@ -148,6 +190,7 @@ impl Graph {
         self.nodes.insert(a);
         self.nodes.insert(b);
         self.edges.insert(e);
+        self.reversed.insert((b, a));
     }
 
     /// Adds {a, b}; a self-loop is ignored.
@@ -188,7 +231,13 @@ impl Graph {
 
     /// 𝒩ᵢ: the agents joined to `id`, in id order.
     pub fn neighbors(&self, id: AgentId) -> impl Iterator<Item = AgentId> + '_ {
-        self.edges.iter().filter_map(move |e| e.other(id))
+        let (low, high) = (AgentId(u32::MIN), AgentId(u32::MAX));
+        let below = (self.reversed.range((id, low)..=(id, high))).map(|&(_, a)| a);
+        let above = (self
+            .edges
+            .range(Edge { a: id, b: low }..=Edge { a: id, b: high }))
+        .map(|e| e.b);
+        below.chain(above)
     }
 
     pub fn degree(&self, id: AgentId) -> usize {
@@ -197,22 +246,22 @@ impl Graph {
 
     /// 𝒢 ∪ 𝒢′: nodes and edges of both (the assembly graph ℰₖ ∪ ℰₖ₊₁).
     pub fn union(&self, other: &Graph) -> Graph {
-        Graph {
-            nodes: self.nodes.union(&other.nodes).copied().collect(),
-            edges: self.edges.union(&other.edges).copied().collect(),
-        }
+        Graph::from_parts(
+            self.nodes.union(&other.nodes).copied().collect(),
+            self.edges.union(&other.edges).copied().collect(),
+        )
     }
 
     /// The graph without the nodes in `gone` and every edge touching them
     /// (a team that lost agents, `on_agent_lost = "drop"`).
     pub fn without(&self, gone: &BTreeSet<AgentId>) -> Graph {
-        Graph {
-            nodes: self.nodes.difference(gone).copied().collect(),
-            edges: (self.edges.iter())
-                .filter(|e| !gone.iter().any(|&g| e.touches(g)))
+        Graph::from_parts(
+            self.nodes.difference(gone).copied().collect(),
+            (self.edges.iter())
+                .filter(|e| !gone.contains(&e.a) && !gone.contains(&e.b))
                 .copied()
                 .collect(),
-        }
+        )
     }
 
     /// Edges of `self` that `other` lacks (what a transition must build).
@@ -239,7 +288,14 @@ impl Graph {
 
     /// Hop distances from `source` to every node it reaches (BFS).
     pub fn hop_distances(&self, source: AgentId) -> BTreeMap<AgentId, usize> {
-        let adj = self.adjacency();
+        Graph::hops_over(&self.adjacency(), source)
+    }
+
+    /// Hop distances from `source` over adjacency lists `adj`.
+    fn hops_over(
+        adj: &BTreeMap<AgentId, Vec<AgentId>>,
+        source: AgentId,
+    ) -> BTreeMap<AgentId, usize> {
         let mut dist = BTreeMap::new();
         if !adj.contains_key(&source) {
             return dist;
@@ -260,13 +316,14 @@ impl Graph {
 
     /// The connected components, each sorted, in order of their smallest id.
     pub fn components(&self) -> Vec<Vec<AgentId>> {
+        let adj = self.adjacency();
         let mut seen = BTreeSet::new();
         let mut out = Vec::new();
         for &n in &self.nodes {
             if seen.contains(&n) {
                 continue;
             }
-            let comp: Vec<AgentId> = self.hop_distances(n).into_keys().collect();
+            let comp: Vec<AgentId> = Graph::hops_over(&adj, n).into_keys().collect();
             seen.extend(comp.iter().copied());
             out.push(comp);
         }
@@ -281,10 +338,10 @@ impl Graph {
     /// The largest hop distance between two nodes, or `None` if the graph
     /// is disconnected. The consensus thresholds depend on it (docs/design.md §3).
     pub fn diameter(&self) -> Option<usize> {
-        let n = self.nodes.len();
+        let (n, adj) = (self.nodes.len(), self.adjacency());
         let mut best = 0;
         for &s in &self.nodes {
-            let d = self.hop_distances(s);
+            let d = Graph::hops_over(&adj, s);
             if d.len() != n {
                 return None;
             }

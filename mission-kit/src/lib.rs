@@ -48,6 +48,7 @@ pub mod plan;
 pub mod pose;
 pub mod rng;
 pub mod source;
+pub mod spatial;
 
 pub use behavior::{Behavior, BehaviorContext, Keep, NeighborState, Parameter};
 pub use facts::{Fact, FactValue, Facts};

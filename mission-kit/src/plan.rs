@@ -82,6 +82,11 @@ impl OnAgentLost {
 pub struct Plan {
     team: BTreeSet<AgentId>,
     behaviors: Vec<Arc<dyn Behavior>>,
+    /// The team with no edges: the graph past the end of the plan.
+    no_edges: Graph,
+    /// 𝒢ₖ₋₁ ∪ 𝒢ₖ for k = 1..len (index k − 1), the assembly graphs,
+    /// built once: every agent asks for its phase's graph every tick.
+    assembly: Vec<Graph>,
 }
 
 impl Plan {
@@ -107,7 +112,20 @@ impl Plan {
                 });
             }
         }
-        Ok(Plan { team, behaviors })
+        Ok(Plan::of(team, behaviors))
+    }
+
+    /// The plan of checked parts, with its graphs built.
+    fn of(team: BTreeSet<AgentId>, behaviors: Vec<Arc<dyn Behavior>>) -> Plan {
+        let assembly = (behaviors.windows(2))
+            .map(|w| w[0].required_graph().union(w[1].required_graph()))
+            .collect();
+        Plan {
+            no_edges: Graph::empty(team.iter().copied()),
+            team,
+            behaviors,
+            assembly,
+        }
     }
 
     pub fn team(&self) -> impl Iterator<Item = AgentId> + '_ {
@@ -152,18 +170,17 @@ impl Plan {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Plan {
-            team: self.team.difference(lost).copied().collect(),
+        Ok(Plan::of(
+            self.team.difference(lost).copied().collect(),
             behaviors,
-        })
+        ))
     }
 
     /// 𝒢ₖ, or the empty graph past the end of the plan.
-    pub fn required_graph(&self, k: usize) -> Graph {
+    pub fn required_graph(&self, k: usize) -> &Graph {
         self.behaviors
             .get(k)
-            .map(|b| b.required_graph().clone())
-            .unwrap_or_else(|| Graph::empty(self.team.iter().copied()))
+            .map_or(&self.no_edges, |b| b.required_graph())
     }
 }
 
@@ -185,21 +202,20 @@ impl Plan {
 
     /// The graph the running behavior needs in `phase` (see
     /// [`Plan::running_behavior`]); `None` when nothing runs.
-    pub fn running_graph(&self, phase: Phase) -> Option<Graph> {
-        self.running_behavior(phase)
-            .map(|b| b.required_graph().clone())
+    pub fn running_graph(&self, phase: Phase) -> Option<&Graph> {
+        self.running_behavior(phase).map(|b| b.required_graph())
     }
 
     /// The graph whose edges get connectivity rows in `phase`: 𝒢ₖ while
     /// executing bₖ; 𝒢ₖ₋₁ ∪ 𝒢ₖ while assembling 𝒢ₖ (𝒢₀ at the start, the
     /// last graph once finished).
-    pub fn constrained_graph(&self, phase: Phase) -> Graph {
+    pub fn constrained_graph(&self, phase: Phase) -> &Graph {
         let k = phase.k as usize;
         match phase.mode {
             Mode::Execute => self.required_graph(k),
             Mode::Assemble if k == 0 => self.required_graph(0),
             Mode::Assemble if k >= self.len() => self.required_graph(k - 1),
-            Mode::Assemble => self.required_graph(k - 1).union(&self.required_graph(k)),
+            Mode::Assemble => &self.assembly[k - 1],
         }
     }
 

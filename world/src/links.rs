@@ -13,24 +13,49 @@ use crate::statics::StaticGeometry;
 use mission_kit::{AgentId, Graph, Vec2};
 use std::collections::BTreeMap;
 
+/// What building one link graph cost: pairs measured and segments cast.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LinkWork {
+    /// Candidate pairs whose distance was computed (the spatial grid's).
+    pub pairs_examined: u64,
+    /// Line-of-sight tests made (pairs within range, with occlusion on).
+    pub ray_casts: u64,
+}
+
 /// The link graph over `positions` with radio range `range`, asking
 /// `line_of_sight(xᵢ, xⱼ)` only for pairs within range (so pass
-/// `|_, _| true` for no occlusion).
+/// `|_, _| true` for no occlusion). The pairs within range come from a
+/// uniform grid ([`mission_kit::spatial`]), so the cost grows with the
+/// robots and their neighbours, not with every pair.
 pub fn link_graph_with(
     positions: &BTreeMap<AgentId, Vec2>,
     range: f64,
-    mut line_of_sight: impl FnMut(Vec2, Vec2) -> bool,
+    line_of_sight: impl FnMut(Vec2, Vec2) -> bool,
 ) -> Graph {
+    link_graph_counted(positions, range, line_of_sight).0
+}
+
+/// [`link_graph_with`], and what it cost.
+pub fn link_graph_counted(
+    positions: &BTreeMap<AgentId, Vec2>,
+    range: f64,
+    mut line_of_sight: impl FnMut(Vec2, Vec2) -> bool,
+) -> (Graph, LinkWork) {
     let mut graph = Graph::empty(positions.keys().copied());
-    let list: Vec<(AgentId, Vec2)> = positions.iter().map(|(&id, &p)| (id, p)).collect();
-    for (i, &(a, pa)) in list.iter().enumerate() {
-        for &(b, pb) in &list[i + 1..] {
-            if (pa - pb).norm() <= range && line_of_sight(pa, pb) {
-                graph.add_pair(a, b);
-            }
+    let (ids, points): (Vec<AgentId>, Vec<Vec2>) =
+        positions.iter().map(|(&id, &p)| (id, p)).unzip();
+    let near = mission_kit::spatial::pairs_within(&points, range);
+    let mut work = LinkWork {
+        pairs_examined: near.examined,
+        ray_casts: 0,
+    };
+    for (i, j) in near.pairs {
+        work.ray_casts += 1;
+        if line_of_sight(points[i], points[j]) {
+            graph.add_pair(ids[i], ids[j]);
         }
     }
-    graph
+    (graph, work)
 }
 
 /// The link graph by pure geometry: range check, and with `occluders`

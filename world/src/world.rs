@@ -20,11 +20,12 @@ use crate::command::{Command, CommandIssue, limit, unicycle_motion, wrap_angle};
 use crate::config::{Dynamics, WorldConfig};
 use crate::contacts::{Contact, ContactCounters};
 use crate::error::WorldError;
-use crate::links::link_graph_with;
+use crate::links::{LinkWork, link_graph_counted};
 use crate::physics::{Physics, Touched};
 use crate::sensor::{Detection, Sensor, WorldView};
 use crate::start::check_robots;
 use crate::statics::StaticGeometry;
+use mission_kit::spatial::closest_pair;
 use mission_kit::{AgentId, Graph, Pose, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -82,6 +83,19 @@ pub struct WorldCounters {
     pub ticks: u64,
     pub commands: CommandStats,
     pub contacts: ContactCounters,
+    /// What the link graphs of the steps cost.
+    #[serde(default)]
+    pub work: WorldWork,
+}
+
+/// The world's geometric work since it started, counted (not timed): what
+/// a complexity test holds to linear growth in the number of robots.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WorldWork {
+    /// Robot pairs whose distance was computed for the link graph.
+    pub link_pairs_examined: u64,
+    /// Line-of-sight ray casts for the link graph.
+    pub ray_casts: u64,
 }
 
 struct Robot {
@@ -197,14 +211,28 @@ impl World {
 
     /// The link graph at the given poses under this world's Δ and occlusion.
     pub fn link_graph(&self, poses: &BTreeMap<AgentId, Pose>) -> Graph {
+        self.counted_link_graph(poses).0
+    }
+
+    /// [`World::link_graph`], and what it cost (no ray cast is counted
+    /// without occlusion).
+    fn counted_link_graph(&self, poses: &BTreeMap<AgentId, Pose>) -> (Graph, LinkWork) {
         let positions: BTreeMap<AgentId, Vec2> =
             poses.iter().map(|(&id, p)| (id, p.position)).collect();
         if self.config.occlusion {
-            link_graph_with(&positions, self.config.radio_range, |a, b| {
+            link_graph_counted(&positions, self.config.radio_range, |a, b| {
                 self.physics.line_of_sight(a, b)
             })
         } else {
-            link_graph_with(&positions, self.config.radio_range, |_, _| true)
+            let (graph, work) =
+                link_graph_counted(&positions, self.config.radio_range, |_, _| true);
+            (
+                graph,
+                LinkWork {
+                    ray_casts: 0,
+                    ..work
+                },
+            )
         }
     }
 
@@ -270,7 +298,9 @@ impl World {
         let d = self.min_robot_distance(&poses);
         self.counters.contacts.record_distance(d);
         self.touching = contacts.iter().copied().collect();
-        let links = self.link_graph(&poses);
+        let (links, work) = self.counted_link_graph(&poses);
+        self.counters.work.link_pairs_examined += work.pairs_examined;
+        self.counters.work.ray_casts += work.ray_casts;
         let detections = self.run_sensors(&poses);
         TickReport {
             tick: self.tick,
@@ -313,16 +343,11 @@ impl World {
         out.into_iter().collect()
     }
 
+    /// The closest two robots' distance (searched within Δ first, on a
+    /// grid: [`mission_kit::spatial::closest_pair`]).
     fn min_robot_distance(&self, poses: &BTreeMap<AgentId, Pose>) -> Option<f64> {
         let p: Vec<Vec2> = poses.values().map(|p| p.position).collect();
-        let mut best: Option<f64> = None;
-        for i in 0..p.len() {
-            for j in i + 1..p.len() {
-                let d = (p[i] - p[j]).norm();
-                best = Some(best.map_or(d, |b| b.min(d)));
-            }
-        }
-        best
+        closest_pair(&p, self.config.radio_range).map(|(_, _, d)| d)
     }
 }
 

@@ -151,7 +151,11 @@ fn a_dropped_agent_leaves_the_graph_its_neighbours_wait_for() {
             }
         }
         let finished = brains.iter().all(|b| b.phase().k >= 1);
-        (dropped, finished, brains[1].plan().required_graph(0))
+        (
+            dropped,
+            finished,
+            brains[1].plan().required_graph(0).clone(),
+        )
     };
     let (dropped, finished, graph) = run(mission_kit::OnAgentLost::Continue);
     assert_eq!(dropped, [false, false]);

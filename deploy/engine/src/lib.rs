@@ -32,6 +32,7 @@
 //! - [`parts`]: the swarm's parts as separate processes (world, agent,
 //!   viz, router), for `baton world|agent|viz|router`.
 
+pub mod bench;
 pub mod books;
 pub mod interrupt;
 pub mod options;

@@ -410,9 +410,9 @@ pub fn brain_config(f: &FrameworkSpec, plan: &Plan) -> Result<BrainConfig, Strin
                     let both = if k == 0 {
                         g.clone()
                     } else {
-                        g.union(&plan.required_graph(k - 1))
+                        g.union(plan.required_graph(k - 1))
                     };
-                    [g, both]
+                    [g.clone(), both]
                 })
                 .map(|g| agent::consensus::safe_averaging_threshold(&g))
                 .fold(0.0, f64::max);
@@ -562,7 +562,7 @@ mod tests {
         let diagonal = 2.0 * radius * (2.0 * std::f64::consts::PI / 5.0).sin();
         assert!(side < delta && diagonal > delta);
         let g1 = s.plan.required_graph(1);
-        let new = g1.edges_missing_from(&s.plan.required_graph(0));
+        let new = g1.edges_missing_from(s.plan.required_graph(0));
         let pairs: Vec<(u32, u32)> = new.iter().map(|e| (e.ends().0.0, e.ends().1.0)).collect();
         assert_eq!(pairs, vec![(2, 5), (3, 5)]);
         // The start is connected in range but (1,5) is beyond Δ.

@@ -23,6 +23,7 @@
 pub mod canvas;
 pub mod compare;
 pub mod run;
+pub mod scale;
 
 pub use canvas::{Figure, PlotError};
 pub use run::{Thresholds, run_figures, write_run_plots};

@@ -19,12 +19,15 @@
 //! - `study`: `--set` and `--seeds` (a report per seed, a CSV row each).
 //! - `plots`: `--plots` (figures not blank, their numbers the report's)
 //!   and a local run's recording.
+//! - `bench`: `baton bench`'s rows are its runs' reports; its figures
+//!   are drawn.
 //! - `secure`: secure mode: a stranger cannot join, agent 2's certificate
 //!   cannot drive agent 3 (`rogue`: the spoofing session).
 //! - `trust`: the open mode: the same rogue, on the router with no
 //!   certificates, is refused by source.
 
 mod attach;
+mod bench;
 mod common;
 mod logging;
 mod losses;

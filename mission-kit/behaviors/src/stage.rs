@@ -14,7 +14,7 @@ use mission_kit::behavior::{Behavior, BehaviorContext, Keep, Parameter, Without}
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use thiserror::Error;
 
@@ -54,9 +54,19 @@ pub enum StageError {
 pub struct Stage {
     name: String,
     parts: Vec<TeamPart>,
+    /// Each member's part (an index into `parts`): a stage of a thousand
+    /// robots in two hundred teams finds an agent's part in O(log N).
+    owner: BTreeMap<AgentId, usize>,
     graph: Graph,
     until: Option<String>,
     keeps: Vec<Keep>,
+}
+
+/// Each member's part in `parts`.
+fn owners(parts: &[TeamPart]) -> BTreeMap<AgentId, usize> {
+    (parts.iter().enumerate())
+        .flat_map(|(i, p)| p.members.iter().map(move |&m| (m, i)))
+        .collect()
 }
 
 impl Stage {
@@ -98,6 +108,7 @@ impl Stage {
         });
         Ok(Stage {
             name,
+            owner: owners(&parts),
             parts,
             graph,
             until,
@@ -123,7 +134,7 @@ impl Stage {
 
     /// The part agent `id` runs, if it is in one of the stage's teams.
     pub fn part_of(&self, id: AgentId) -> Option<&TeamPart> {
-        self.parts.iter().find(|p| p.members.contains(&id))
+        self.owner.get(&id).map(|&i| &self.parts[i])
     }
 
     fn ended_by_fact(&self, ctx: &BehaviorContext<'_>) -> bool {
@@ -204,6 +215,7 @@ impl Behavior for Stage {
         });
         Without::Replaced(Arc::new(Stage {
             name: self.name.clone(),
+            owner: owners(&parts),
             parts,
             graph,
             until: self.until.clone(),

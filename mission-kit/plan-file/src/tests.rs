@@ -52,8 +52,8 @@ fn the_shipped_robotarium_5_plan_loads() {
     assert_eq!(m.framework.consensus, ConsensusSpec::Averaging);
     assert_eq!(m.arena, Some((3.2, 2.0)));
     let pursuit = m.plan.required_graph(0);
-    assert_eq!(pursuit, Graph::cycle(&m.agents));
-    let new: Vec<(u32, u32)> = (m.plan.required_graph(1).edges_missing_from(&pursuit))
+    assert_eq!(pursuit, &Graph::cycle(&m.agents));
+    let new: Vec<(u32, u32)> = (m.plan.required_graph(1).edges_missing_from(pursuit))
         .iter()
         .map(|e| (e.ends().0.0, e.ends().1.0))
         .collect();
@@ -69,7 +69,7 @@ fn a_small_two_team_plan_loads() {
     assert_eq!(m.teams["red"], vec![AgentId(1), AgentId(2)]);
     assert_eq!(
         m.plan.required_graph(0),
-        Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)]))
+        &Graph::from_pairs([(1, 2)]).union(&Graph::empty([AgentId(3)]))
     );
     assert_eq!(m.start.poses(&m.agents, 0).len(), 3);
     // Which team runs which part of each stage.

@@ -61,7 +61,20 @@ pub struct CollisionCounters {
 impl WorldTick {
     /// The pose of agent `id`, if the world has it.
     pub fn pose_of(&self, id: AgentId) -> Option<Pose> {
-        self.poses.iter().find(|p| p.id == id).map(|p| p.pose)
+        // The world publishes its poses in id order: a binary search
+        // (a thousand agents each look themselves up every tick), the
+        // first of equal ids as a scan would find; a scan for a list in
+        // another order.
+        let by_id = |p: &AgentPose| p.id;
+        match self.poses.binary_search_by_key(&id, by_id) {
+            Ok(mut i) => {
+                while i > 0 && self.poses[i - 1].id == id {
+                    i -= 1;
+                }
+                Some(self.poses[i].pose)
+            }
+            Err(_) => self.poses.iter().find(|p| p.id == id).map(|p| p.pose),
+        }
     }
 
     /// The link graph: every posed agent is a node, every link an edge.

@@ -22,7 +22,7 @@
 
 use super::outcome;
 use super::tracker::Tracker;
-use crate::report::{AgentCounters, RunReport, Series, TeamEvent, WorldContacts};
+use crate::report::{AgentCounters, RunReport, Series, TeamEvent, TickClock, WorldContacts};
 use crate::scenario::Scenario;
 use mission_kit::{AgentId, Phase, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
@@ -43,6 +43,8 @@ struct Heard {
 pub struct Collector {
     scenario: Scenario,
     ids: Vec<AgentId>,
+    /// The same ids, for look-ups (a state per agent per tick).
+    team: BTreeSet<AgentId>,
     tracker: Option<Tracker>,
     reports: BTreeMap<u64, TickReport>,
     heard: BTreeMap<u64, BTreeMap<AgentId, Heard>>,
@@ -61,12 +63,15 @@ pub struct Collector {
     first_sighting: BTreeMap<String, f64>,
     /// Tick by tick, if asked for ([`Collector::keep_series`]).
     series: Option<Series>,
+    /// When each tick report arrived (the report's `tick_wall`).
+    clock: TickClock,
 }
 
 impl Collector {
     pub fn new(scenario: &Scenario) -> Self {
         Collector {
             ids: scenario.start.iter().map(|(id, _)| *id).collect(),
+            team: scenario.start.iter().map(|(id, _)| *id).collect(),
             scenario: scenario.clone(),
             tracker: None,
             reports: BTreeMap::new(),
@@ -81,6 +86,7 @@ impl Collector {
             filter: BTreeMap::new(),
             first_sighting: BTreeMap::new(),
             series: None,
+            clock: TickClock::default(),
         }
     }
 
@@ -109,6 +115,7 @@ impl Collector {
     }
 
     pub fn tick(&mut self, report: TickReport) {
+        self.clock.tick();
         if self.end.is_none() {
             outcome::note_sightings(&mut self.first_sighting, &report);
         }
@@ -135,7 +142,7 @@ impl Collector {
     /// Where to note what `id` said about tick `seq`; `None` for a tick
     /// already counted (a late message) or an agent not in the team.
     fn heard_at(&mut self, id: AgentId, seq: u64) -> Option<&mut Heard> {
-        if !self.ids.contains(&id) {
+        if !self.team.contains(&id) {
             return None;
         }
         let latest = self.latest_seq.entry(id).or_insert(seq);
@@ -320,6 +327,7 @@ impl Collector {
         report.transport = transport.to_string();
         report.world = Some(self.contacts);
         report.series = self.series;
+        report.tick_wall = self.clock.times();
         report.mission = outcome::outcome(
             &self.scenario,
             self.reports.get(&ticks),

@@ -10,6 +10,7 @@ use crate::report::{
 };
 use crate::scenario::Scenario;
 use agent::{AgentBrain, BarrierParams};
+use mission_kit::spatial::closest_pair;
 use mission_kit::{AgentId, Graph, Mode, Phase, Plan, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -172,7 +173,7 @@ impl Tracker {
         let previous = if kk == 0 {
             Graph::default()
         } else {
-            self.plan.required_graph(kk - 1)
+            self.plan.required_graph(kk - 1).clone()
         };
         let delta2 = self.barrier.delta * self.barrier.delta;
         let new_edges: Vec<EdgeReport> = graph
@@ -394,17 +395,15 @@ impl Tracker {
             self.last_positions.copy_from_slice(positions);
             self.last_time = time;
         }
-        let mut tick_min = f64::INFINITY;
-        for i in 0..n {
-            for j in i + 1..n {
-                let d = (positions[i] - positions[j]).norm();
-                tick_min = tick_min.min(d);
-                if d < self.min_distance {
-                    self.min_distance = d;
-                    self.min_pair = (self.ids[i].0, self.ids[j].0);
-                    self.min_time = time;
-                }
-            }
+        // The tick's closest pair (on a grid, searched within Δ first).
+        let closest = closest_pair(&positions[..n.min(positions.len())], self.barrier.delta);
+        let tick_min = closest.map_or(f64::INFINITY, |(_, _, d)| d);
+        if let Some((i, j, d)) = closest
+            && d < self.min_distance
+        {
+            self.min_distance = d;
+            self.min_pair = (self.ids[i].0, self.ids[j].0);
+            self.min_time = time;
         }
         if tick_min < self.barrier.safety_distance - COLLISION_TOLERANCE {
             self.collision_ticks += 1;
@@ -546,6 +545,10 @@ impl Tracker {
             } else {
                 0.0
             },
+            tick_wall: None,
+            control_wall: None,
+            brain_time: None,
+            work: None,
             mission: None,
             series: None,
             scenario: scenario.name.clone(),

@@ -10,11 +10,15 @@ mod mission;
 mod recording;
 mod series;
 mod spread;
+mod timing;
+mod work;
 
 pub use mission::{MissionOutcome, PhaseSpan};
 pub use recording::RecordingSummary;
 pub use series::{ConsensusSample, Series, SeriesRow, Spread};
 pub use spread::{SwitchSpread, switch_spreads};
+pub use timing::{TickClock, WallTimes};
+pub use work::LoopWork;
 
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -388,6 +392,23 @@ pub struct RunReport {
     pub recording: Option<RecordingSummary>,
     /// Simulated seconds per wall-clock second (sim_time / wall_time).
     pub real_time_factor: f64,
+    /// Wall-clock time from one tick to the next, as the books saw the
+    /// ticks arrive (measured, not deterministic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tick_wall: Option<WallTimes>,
+    /// Wall-clock time of one tick's control step: every agent's radio,
+    /// brain and QP (in-process runs only; measured, not deterministic).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_wall: Option<WallTimes>,
+    /// Per tick, every agent's brain step (behavior, consensus, rows and
+    /// QP; no radio, no messages) summed over the agents: the swarm's
+    /// control law on one core (in-process runs only; measured).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub brain_time: Option<WallTimes>,
+    /// What the local transport's loop did, counted (for complexity tests;
+    /// not written: it differs from a Zenoh run's by design).
+    #[serde(skip)]
+    pub work: Option<LoopWork>,
     /// The mission's outcome on its map (scenarios with a map only).
     pub mission: Option<MissionOutcome>,
     /// Tick by tick, when asked for (`RunOptions::series`); not written to
@@ -427,6 +448,21 @@ impl RunReport {
             "sim time {:.3} s ({} ticks of {} s), wall time {:.3} s ({:.1}x real time)",
             self.sim_time, self.ticks, self.dt, self.wall_time, self.real_time_factor
         );
+        if let Some(w) = &self.tick_wall {
+            let control = (self.control_wall.as_ref())
+                .map(|c| {
+                    format!(
+                        "; control step p50 {:.3} ms, p99 {:.3} ms",
+                        c.p50_ms, c.p99_ms
+                    )
+                })
+                .unwrap_or_default();
+            let _ = writeln!(
+                s,
+                "tick wall time p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms{control}",
+                w.p50_ms, w.p99_ms, w.max_ms
+            );
+        }
         if let Some(m) = &self.mission {
             m.summarise(&mut s);
         }
@@ -589,6 +625,10 @@ impl RunReport {
         RunReport {
             wall_time: 0.0,
             real_time_factor: 0.0,
+            tick_wall: None,
+            control_wall: None,
+            brain_time: None,
+            work: None,
             messages: None,
             recording: None,
             ..self.clone()

@@ -126,7 +126,7 @@ pub fn run(
             let phase = brains[i].phase();
             let needed: BTreeSet<AgentId> = brains[i]
                 .constrained_graph(phase)
-                .union(&brains[i].constrained_graph(phase.next()))
+                .union(brains[i].constrained_graph(phase.next()))
                 .neighbors(ids[i])
                 .collect();
             let mut hops = None;

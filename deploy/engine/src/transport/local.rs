@@ -11,8 +11,23 @@
 //!    node would publish ([`world::node::publish::world_tick`]);
 //! 2. every agent steps tick t, hearing the states its neighbours shared
 //!    after tick t − 1 (delivered by its radio against tick t's links);
-//! 3. every state of tick t is handed to every other agent (held until
-//!    it steps t + 1), and every command goes to the world, which steps.
+//! 3. the books count tick t while the world steps to t + 1 under the
+//!    agents' commands (the two at once: nothing the books do feeds the
+//!    world), and every state of tick t is kept for the agents it can
+//!    reach (handed to them as they step t + 1).
+//!
+//! Agents step in parallel on every core (rayon, from 16 agents up): each
+//! step reads only the tick, the states kept and its own agent, and what
+//! they return is taken in id order, so the run does not depend on the
+//! thread count (docs/scale.md has what this and the rest of issue 13's
+//! work bought). With a perfect radio (no
+//! delay, no loss) a state of tick t is handed only to its sender's
+//! neighbours in tick t + 1's link graph, the only agents whose radio
+//! would deliver it (it checks range at delivery, tick t + 1), so each
+//! agent hears O(degree) states, not N − 1; with delay or loss every agent
+//! gets every state as a network would deliver it, since a delayed state
+//! may reach a robot that comes in range later and every state heard draws
+//! from the receiver's loss stream.
 //!
 //! The books are kept by the same [`Collector`] as the Zenoh run, handed
 //! the states and telemetry as they are (nothing is encoded), so the
@@ -34,16 +49,24 @@
 use crate::books::Collector;
 use crate::options::{RunError, RunOptions};
 use crate::recording::{LocalRecorder, scene_of};
-use crate::report::{LostAgent, RecordingSummary, RunEvent, RunReport, Stopped};
+use crate::report::{
+    LoopWork, LostAgent, RecordingSummary, RunEvent, RunReport, Stopped, WallTimes,
+};
 use crate::scenario::Scenario;
 use agent::AgentBrain;
-use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent};
+use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent, Outbox};
 use mission_kit::{AgentId, OnAgentLost};
+use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 use std::time::Instant;
+use wire::AgentState;
 use world::World;
 use world::node::inbox::world_command;
 use world::node::publish::world_tick;
+
+/// Agents stepped per rayon task at least: below this a team steps on
+/// one thread (a thread hand-off costs more than a few agents' steps).
+const PARALLEL_MIN: usize = 16;
 
 /// Runs `scenario` to the end of its plan (or `options.max_time`).
 pub fn run(
@@ -88,8 +111,19 @@ pub fn run(
     let max_ticks = options.max_ticks();
     let mut lost: Vec<LostAgent> = Vec::new();
     let mut stopped: Option<(Stopped, Option<String>)> = None;
+    let perfect_radio = options.radio.delay_max == 0.0 && options.radio.loss == 0.0;
+    // The states of the tick before, by sender, for its neighbours now.
+    let mut sent: BTreeMap<AgentId, AgentState> = BTreeMap::new();
+    // How long each tick's control step took (the report's `control_wall`).
+    let mut control: Vec<std::time::Duration> = Vec::new();
+    // The agents' brains alone, summed over the agents (`brain_time`).
+    let mut brains: Vec<std::time::Duration> = Vec::new();
+    let mut work = LoopWork::default();
     loop {
         let now = world.tick();
+        // Agents started this tick (restarts): they heard nothing of the
+        // tick before, as when every state was handed out as it was sent.
+        let mut fresh: BTreeSet<AgentId> = BTreeSet::new();
         for (_, id) in kills.iter().filter(|(at, _)| *at == now) {
             if agents.remove(id).is_none() {
                 continue;
@@ -133,6 +167,7 @@ pub fn run(
             }
             books.alive(*id);
             agents.insert(*id, new_agent(*id)?);
+            fresh.insert(*id);
         }
         if stopped.is_some() {
             // No step after the loss: the books take this tick's poses.
@@ -147,38 +182,86 @@ pub fn run(
         if let Some(r) = &mut recorder {
             r.world(&report, &tick);
         }
-        books.tick(report);
-        let mut commands = BTreeMap::new();
-        let mut states = Vec::with_capacity(agents.len());
-        for (&id, agent) in agents.iter_mut() {
-            let Some(out) = agent.step(&tick, &links) else {
-                continue;
-            };
-            books.state(&out.state);
-            books.telemetry(&out.telemetry);
-            if let Some(r) = &recorder {
-                r.agent(&out.state, &out.telemetry, out.event.as_ref());
-            }
-            commands.insert(id, world_command(&out.command.control));
-            states.push(out.state);
-        }
-        for state in states {
-            for (&id, agent) in agents.iter_mut() {
-                if id != state.id {
-                    agent.hear(state.clone());
+        // Each agent hears its neighbours' states of the tick before and
+        // steps, in parallel (module docs).
+        let control_began = Instant::now();
+        let step_one = |id: AgentId, agent: &mut HostedAgent| {
+            if !fresh.contains(&id) {
+                for j in links.neighbors(id) {
+                    if let Some(state) = sent.get(&j) {
+                        agent.hear(state.clone());
+                    }
                 }
             }
+            agent.step(&tick, &links).map(|out| (id, out))
+        };
+        let outs: Vec<(AgentId, Outbox)> = if agents.len() >= PARALLEL_MIN {
+            let mut stepping: Vec<(&AgentId, &mut HostedAgent)> = agents.iter_mut().collect();
+            (stepping.par_iter_mut())
+                .with_min_len(PARALLEL_MIN)
+                .filter_map(|(id, agent)| step_one(**id, agent))
+                .collect()
+        } else {
+            (agents.iter_mut())
+                .filter_map(|(id, agent)| step_one(*id, agent))
+                .collect()
+        };
+        control.push(control_began.elapsed());
+        brains.push(agents.values().map(HostedAgent::brain_time).sum());
+        work.ticks += 1;
+        work.agent_steps += outs.len() as u64;
+        work.rows += (outs.iter())
+            .map(|(_, o)| o.telemetry.rows as u64)
+            .sum::<u64>();
+        let commands: BTreeMap<AgentId, world::Command> = (outs.iter())
+            .map(|(id, out)| (*id, world_command(&out.command.control)))
+            .collect();
+        if let Some(r) = &recorder {
+            for (_, out) in &outs {
+                r.agent(&out.state, &out.telemetry, out.event.as_ref());
+            }
         }
-        for e in books.advance() {
-            on_event(RunEvent::Team(&e));
+        // The books count tick t while the world steps to t + 1, on the
+        // two cores (nothing the books do feeds the world). If the books
+        // end the run at t, that step is dropped unseen: nothing of the
+        // world is read after the loop.
+        let last = world.tick() >= max_ticks || options.interrupt.is_set();
+        let count = |books: &mut Collector| {
+            books.tick(report);
+            for (_, out) in &outs {
+                books.state(&out.state);
+                books.telemetry(&out.telemetry);
+            }
+            books.advance()
+        };
+        let step = |world: &mut World| (!last).then(|| world.step(&commands));
+        let (events, next) = if agents.len() >= PARALLEL_MIN {
+            rayon::join(|| count(&mut books), || step(&mut world))
+        } else {
+            (count(&mut books), step(&mut world))
+        };
+        for e in &events {
+            on_event(RunEvent::Team(e));
         }
         on_event(RunEvent::Progress {
             time: books.ticks() as f64 * options.dt,
         });
-        if books.end().is_some() || world.tick() >= max_ticks || options.interrupt.is_set() {
-            break;
+        sent.clear();
+        if perfect_radio {
+            sent.extend(outs.into_iter().map(|(id, out)| (id, out.state)));
+        } else {
+            for (_, out) in outs {
+                for (&id, agent) in agents.iter_mut() {
+                    if id != out.state.id {
+                        agent.hear(out.state.clone());
+                    }
+                }
+            }
         }
-        report = world.step(&commands);
+        match next {
+            Some(next) if books.end().is_none() => report = next,
+            _ => break,
+        }
     }
     let solver_faults: BTreeMap<AgentId, u64> = (agents.iter())
         .map(|(&id, a)| (id, a.brain().counters().solver_faults))
@@ -193,6 +276,13 @@ pub fn run(
         report.stopped = Stopped::Interrupted;
     }
     report.lost = lost;
+    report.control_wall = WallTimes::of(&control);
+    report.brain_time = WallTimes::of(&brains);
+    let world_work = world.counters().work;
+    work.link_pairs_examined = world_work.link_pairs_examined;
+    work.ray_casts = world_work.ray_casts;
+    work.states_heard = (agents.values()).map(|a| a.radio_counters().sent).sum();
+    report.work = Some(work);
     if let Some(r) = recorder {
         let (bridge, target) = r.finish();
         report.recording = Some(RecordingSummary::new(&bridge, &target));

@@ -15,7 +15,15 @@ use serde_json::Value;
 use std::path::PathBuf;
 
 /// What depends on the machine: timing, and what only a network run has.
-const NOT_DETERMINISTIC: &[&str] = &["wall_time", "real_time_factor", "messages", "recording"];
+const NOT_DETERMINISTIC: &[&str] = &[
+    "wall_time",
+    "real_time_factor",
+    "tick_wall",
+    "control_wall",
+    "brain_time",
+    "messages",
+    "recording",
+];
 
 fn golden(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}-seed-0.json"))

@@ -17,6 +17,9 @@
 //!   missions and equals the local run.
 //! - `bounds`: a finite-time bound the input bound cannot meet is reported.
 //! - `occlusion`: a required edge cut by a wall is counted broken.
+//! - `scale`: the work per robot and tick (pairs, ray casts, states,
+//!   rows) does not grow from N = 64 to 1024; the parallel loop is
+//!   deterministic.
 //! - `golden`: the deterministic part of robotarium-5's and
 //!   securing-a-building's reports equals the recorded one.
 
@@ -29,6 +32,7 @@ mod losses;
 mod occlusion;
 mod radio_faults;
 mod robotarium_5;
+mod scale;
 mod secure;
 mod swarm_n;
 mod swarm_run;
