@@ -2,11 +2,14 @@
 //!
 //! [`run`] builds the scenario's rapier world ([`Scenario::world`]), opens
 //! the world's session listening on a free `tcp/127.0.0.1` port, and one
-//! [`AgentHost`] per agent, each on its own session connecting to the
-//! world's endpoint (gossip makes the hosts peers of each other). In
-//! secure mode ([`RunOptions::secure`]) a router session listens on a
-//! `quic/` port instead and the world and every agent are its clients,
-//! each with its own certificate. Once
+//! [`AgentHost`] for every agent on one session connecting to the world's
+//! endpoint (as `baton agent --ids` hosts a machine's share; a session per
+//! agent, each with its runtime's threads on the same two cores, made the
+//! lockstep tick of swarm-64 take 143 ms at the median, one session 4.4 ms:
+//! docs/scale.md). In secure mode ([`RunOptions::secure`])
+//! a router session listens on a `quic/` port instead and the world and
+//! every agent are its clients, each agent on its own session with its
+//! own certificate. Once
 //! every host sees every agent's token, the [`WorldNode`] starts (so no
 //! host misses tick 0) and runs in lockstep ([`Clock::Lockstep`]:
 //! deterministic, as fast as the CPU allows) or on the wall clock
@@ -134,14 +137,21 @@ pub async fn run(
         }
         Clock::Realtime => node_options.clock = NodeOptions::realtime().clock,
     }
-    let mut hosts = Vec::with_capacity(ids.len());
+    // Open mode: every agent in one host on one session (what `baton agent
+    // --ids` does for a machine's share): one session's runtime, not one
+    // per agent, on this process's cores. Secure mode: a session per agent,
+    // each with its own certificate (the access rules are per agent),
+    // clients of the router.
+    let shares: Vec<Vec<AgentId>> = match options.secure {
+        None => vec![ids.clone()],
+        Some(_) => ids.iter().map(|&id| vec![id]).collect(),
+    };
+    let mut hosts = Vec::with_capacity(shares.len());
     let mut sessions = vec![session.clone()];
-    for &id in &ids {
-        // Open mode: peers of each other (gossip); secure mode: clients
-        // of the router.
+    for share in &shares {
         let agent_net = match options.secure {
             None => NetConfig::loopback_connecting_to(&endpoint),
-            Some(_) => client_of(Identity::Agent(id)),
+            Some(_) => client_of(Identity::Agent(share[0])),
         };
         let s = open_session(&agent_net)
             .await
@@ -152,7 +162,7 @@ pub async fn run(
             host_config.clone(),
             scenario.plan.clone(),
             scenario.config.clone(),
-            &[id],
+            share,
         )
         .await
         .map_err(RunError::setup("agent host"))?;
