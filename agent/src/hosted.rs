@@ -183,6 +183,7 @@ impl HostedAgent {
     /// agent is not in the tick.
     pub fn step(&mut self, tick: &WorldTick, links: &Graph) -> Option<Outbox> {
         let me = self.id();
+        self.brain_time = std::time::Duration::ZERO;
         let pose = tick.pose_of(me)?;
         let (t, now) = (tick.tick, tick.time);
         let (due, later): (Vec<_>, Vec<_>) = self.held.drain(..).partition(|s| s.seq < t);

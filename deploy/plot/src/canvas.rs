@@ -110,9 +110,10 @@ pub type Chart<'a, 'b> = ChartContext<
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-/// Draws `chart`'s legend at `at`, in every figure's style.
-pub fn legend<'a, 'b: 'a>(
-    chart: &mut Chart<'a, 'b>,
+/// Draws `chart`'s legend at `at`, in every figure's style (any axes:
+/// linear, or logarithmic as in `scale`).
+pub fn legend<'a, 'b: 'a, X: Ranged, Y: Ranged>(
+    chart: &mut ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>,
     at: SeriesLabelPosition,
 ) -> Result<(), String> {
     chart

@@ -9,7 +9,7 @@
 //! - `scale-memory.png`: peak resident memory per agent (KiB) against N.
 
 use crate::Figure;
-use crate::canvas::{FONT, PlotError, colour, draw, err};
+use crate::canvas::{FONT, PlotError, colour, draw, err, legend};
 use engine::bench::BenchRow;
 use plotters::coord::combinators::IntoLogRange;
 use plotters::prelude::*;
@@ -27,6 +27,7 @@ pub fn scale_figures(rows: &[BenchRow]) -> Result<Vec<Figure>, PlotError> {
             rows,
             |r| r.tick_mean_ms,
             Reference::Linear,
+            SeriesLabelPosition::LowerRight,
         )?,
         figure(
             "scale-real-time.png",
@@ -35,6 +36,7 @@ pub fn scale_figures(rows: &[BenchRow]) -> Result<Vec<Figure>, PlotError> {
             rows,
             |r| r.real_time_factor,
             Reference::At(1.0),
+            SeriesLabelPosition::UpperRight,
         )?,
         figure(
             "scale-memory.png",
@@ -43,6 +45,7 @@ pub fn scale_figures(rows: &[BenchRow]) -> Result<Vec<Figure>, PlotError> {
             rows,
             |r| r.memory_per_agent_kib,
             Reference::None,
+            SeriesLabelPosition::UpperRight,
         )?,
     ])
 }
@@ -85,6 +88,7 @@ fn figure(
     rows: &[BenchRow],
     value: impl Fn(&BenchRow) -> f64,
     reference: Reference,
+    legend_at: SeriesLabelPosition,
 ) -> Result<Figure, PlotError> {
     let lines = lines(rows, value);
     let points = || lines.iter().flat_map(|(_, p)| p.iter().copied());
@@ -159,13 +163,6 @@ fn figure(
                 .draw_series(points.iter().map(|&p| Circle::new(p, 4, c.filled())))
                 .map_err(err)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()
-            .map_err(err)
+        legend(&mut chart, legend_at)
     })
 }

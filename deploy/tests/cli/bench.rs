@@ -8,7 +8,7 @@
 //!
 //! Nothing about speed is asserted: the figures are what the run measured.
 
-use crate::common::{BATON, read_report, scratch};
+use crate::common::{BATON, decode_png, read_report, scratch};
 use std::process::Command;
 
 #[test]
@@ -54,18 +54,10 @@ fn bench_writes_its_rows_and_figures() {
         }
     }
     for name in ["scale-tick.png", "scale-real-time.png", "scale-memory.png"] {
-        let path = out_dir.join(name);
-        let decoder =
-            png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
-        let mut reader = decoder.read_info().unwrap();
-        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-        let info = reader.next_frame(&mut buf).unwrap();
-        assert_eq!((info.width, info.height), (1000, 600), "{name}");
-        let drawn = buf[..info.buffer_size()]
-            .iter()
-            .filter(|&&b| b != 255)
-            .count();
-        assert!(drawn > buf.len() / 50, "{name} is nearly blank");
+        let (w, h, pixels) = decode_png(&out_dir.join(name));
+        assert_eq!((w, h), (1000, 600), "{name}");
+        let drawn = pixels.iter().filter(|p| **p != [255, 255, 255]).count();
+        assert!(drawn > pixels.len() / 50, "{name} is nearly blank");
     }
 
     let bad = Command::new(BATON)

@@ -1,5 +1,6 @@
 //! What the command-line tests share: the binary, swarm names and scratch
-//! folders no other test (or run) uses, and reading a report back.
+//! folders no other test (or run) uses, reading a report back, and
+//! decoding a figure.
 
 use std::path::{Path, PathBuf};
 
@@ -21,4 +22,20 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn read_report(path: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).unwrap()
+}
+
+/// Width, height and RGB pixels of a PNG.
+pub fn decode_png(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    let pixels = buf[..info.buffer_size()]
+        .chunks(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    (info.width, info.height, pixels)
 }

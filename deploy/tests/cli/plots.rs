@@ -10,27 +10,10 @@
 //!   transition line per phase switch of the report, with no state or
 //!   telemetry missing, like a Zenoh run's.
 
-use crate::common::{BATON, read_report, scratch};
+use crate::common::{BATON, decode_png as decode, read_report, scratch};
 use std::collections::BTreeSet;
-use std::path::Path;
 use std::process::Command;
 use test_support::python;
-
-/// Width, height and RGB pixels of a PNG.
-fn decode(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
-    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut reader = png::Decoder::new(std::io::BufReader::new(file))
-        .read_info()
-        .unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
-    let pixels = buf[..info.buffer_size()]
-        .chunks(3)
-        .map(|c| [c[0], c[1], c[2]])
-        .collect();
-    (info.width, info.height, pixels)
-}
 
 #[test]
 fn a_local_run_writes_its_figures_and_numbers_and_records() {

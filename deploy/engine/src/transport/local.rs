@@ -223,8 +223,9 @@ pub fn run(
         }
         // The books count tick t while the world steps to t + 1, on the
         // two cores (nothing the books do feeds the world). If the books
-        // end the run at t, that step is dropped unseen: nothing of the
-        // world is read after the loop.
+        // end the run at t, that step is dropped unseen: after the loop
+        // only the world's work counters are read (`report.work`, which
+        // then counts that step too).
         let last = world.tick() >= max_ticks || options.interrupt.is_set();
         let count = |books: &mut Collector| {
             books.tick(report);
