@@ -41,6 +41,20 @@ pub(crate) async fn put_bytes(
         .map_err(|e| format!("put on {key}: {e}"))
 }
 
+/// Declares `key` to Zenoh once, for a part that puts on it every tick:
+/// Zenoh then routes each put by the declared key, without parsing the key
+/// and matching it against every subscription again.
+pub async fn declare_key(
+    session: &zenoh::Session,
+    key: String,
+) -> Result<zenoh::key_expr::KeyExpr<'static>, String> {
+    let what = format!("declaring the key {key}");
+    session
+        .declare_keyexpr(key)
+        .await
+        .map_err(|e| format!("{what}: {e}"))
+}
+
 /// A sample's attachment as bytes (what `Trust::check` reads).
 pub fn attachment_of(sample: &zenoh::sample::Sample) -> Option<Vec<u8>> {
     sample.attachment().map(|a| a.to_bytes().into_owned())

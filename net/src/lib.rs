@@ -33,7 +33,7 @@ pub mod config;
 pub mod secure;
 pub mod trust;
 
-pub use codec::{attachment_of, decode_sample, encoding_of, put_message};
+pub use codec::{attachment_of, declare_key, decode_sample, encoding_of, put_message};
 pub use config::{
     LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
     free_loopback_endpoint_for, open_session, reachable, scheme_of,

@@ -10,6 +10,7 @@
 //! Timers are deadlines on the loop's `select!`, never sleeps.
 
 use super::HostConfig;
+use super::mail::Mailbox;
 use super::report::{AgentReport, HostReport};
 use crate::hosted::{HostedAgent, Outbox};
 use mission_kit::{AgentId, Graph};
@@ -35,6 +36,13 @@ pub(crate) struct Token {
     pub alive: bool,
 }
 
+/// A hosted agent's keys, declared once (`net::declare_key`).
+pub(crate) struct Publishers {
+    pub state: zenoh::key_expr::KeyExpr<'static>,
+    pub telemetry: zenoh::key_expr::KeyExpr<'static>,
+    pub command: zenoh::key_expr::KeyExpr<'static>,
+}
+
 struct Pending {
     tick: WorldTick,
     links: Graph,
@@ -48,6 +56,11 @@ pub(crate) struct Engine {
     /// Who speaks for which key; tags what this host puts.
     gate: Gate,
     agents: BTreeMap<AgentId, HostedAgent>,
+    /// Each hosted agent's publishers, and the swarm's events publisher.
+    publishers: BTreeMap<AgentId, Publishers>,
+    events: zenoh::key_expr::KeyExpr<'static>,
+    /// The states heard, kept once for every hosted agent.
+    mail: Mailbox,
     latest_seq: BTreeMap<AgentId, u64>,
     alive: BTreeSet<AgentId>,
     pending: Option<Pending>,
@@ -66,10 +79,18 @@ impl Engine {
         session: zenoh::Session,
         gate: Gate,
         agents: BTreeMap<AgentId, HostedAgent>,
+        (publishers, events): (
+            BTreeMap<AgentId, Publishers>,
+            zenoh::key_expr::KeyExpr<'static>,
+        ),
         publish: watch::Sender<HostReport>,
     ) -> Self {
         let alive: BTreeSet<AgentId> = agents.keys().copied().collect();
+        let perfect_radio = config.radio.delay_max == 0.0 && config.radio.loss == 0.0;
         let mut engine = Engine {
+            mail: Mailbox::new(perfect_radio),
+            publishers,
+            events,
             config,
             session,
             gate,
@@ -122,25 +143,42 @@ impl Engine {
         }
     }
 
+    /// A tick may make any waiting agent ready, a state only its sender's
+    /// neighbours; the report is refreshed when an agent stepped or a tick
+    /// came (its counters catch up then, and at the end).
     async fn handle(&mut self, input: Input) {
-        match input {
+        let stepped = match input {
             Input::Tick(bytes) => {
                 if let Some(tick) = self.report.decode.decode::<WorldTick>(&bytes) {
                     self.on_tick(tick).await;
                 }
+                self.progress(None).await;
+                true
             }
             Input::State { key, bytes } => {
                 let state = self.report.decode.decode::<AgentState>(&bytes);
-                if let Some(state) = state {
-                    match self.config.keys.parse(&key) {
-                        Some(Topic::AgentState(id)) if id == state.id => self.on_state(state),
-                        _ => self.report.misaddressed += 1,
-                    }
+                let from = match state {
+                    Some(state) => match self.config.keys.parse(&key) {
+                        Some(Topic::AgentState(id)) if id == state.id => {
+                            self.on_state(state);
+                            Some(id)
+                        }
+                        _ => {
+                            self.report.misaddressed += 1;
+                            None
+                        }
+                    },
+                    None => None,
+                };
+                match from {
+                    Some(from) => self.progress(Some(from)).await,
+                    None => false,
                 }
             }
+        };
+        if stepped {
+            self.refresh();
         }
-        self.progress().await;
-        self.refresh();
     }
 
     async fn on_token(&mut self, Token { role, id, alive }: Token) {
@@ -183,7 +221,7 @@ impl Engine {
             Role::World => self.report.world_stopped = true,
             Role::Viz => {}
         }
-        self.progress().await;
+        self.progress(None).await;
         self.refresh();
     }
 
@@ -214,8 +252,7 @@ impl Engine {
                 kind: EventKind::AgentLost { id: lost },
                 ..Event::default()
             };
-            let key = self.config.keys.events();
-            let r = self.gate.put(&self.session, &key, &event).await;
+            let r = self.gate.publish(&self.session, &self.events, &event).await;
             self.report.publish_errors += u64::from(r.is_err());
         }
     }
@@ -223,9 +260,7 @@ impl Engine {
     fn on_state(&mut self, state: AgentState) {
         let seq = self.latest_seq.entry(state.id).or_insert(state.seq);
         *seq = (*seq).max(state.seq);
-        for agent in self.agents.values_mut() {
-            agent.hear(state.clone());
-        }
+        self.mail.put(state);
     }
 
     async fn on_tick(&mut self, tick: WorldTick) {
@@ -244,7 +279,8 @@ impl Engine {
         }
         let now = Instant::now();
         self.last_tick_at = Some(now);
-        self.last_links = tick.link_graph();
+        let links = tick.link_graph();
+        self.last_links = links.clone();
         self.last_time = tick.time;
         self.report.world_stopped = false;
         let waiting = self
@@ -254,7 +290,7 @@ impl Engine {
             .filter(|&id| tick.pose_of(id).is_some())
             .collect();
         self.pending = Some(Pending {
-            links: tick.link_graph(),
+            links,
             tick,
             deadline: now + self.config.wait_deadline,
             waiting,
@@ -287,20 +323,29 @@ impl Engine {
             })
     }
 
-    /// Steps every waiting agent that is ready.
-    async fn progress(&mut self) {
-        let Some(p) = &self.pending else { return };
+    /// Steps every waiting agent that is ready: of all (`heard: None`), or
+    /// of the neighbours of the agent just heard (no one else's wait
+    /// changed). Whether any stepped.
+    async fn progress(&mut self, heard: Option<AgentId>) -> bool {
+        let Some(p) = &self.pending else {
+            return false;
+        };
         let t = p.tick.tick;
-        let ready: Vec<AgentId> = p
-            .waiting
-            .iter()
-            .copied()
-            .filter(|&id| self.ready(id, t, &p.links))
-            .collect();
+        let ready: Vec<AgentId> = match heard {
+            None => (p.waiting.iter().copied())
+                .filter(|&id| self.ready(id, t, &p.links))
+                .collect(),
+            Some(from) => (p.links.neighbors(from))
+                .filter(|id| p.waiting.contains(id))
+                .filter(|&id| self.ready(id, t, &p.links))
+                .collect(),
+        };
+        let stepped = !ready.is_empty();
         for id in ready {
             self.step_one(id, false).await;
         }
         self.close_if_done();
+        stepped
     }
 
     /// Steps every agent still waiting (`at_deadline`: counted as waits
@@ -325,6 +370,8 @@ impl Engine {
         let Some(agent) = self.agents.get_mut(&id) else {
             return;
         };
+        let out_of_range = (self.mail).offer(id, p.tick.tick, &p.links, |s| agent.hear(s.clone()));
+        agent.heard_out_of_range(out_of_range);
         let outbox = agent.step(&p.tick, &p.links);
         if let Some(phase) = agent.take_joined() {
             tracing::warn!(
@@ -352,22 +399,25 @@ impl Engine {
     fn close_if_done(&mut self) {
         if self.pending.as_ref().is_some_and(|p| p.waiting.is_empty()) {
             let p = self.pending.take().expect("checked");
+            self.mail.prune();
             self.report.ticks += 1;
             self.report.last_tick = Some(p.tick.tick);
         }
     }
 
     async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
-        let keys = &self.config.keys;
-        let (s, g) = (&self.session, &self.gate);
+        let Some(p) = self.publishers.get(&id) else {
+            return;
+        };
+        let g = &self.gate;
         let mut results = vec![
-            g.put(s, &keys.agent_state(id), &out.state).await,
-            g.put(s, &keys.agent_telemetry(id), &out.telemetry).await,
+            g.publish(&self.session, &p.state, &out.state).await,
+            g.publish(&self.session, &p.telemetry, &out.telemetry).await,
         ];
         if let Some(event) = &out.event {
-            results.push(g.put(s, &keys.events(), event).await);
+            results.push(g.publish(&self.session, &self.events, event).await);
         }
-        results.push(g.put(s, &keys.agent_cmd(id), &out.command).await);
+        results.push(g.publish(&self.session, &p.command, &out.command).await);
         self.report.publish_errors += results.iter().filter(|r| r.is_err()).count() as u64;
     }
 

@@ -7,7 +7,7 @@
 //! count on the host already listening.
 
 use super::HostConfig;
-use super::engine::{Engine, Input, Token};
+use super::engine::{Engine, Input, Publishers, Token};
 use super::report::{HostReport, RunOutcome};
 use crate::brain::{AgentBrain, BrainConfig};
 use crate::hosted::HostedAgent;
@@ -151,9 +151,38 @@ impl AgentHost {
                 .map_err(zerr("subscribing to liveliness"))?,
         );
 
+        let declare_keys = config.declare_keys;
+        let declare = async |key: String| {
+            let key = match declare_keys {
+                true => net::declare_key(&session, key).await,
+                false => zenoh::key_expr::KeyExpr::try_from(key).map_err(|e| e.to_string()),
+            };
+            key.map_err(|reason| HostError::Zenoh {
+                what: "an agent's key".to_owned(),
+                reason,
+            })
+        };
+        let mut publishers = BTreeMap::new();
+        for &id in &ids {
+            let p = Publishers {
+                state: declare(keys.agent_state(id)).await?,
+                telemetry: declare(keys.agent_telemetry(id)).await?,
+                command: declare(keys.agent_cmd(id)).await?,
+            };
+            publishers.insert(id, p);
+        }
+        let events = declare(keys.events()).await?;
+
         let (publish, reports) = watch::channel(HostReport::default());
         let (stop, shutdown) = oneshot::channel();
-        let engine = Engine::new(config, session.clone(), gate, agents, publish);
+        let engine = Engine::new(
+            config,
+            session.clone(),
+            gate,
+            agents,
+            (publishers, events),
+            publish,
+        );
         let task = tokio::spawn(engine.run(rx, tokens_rx, shutdown));
 
         let mut tokens = Vec::new();

@@ -9,7 +9,8 @@
 //! 2. each hosted agent i in the tick waits, up to a deadline, until the
 //!    state of seq t − 1 has arrived from every agent linked to i in t's
 //!    graph whose token is alive (nobody at t = 0);
-//! 3. those states go through i's radio (range by the link graph, delay
+//! 3. those states (on a perfect radio only its neighbours': the others'
+//!    would be dropped for range at this step) go through i's radio (range by the link graph, delay
 //!    and loss in sim time), their relayed sightings into i's estimate
 //!    table, and the brain steps;
 //! 4. i publishes, in order, its `AgentState` (seq t), `Telemetry`, an
@@ -23,11 +24,14 @@
 //! - [`HostedAgent`] (crate::hosted): one agent's tick without I/O, which
 //!   this node and the engine's in-process transport both step.
 //! - `engine`: the host's loop (waiting, deadlines, publishing).
+//! - `mail`: the states heard, kept once and handed to each hosted agent
+//!   at its step (only its neighbours' on a perfect radio).
 //! - [`host`]: [`AgentHost`], the session, its subscriptions and tokens.
 //! - [`report`]: [`HostReport`], [`AgentReport`], [`RunOutcome`].
 
 mod engine;
 pub mod host;
+mod mail;
 pub mod report;
 
 pub use crate::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent, Outbox};
@@ -54,6 +58,13 @@ pub struct HostConfig {
     pub estimate_max_extrapolation: f64,
     /// The world counts as stopped after this long without a tick.
     pub world_silence: Duration,
+    /// Declare the hosted agents' keys to Zenoh once (`net::declare_key`):
+    /// what pays when the world and the books share the host's session
+    /// (`baton run`'s one process: swarm-64's lockstep tick 3.5 → 1.8 ms at
+    /// the median), and cost swarm-1024 over 8 agent processes about a
+    /// third more per tick, every host then routing every other host's
+    /// declared keys (docs/scale.md). Off unless asked for.
+    pub declare_keys: bool,
 }
 
 impl HostConfig {
@@ -67,6 +78,7 @@ impl HostConfig {
             estimate_max_age: ESTIMATE_MAX_AGE,
             estimate_max_extrapolation: ESTIMATE_MAX_EXTRAPOLATION,
             world_silence: Duration::from_secs(5),
+            declare_keys: false,
         }
     }
 }

@@ -114,6 +114,25 @@ impl Gate {
         put_bytes(session, key, payload, encoding, Some(attachment)).await
     }
 
+    /// Puts `message` on `key` (declared once with [`crate::declare_key`])
+    /// with this session's tags.
+    pub async fn publish<M: WireMessage>(
+        &self,
+        session: &zenoh::Session,
+        key: &zenoh::key_expr::KeyExpr<'static>,
+        message: &M,
+    ) -> Result<(), String> {
+        let payload = message.encode();
+        let attachment = self.read().attachment(key.as_str(), &payload);
+        session
+            .put(key.clone(), payload)
+            .encoding(encoding_of::<M>())
+            .attachment(attachment)
+            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .await
+            .map_err(|e| format!("put on {key}: {e}"))
+    }
+
     /// What was refused or dropped so far.
     pub fn counters(&self) -> TrustCounters {
         TrustCounters {

@@ -115,7 +115,14 @@ impl LockstepClock {
     /// Whether every live agent has answered `tick` (false for any tick but
     /// the one last published).
     pub fn ready_to_step(&self, tick: u64) -> bool {
-        tick == self.tick && self.live().all(|a| self.answered.contains(&a))
+        // Asked after every answer: fewer answers than live agents (the
+        // answered count bounds the live ones that answered) settles it
+        // without walking every agent, which made a tick of N answers cost
+        // N² look-ups.
+        let live = self.known.len().saturating_sub(self.dead.len());
+        tick == self.tick
+            && self.answered.len() >= live
+            && self.live().all(|a| self.answered.contains(&a))
     }
 
     /// Whether the deadline for the published tick has passed at `now`

@@ -86,6 +86,25 @@ fn lockstep_steps_only_when_all_live_agents_answered_or_the_deadline_passed() {
 }
 
 #[test]
+fn an_answer_from_an_agent_that_died_since_does_not_stand_in_for_a_live_one() {
+    // The clock counts answers before it looks at who gave them: three
+    // answers for three live agents, but one of them came from an agent
+    // that died after answering and a live one is still silent.
+    let ids = [1, 2, 3, 4].map(AgentId);
+    let t0 = Instant::now();
+    let mut clock = LockstepClock::new(ids, 50 * MS);
+    clock.published(0, t0);
+    for id in [1, 2, 4] {
+        assert_eq!(clock.answer(AgentId(id), 0), Answer::Accepted);
+    }
+    clock.mark_dead(AgentId(4));
+    assert!(!clock.ready_to_step(0), "agent 3 has not answered");
+    assert_eq!(clock.should_step(t0), None);
+    assert_eq!(clock.answer(AgentId(3), 0), Answer::Accepted);
+    assert_eq!(clock.should_step(t0), Some(StepReason::AllAnswered));
+}
+
+#[test]
 fn lockstep_loop_drives_a_world_deterministically() {
     // A toy loop: the world publishes, agents answer with the tick they
     // saw, the clock says when to step. Agent 2 skips every third tick.

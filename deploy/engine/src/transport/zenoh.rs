@@ -2,11 +2,16 @@
 //!
 //! [`run`] builds the scenario's rapier world ([`Scenario::world`]), opens
 //! the world's session listening on a free `tcp/127.0.0.1` port, and one
-//! [`AgentHost`] for every agent on one session connecting to the world's
-//! endpoint (as `baton agent --ids` hosts a machine's share; a session per
-//! agent, each with its runtime's threads on the same two cores, made the
-//! lockstep tick of swarm-64 take 143 ms at the median, one session 4.4 ms:
-//! docs/scale.md). In secure mode ([`RunOptions::secure`])
+//! [`AgentHost`] for every agent on that same session (as `baton agent
+//! --ids` hosts a machine's share), its keys declared once
+//! ([`HostConfig::declare_keys`]). Zenoh hands a session's puts to its own
+//! subscribers without a socket: each message is still encoded, tagged,
+//! routed by key, checked and decoded, but no longer crosses loopback TCP
+//! (a session per agent, each with its runtime's threads on the same two
+//! cores, made the lockstep tick of swarm-64 take 143 ms at the median;
+//! one host on a session of its own 4.4–7.3 ms; on the world's session
+//! with declared keys 1.8 ms: docs/scale.md). `baton viz` and other
+//! processes still attach on the endpoint. In secure mode ([`RunOptions::secure`])
 //! a router session listens on a `quic/` port instead and the world and
 //! every agent are its clients, each agent on its own session with its
 //! own certificate. Once
@@ -129,6 +134,9 @@ pub async fn run(
 
     let mut host_config = HostConfig::new(keys.clone());
     host_config.radio = options.radio;
+    // One session for the world, the books and the agents (open mode):
+    // declared keys route their puts without matching them again.
+    host_config.declare_keys = options.secure.is_none();
     let mut node_options = NodeOptions::lockstep().with_startup_timeout(STARTUP);
     match options.clock {
         Clock::Lockstep => {
@@ -137,9 +145,10 @@ pub async fn run(
         }
         Clock::Realtime => node_options.clock = NodeOptions::realtime().clock,
     }
-    // Open mode: every agent in one host on one session (what `baton agent
-    // --ids` does for a machine's share): one session's runtime, not one
-    // per agent, on this process's cores. Secure mode: a session per agent,
+    // Open mode: every agent in one host on the world's session (what
+    // `baton agent --ids` does for a machine's share, minus the socket to
+    // the world): one session's runtime on this process's cores, its puts
+    // handed to its own subscribers. Secure mode: a session per agent,
     // each with its own certificate (the access rules are per agent),
     // clients of the router.
     let shares: Vec<Vec<AgentId>> = match options.secure {
@@ -149,14 +158,16 @@ pub async fn run(
     let mut hosts = Vec::with_capacity(shares.len());
     let mut sessions = vec![session.clone()];
     for share in &shares {
-        let agent_net = match options.secure {
-            None => NetConfig::loopback_connecting_to(&endpoint),
-            Some(_) => client_of(Identity::Agent(share[0])),
+        let s = match options.secure {
+            None => session.clone(),
+            Some(_) => {
+                let s = open_session(&client_of(Identity::Agent(share[0])))
+                    .await
+                    .map_err(RunError::setup("agent session"))?;
+                sessions.push(s.clone());
+                s
+            }
         };
-        let s = open_session(&agent_net)
-            .await
-            .map_err(RunError::setup("agent session"))?;
-        sessions.push(s.clone());
         let host = AgentHost::start(
             s,
             host_config.clone(),
