@@ -114,8 +114,14 @@ impl Collector {
         )
     }
 
+    /// Counts tick `report` now (`tick_wall` measured as it is counted).
     pub fn tick(&mut self, report: TickReport) {
-        self.clock.tick();
+        self.tick_at(report, std::time::Instant::now());
+    }
+
+    /// Counts tick `report`, which the world published at `at`.
+    pub fn tick_at(&mut self, report: TickReport, at: std::time::Instant) {
+        self.clock.tick_at(at);
         if self.end.is_none() {
             outcome::note_sightings(&mut self.first_sighting, &report);
         }

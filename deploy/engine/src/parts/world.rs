@@ -279,7 +279,7 @@ pub async fn run(
         .with_plan(scenario.plan.clone());
     let t = tx;
     node.on_tick(move |r| {
-        let _ = t.send(Input::Tick(r.clone()));
+        let _ = t.send(Input::tick(r));
     });
     let stop = node.stop_handle();
     let wall = Instant::now();

@@ -44,9 +44,14 @@ pub struct TickClock {
 impl TickClock {
     /// A tick began now.
     pub fn tick(&mut self) {
-        let now = Instant::now();
-        if let Some(last) = self.last.replace(now) {
-            self.intervals.push(now - last);
+        self.tick_at(Instant::now());
+    }
+
+    /// A tick began at `at` (stamped where it happened, e.g. in the world
+    /// node's tick hook, so that whoever counts it later adds no delay).
+    pub fn tick_at(&mut self, at: Instant) {
+        if let Some(last) = self.last.replace(at) {
+            self.intervals.push(at.saturating_duration_since(last));
         }
     }
 

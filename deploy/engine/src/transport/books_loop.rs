@@ -27,8 +27,9 @@ pub const DRAIN: Duration = Duration::from_secs(2);
 
 /// What reaches the books loop.
 pub enum Input<E> {
-    /// A tick report of the world node (its `on_tick` hook).
-    Tick(TickReport),
+    /// A tick report of the world node and when it was published (its
+    /// `on_tick` hook, [`Input::tick`]).
+    Tick(Box<TickReport>, std::time::Instant),
     /// An `AgentState` payload, as heard.
     State(Vec<u8>),
     /// A `Telemetry` payload, as heard.
@@ -40,6 +41,15 @@ pub enum Input<E> {
     Alive(AgentId),
     /// Whatever else the loop's owner listens to.
     Other(E),
+}
+
+impl<E> Input<E> {
+    /// A tick report stamped now: what the world node's tick hook sends,
+    /// so `tick_wall` is the world's period, not the books' (a books loop
+    /// woken late would count a long tick and a short one).
+    pub fn tick(report: &TickReport) -> Self {
+        Input::Tick(Box::new(report.clone()), std::time::Instant::now())
+    }
 }
 
 /// The subscribers that feed the loop the agents' states, telemetry and
@@ -163,9 +173,9 @@ pub async fn keep_books<E>(
             }
         };
         match input {
-            Input::Tick(r) => {
+            Input::Tick(r, at) => {
                 listener.tick(&r);
-                books.tick(r)
+                books.tick_at(*r, at)
             }
             Input::State(b) => {
                 if let Some(s) = decode.decode::<AgentState>(&b) {

@@ -192,7 +192,7 @@ pub async fn run(
     let mut node = WorldNode::new(world, keys, session.clone(), node_options);
     let t = tx;
     node.on_tick(move |r| {
-        let _ = t.send(Input::Tick(r.clone()));
+        let _ = t.send(Input::tick(r));
     });
     let stop = node.stop_handle();
     let world_task = tokio::spawn(node.run(Some(options.max_ticks())));
