@@ -40,6 +40,7 @@ use crate::radio::{EstimateTable, Radio, RadioConfig, RadioCounters, Sighting};
 use mission_kit::behavior::NeighborState;
 use mission_kit::{AgentId, Graph};
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 use wire::{AgentState, Command, Control, Event, EventKind, Telemetry, WorldTick};
 
 /// Relayed estimates are forgotten after this long by default (s, sim time).
@@ -66,11 +67,13 @@ pub struct Outbox {
 #[derive(Debug)]
 pub struct HostedAgent {
     brain: AgentBrain,
-    radio: Radio<AgentState>,
+    /// States heard are shared, not copied, between the agents of a host
+    /// and along the way through the radio (`Arc`).
+    radio: Radio<Arc<AgentState>>,
     table: EstimateTable,
-    held: Vec<AgentState>,
+    held: Vec<Arc<AgentState>>,
     /// The last state delivered from each neighbour.
-    recent: BTreeMap<AgentId, AgentState>,
+    recent: BTreeMap<AgentId, Arc<AgentState>>,
     /// Agents whose liveliness was lost: their robots are obstacles.
     lost: BTreeSet<AgentId>,
     /// Lost agents whose token is back: obstacles still until a state of
@@ -181,7 +184,8 @@ impl HostedAgent {
     }
 
     /// A shared state heard on the network (one's own is ignored).
-    pub fn hear(&mut self, state: AgentState) {
+    pub fn hear(&mut self, state: impl Into<Arc<AgentState>>) {
+        let state = state.into();
         if state.id != self.id() {
             self.held.push(state);
         }
@@ -194,10 +198,11 @@ impl HostedAgent {
         self.brain_time = std::time::Duration::ZERO;
         let pose = tick.pose_of(me)?;
         let (t, now) = (tick.tick, tick.time);
-        let (due, later): (Vec<_>, Vec<_>) = self.held.drain(..).partition(|s| s.seq < t);
-        self.held = later;
-        for s in due {
-            self.radio.receive(s.time, s.id, s);
+        for s in std::mem::take(&mut self.held) {
+            match s.seq < t {
+                true => self.radio.receive(s.time, s.id, s),
+                false => self.held.push(s),
+            }
         }
         // Facts: what this agent's sensors saw this tick, then what the
         // neighbours it hears know (mission_kit::facts merges
@@ -207,7 +212,7 @@ impl HostedAgent {
             sensed.learn(name, fact);
         }
         self.brain.learn(&sensed);
-        let mut latest: BTreeMap<AgentId, AgentState> = BTreeMap::new();
+        let mut latest: BTreeMap<AgentId, Arc<AgentState>> = BTreeMap::new();
         for (from, state) in self.radio.deliver(now, links) {
             self.brain.learn(&state.facts);
             for r in &state.relayed {

@@ -36,8 +36,9 @@ pub(crate) struct Token {
     pub alive: bool,
 }
 
-/// A hosted agent's keys, declared once (`net::declare_key`).
-pub(crate) struct Publishers {
+/// A hosted agent's keys, parsed once (and declared to Zenoh with
+/// [`HostConfig::declare_keys`]).
+pub(crate) struct AgentKeys {
     pub state: zenoh::key_expr::KeyExpr<'static>,
     pub telemetry: zenoh::key_expr::KeyExpr<'static>,
     pub command: zenoh::key_expr::KeyExpr<'static>,
@@ -56,8 +57,8 @@ pub(crate) struct Engine {
     /// Who speaks for which key; tags what this host puts.
     gate: Gate,
     agents: BTreeMap<AgentId, HostedAgent>,
-    /// Each hosted agent's publishers, and the swarm's events publisher.
-    publishers: BTreeMap<AgentId, Publishers>,
+    /// Each hosted agent's keys, and the swarm's events key.
+    keys: BTreeMap<AgentId, AgentKeys>,
     events: zenoh::key_expr::KeyExpr<'static>,
     /// The states heard, kept once for every hosted agent.
     mail: Mailbox,
@@ -79,8 +80,8 @@ impl Engine {
         session: zenoh::Session,
         gate: Gate,
         agents: BTreeMap<AgentId, HostedAgent>,
-        (publishers, events): (
-            BTreeMap<AgentId, Publishers>,
+        (keys, events): (
+            BTreeMap<AgentId, AgentKeys>,
             zenoh::key_expr::KeyExpr<'static>,
         ),
         publish: watch::Sender<HostReport>,
@@ -89,7 +90,7 @@ impl Engine {
         let perfect_radio = config.radio.delay_max == 0.0 && config.radio.loss == 0.0;
         let mut engine = Engine {
             mail: Mailbox::new(perfect_radio),
-            publishers,
+            keys,
             events,
             config,
             session,
@@ -406,7 +407,7 @@ impl Engine {
     }
 
     async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
-        let Some(p) = self.publishers.get(&id) else {
+        let Some(p) = self.keys.get(&id) else {
             return;
         };
         let g = &self.gate;

@@ -7,7 +7,7 @@
 //! count on the host already listening.
 
 use super::HostConfig;
-use super::engine::{Engine, Input, Publishers, Token};
+use super::engine::{AgentKeys, Engine, Input, Token};
 use super::report::{HostReport, RunOutcome};
 use crate::brain::{AgentBrain, BrainConfig};
 use crate::hosted::HostedAgent;
@@ -162,14 +162,14 @@ impl AgentHost {
                 reason,
             })
         };
-        let mut publishers = BTreeMap::new();
+        let mut agent_keys = BTreeMap::new();
         for &id in &ids {
-            let p = Publishers {
+            let p = AgentKeys {
                 state: declare(keys.agent_state(id)).await?,
                 telemetry: declare(keys.agent_telemetry(id)).await?,
                 command: declare(keys.agent_cmd(id)).await?,
             };
-            publishers.insert(id, p);
+            agent_keys.insert(id, p);
         }
         let events = declare(keys.events()).await?;
 
@@ -180,7 +180,7 @@ impl AgentHost {
             session.clone(),
             gate,
             agents,
-            (publishers, events),
+            (agent_keys, events),
             publish,
         );
         let task = tokio::spawn(engine.run(rx, tokens_rx, shutdown));
@@ -215,7 +215,8 @@ impl AgentHost {
         self.reports.borrow().clone()
     }
 
-    /// A receiver of the reports, changed on every change.
+    /// A receiver of the reports, changed on every publication (see
+    /// [`HostReport`]).
     pub fn watch(&self) -> watch::Receiver<HostReport> {
         self.reports.clone()
     }

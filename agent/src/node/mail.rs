@@ -18,6 +18,7 @@
 
 use mission_kit::{AgentId, Graph};
 use std::collections::{BTreeMap, VecDeque};
+use std::sync::Arc;
 use wire::AgentState;
 
 /// States kept per sender at most: a hosted agent that stops stepping
@@ -37,7 +38,7 @@ struct Offered {
 #[derive(Debug)]
 pub(crate) struct Mailbox {
     /// Per sender, its states in arrival order, each with its arrival stamp.
-    by_sender: BTreeMap<AgentId, VecDeque<(u64, AgentState)>>,
+    by_sender: BTreeMap<AgentId, VecDeque<(u64, Arc<AgentState>)>>,
     /// The stamp of the newest arrival.
     stamp: u64,
     /// Per hosted agent, its last step's marker.
@@ -60,7 +61,7 @@ impl Mailbox {
     pub(crate) fn put(&mut self, state: AgentState) {
         self.stamp += 1;
         let queue = self.by_sender.entry(state.id).or_default();
-        queue.push_back((self.stamp, state));
+        queue.push_back((self.stamp, Arc::new(state)));
         if queue.len() > KEEP_PER_SENDER {
             queue.pop_front();
         }
@@ -75,7 +76,7 @@ impl Mailbox {
         me: AgentId,
         t: u64,
         links: &Graph,
-        mut hear: impl FnMut(&AgentState),
+        mut hear: impl FnMut(&Arc<AgentState>),
     ) -> u64 {
         let before = self.offered.get(&me).copied();
         // Due now (seq < t) and not taken at the step before: arrived

@@ -23,7 +23,9 @@ pub struct AgentReport {
     pub filter: FilterCounters,
 }
 
-/// The state of a host, published on every change.
+/// The state of a host, published when a tick, a liveliness change or a
+/// timer comes or an agent steps (the counters of states heard in between
+/// catch up then), and at the end.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct HostReport {
     /// Every payload decoded (world ticks and agent states); malformed

@@ -114,8 +114,9 @@ impl Gate {
         put_bytes(session, key, payload, encoding, Some(attachment)).await
     }
 
-    /// Puts `message` on `key` (declared once with [`crate::declare_key`])
-    /// with this session's tags.
+    /// Puts `message` on `key`, a key expression parsed once (and maybe
+    /// declared with [`crate::declare_key`]), with this session's tags and
+    /// `Block` congestion control, as [`Gate::put`].
     pub async fn publish<M: WireMessage>(
         &self,
         session: &zenoh::Session,

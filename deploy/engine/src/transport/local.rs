@@ -58,6 +58,7 @@ use agent::hosted::{ESTIMATE_MAX_AGE, ESTIMATE_MAX_EXTRAPOLATION, HostedAgent, O
 use mission_kit::{AgentId, OnAgentLost};
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
+use std::sync::Arc;
 use std::time::Instant;
 use wire::AgentState;
 use world::World;
@@ -113,7 +114,7 @@ pub fn run(
     let mut stopped: Option<(Stopped, Option<String>)> = None;
     let perfect_radio = options.radio.delay_max == 0.0 && options.radio.loss == 0.0;
     // The states of the tick before, by sender, for its neighbours now.
-    let mut sent: BTreeMap<AgentId, AgentState> = BTreeMap::new();
+    let mut sent: BTreeMap<AgentId, Arc<AgentState>> = BTreeMap::new();
     // How long each tick's control step took (the report's `control_wall`).
     let mut control: Vec<std::time::Duration> = Vec::new();
     // The agents' brains alone, summed over the agents (`brain_time`).
@@ -249,12 +250,13 @@ pub fn run(
         });
         sent.clear();
         if perfect_radio {
-            sent.extend(outs.into_iter().map(|(id, out)| (id, out.state)));
+            sent.extend(outs.into_iter().map(|(id, out)| (id, Arc::new(out.state))));
         } else {
             for (_, out) in outs {
+                let state = Arc::new(out.state);
                 for (&id, agent) in agents.iter_mut() {
-                    if id != out.state.id {
-                        agent.hear(out.state.clone());
+                    if id != state.id {
+                        agent.hear(state.clone());
                     }
                 }
             }

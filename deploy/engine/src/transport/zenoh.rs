@@ -10,7 +10,7 @@
 //! (a session per agent, each with its runtime's threads on the same two
 //! cores, made the lockstep tick of swarm-64 take 143 ms at the median;
 //! one host on a session of its own 4.4–7.3 ms; on the world's session
-//! with declared keys 1.8 ms: docs/scale.md). `baton viz` and other
+//! with declared keys 1.5–2.4 ms: docs/scale.md). `baton viz` and other
 //! processes still attach on the endpoint. In secure mode ([`RunOptions::secure`])
 //! a router session listens on a `quic/` port instead and the world and
 //! every agent are its clients, each agent on its own session with its
