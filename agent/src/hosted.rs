@@ -179,8 +179,7 @@ impl HostedAgent {
     /// counted as sent and out of range without queuing them (a host hands
     /// a perfect radio only its neighbours' states: `node::mail`).
     pub fn heard_out_of_range(&mut self, n: u64) {
-        self.radio.counters.sent += n;
-        self.radio.counters.out_of_range += n;
+        self.radio.dropped_for_range(n);
     }
 
     /// A shared state heard on the network (one's own is ignored).

@@ -50,6 +50,12 @@ impl Default for RadioConfig {
 }
 
 impl RadioConfig {
+    /// No delay and no loss: a state reaches exactly the robots in range
+    /// at the tick after it was sent.
+    pub fn is_perfect(&self) -> bool {
+        self.delay_min == 0.0 && self.delay_max == 0.0 && self.loss == 0.0
+    }
+
     /// Checks the ranges, naming the bad field.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.delay_min >= 0.0 && self.delay_min.is_finite()) {
@@ -178,6 +184,14 @@ impl<M> Radio<M> {
             }
         }
         out
+    }
+
+    /// `n` messages that arrived now from senders out of range in the
+    /// link graph now: what [`Radio::deliver`] would count for them on a
+    /// perfect radio, without queuing them.
+    pub fn dropped_for_range(&mut self, n: u64) {
+        self.counters.sent += n;
+        self.counters.out_of_range += n;
     }
 
     /// Messages still in flight.

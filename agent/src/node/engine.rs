@@ -87,9 +87,8 @@ impl Engine {
         publish: watch::Sender<HostReport>,
     ) -> Self {
         let alive: BTreeSet<AgentId> = agents.keys().copied().collect();
-        let perfect_radio = config.radio.delay_max == 0.0 && config.radio.loss == 0.0;
         let mut engine = Engine {
-            mail: Mailbox::new(perfect_radio),
+            mail: Mailbox::new(config.radio.is_perfect()),
             keys,
             events,
             config,

@@ -157,8 +157,7 @@ impl RunOptions {
             return bad("real time needs the zenoh transport".into());
         }
         let r = &self.radio;
-        let perfect = r.delay_min == 0.0 && r.delay_max == 0.0 && r.loss == 0.0;
-        if !perfect && self.transport == Transport::Kinematic {
+        if !r.is_perfect() && self.transport == Transport::Kinematic {
             return bad("radio delay and loss need the zenoh or local transport".into());
         }
         if let Err(e) = r.validate() {

@@ -112,7 +112,7 @@ pub fn run(
     let max_ticks = options.max_ticks();
     let mut lost: Vec<LostAgent> = Vec::new();
     let mut stopped: Option<(Stopped, Option<String>)> = None;
-    let perfect_radio = options.radio.delay_max == 0.0 && options.radio.loss == 0.0;
+    let perfect_radio = options.radio.is_perfect();
     // The states of the tick before, by sender, for its neighbours now.
     let mut sent: BTreeMap<AgentId, Arc<AgentState>> = BTreeMap::new();
     // How long each tick's control step took (the report's `control_wall`).
