@@ -256,6 +256,67 @@ pub fn input_bound_rows(u_max: f64, sides: usize) -> impl Iterator<Item = Row> {
 mod tests {
     use super::*;
 
+    /// The connectivity row by hand, at ρ = 0.25 (where ρ and 1 − ρ
+    /// differ): Δ = 0.6, γ = 0.5, xᵢ = (0, 0).
+    /// - xⱼ = (0.7, 0): h = 0.36 − 0.49 = −0.13, ᾱ(h) = −0.5·0.13^0.25 =
+    ///   −0.5·0.600462428… = −0.300231214…; the row is
+    ///   2(xᵢ − xⱼ)ᵀu = (−1.4, 0)ᵀu ≤ ᾱ/2 = −0.150115607…: each end takes
+    ///   half, so together they give ḣ ≥ −ᾱ(h).
+    /// - xⱼ = (0.5, 0): h = 0.11, ᾱ/2 = 0.25·0.11^0.25 = 0.143975362….
+    /// - the theorem's T from h₀ = −0.13: 0.13^0.75/(0.5·0.75) =
+    ///   0.577332819… (with ρ and 1 − ρ swapped it would be 4.80).
+    #[test]
+    fn the_connectivity_row_and_its_bound_by_hand_at_rho_one_quarter() {
+        let alpha = FiniteTimeAlpha::new(0.5, 0.25).unwrap();
+        let x = Vec2::zeros();
+        let out = connectivity_row(x, Vec2::new(0.7, 0.0), AgentId(2), 0.6, &alpha);
+        assert!((out.plane.a - Vec2::new(-1.4, 0.0)).norm() < 1e-15);
+        assert!((out.h - -0.13).abs() < 1e-15);
+        assert!(
+            (out.plane.b - -0.150_115_607_022_221_1).abs() < 1e-15,
+            "{}",
+            out.plane.b
+        );
+        let inside = connectivity_row(x, Vec2::new(0.5, 0.0), AgentId(2), 0.6, &alpha);
+        assert!((inside.plane.b - 0.143_975_362_266_331).abs() < 1e-15);
+        assert!((alpha.time_bound(-0.13) - 0.577_332_819_590_421_8).abs() < 1e-12);
+        assert_eq!(alpha.time_bound(0.01), 0.0);
+    }
+
+    /// The ellipse row against its barrier h(x) = (x − o)ᵀP(x − o) − 1: the
+    /// row's normal is −∇h (central differences), its bound α(h).
+    #[test]
+    fn the_ellipse_row_is_its_barrier_s_gradient() {
+        // A rotated ellipse: P = [[4, 1], [1, 25]] (positive definite).
+        let mut e = Ellipse::axis_aligned(Vec2::new(0.3, -0.2), 0.5, 0.2);
+        e.shape[(0, 1)] = 1.0;
+        e.shape[(1, 0)] = 1.0;
+        let h = |x: Vec2| {
+            let d = x - e.center;
+            d.dot(&(e.shape * d)) - 1.0
+        };
+        let k = ClassK::Linear { gamma: 3.0 };
+        for x in [
+            Vec2::new(1.2, 0.4),
+            Vec2::new(-0.5, -0.9),
+            Vec2::new(0.3, 0.1),
+        ] {
+            let row = ellipse_row(x, &e, 0, &k);
+            let eps = 1e-6;
+            let grad = Vec2::new(
+                (h(x + Vec2::new(eps, 0.0)) - h(x - Vec2::new(eps, 0.0))) / (2.0 * eps),
+                (h(x + Vec2::new(0.0, eps)) - h(x - Vec2::new(0.0, eps))) / (2.0 * eps),
+            );
+            assert!(
+                (row.plane.a + grad).norm() < 1e-8,
+                "{:?} vs {grad:?}",
+                row.plane.a
+            );
+            assert!((row.h - h(x)).abs() < 1e-14);
+            assert!((row.plane.b - 3.0 * h(x)).abs() < 1e-14);
+        }
+    }
+
     #[test]
     fn broken_edge_forces_approach_and_kept_edge_allows_drift() {
         let alpha = FiniteTimeAlpha::new(1.0, 0.5).unwrap();

@@ -209,6 +209,43 @@ mod tests {
         assert!(out.u.norm() <= 0.2 + 1e-9);
     }
 
+    /// A solver that always fails (not infeasibility): a fault.
+    struct Faulty;
+    impl Qp2Solver for Faulty {
+        fn solve(&mut self, _: Vec2, _: &[HalfPlane]) -> Result<crate::qp::Qp2Solution, QpError> {
+            Err(QpError::Numerical("injected".into()))
+        }
+    }
+
+    #[test]
+    fn a_solver_fault_is_counted_and_the_next_path_taken() {
+        let alpha = FiniteTimeAlpha::new(1.0, 0.5).unwrap();
+        let x = Vec2::zeros();
+        // With a soft row, the relaxed QP (Clarabel) answers.
+        let mut rows = vec![connectivity_row(
+            x,
+            Vec2::new(0.3, 0.0),
+            AgentId(1),
+            0.5,
+            &alpha,
+        )];
+        rows.extend(input_bound_rows(0.2, 8));
+        let mut f = SafetyFilter::with_solver(Faulty, Some(0.2));
+        let out = f.filter(Vec2::new(0.1, 0.0), &rows);
+        assert!(matches!(out.status, FilterStatus::Relaxed { .. }));
+        assert_eq!((f.counters.solver_faults, f.counters.relaxed), (1, 1));
+        assert!((out.u - Vec2::new(0.1, 0.0)).norm() < 1e-6, "{:?}", out.u);
+        // With hard rows only, nothing is left to relax: brake.
+        let hard: Vec<Row> = input_bound_rows(0.2, 8).collect();
+        let out = f.filter(Vec2::new(0.1, 0.0), &hard);
+        assert_eq!(out.status, FilterStatus::Braked);
+        let c = f.counters;
+        assert_eq!(
+            (c.steps, c.solver_faults, c.relaxed, c.braked),
+            (2, 2, 1, 1)
+        );
+    }
+
     #[test]
     fn interpenetrating_robots_brake_and_nan_is_never_emitted() {
         let k = ClassK::Linear { gamma: 1.0 };

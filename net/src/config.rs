@@ -98,6 +98,16 @@ pub struct NetConfig {
 /// (its liveliness tokens vanish) within this bound.
 pub const LEASE_MS: u64 = 3000;
 
+/// Keep-alives per lease on an idle link (Zenoh's `transport/link/tx/keep_alive`,
+/// 4 by default). Closing a link whose peer is unreachable waits up to
+/// one keep-alive period to flush what is queued (zenoh-transport 1.10's
+/// `write_loop` drain), and only then are the peer's liveliness tokens
+/// undeclared: a cut-off host is noticed at the lease plus that period,
+/// measured 3.75 s after the cut with 4 (one period 0.75 s), 3.3 s with
+/// 10. A keep-alive goes out only on a link that sent nothing else for
+/// that long.
+pub const KEEP_ALIVES: u64 = 10;
+
 /// How long a client keeps trying to reach the router or world it
 /// connects to at start (Zenoh's `connect/timeout_ms`; its default for
 /// clients is 0: one try).
@@ -201,6 +211,11 @@ impl NetConfig {
                 // liveliness tokens).
                 set(&mut c, "open/return_conditions/connect_scouted", "false")?;
                 set(&mut c, "transport/link/tx/lease", &LEASE_MS.to_string())?;
+                set(
+                    &mut c,
+                    "transport/link/tx/keep_alive",
+                    &KEEP_ALIVES.to_string(),
+                )?;
                 if self.mode == SessionMode::Client {
                     // Zenoh's clients give up at once when the router is
                     // not (yet) there; a part started before its router

@@ -16,8 +16,10 @@
 //! - payloads are [`wire`] messages, CBOR-encoded, sent with
 //!   `Encoding::APPLICATION_CBOR.with_schema("baton.<Type>/v<N>")`;
 //! - a payload that does not decode is dropped and counted, never a panic;
-//! - every put uses one policy, [`put_message`]'s (congestion control
-//!   `Block`).
+//! - every put says how it travels when a queue is full ([`Delivery`]):
+//!   lockstep traffic blocks (each message is used), real-time periodic
+//!   traffic drops (a newer one replaces it; one dead link must not stall
+//!   a router), events block on a priority of their own.
 //!
 //! # Layout
 //! - [`config`]: [`NetConfig`] (listen, connect, optional Zenoh config
@@ -33,10 +35,10 @@ pub mod config;
 pub mod secure;
 pub mod trust;
 
-pub use codec::{attachment_of, declare_key, decode_sample, encoding_of, put_message};
+pub use codec::{Delivery, attachment_of, declare_key, decode_sample, encoding_of, put_message};
 pub use config::{
-    LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint, free_loopback_endpoint,
-    free_loopback_endpoint_for, open_session, reachable, scheme_of,
+    KEEP_ALIVES, LEASE_MS, NetConfig, NetError, SessionMode, concrete_endpoint,
+    free_loopback_endpoint, free_loopback_endpoint_for, open_session, reachable, scheme_of,
 };
 pub use secure::{Identity, Secure};
 pub use trust::{Gate, Party, Refusal, Trust, TrustCounters};

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 fn shipped(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    test_support::repo::package()
         .join("../deploy/zenoh")
         .join(name)
 }

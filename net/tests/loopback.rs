@@ -5,7 +5,8 @@
 
 use mission_kit::{AgentId, Pose};
 use net::{
-    NetConfig, decode_sample, encoding_of, free_loopback_endpoint, open_session, put_message,
+    Delivery, NetConfig, decode_sample, encoding_of, free_loopback_endpoint, open_session,
+    put_message,
 };
 use std::time::Duration;
 use wire::{AgentState, DecodeCounters, Keys, Role, WireMessage};
@@ -66,9 +67,14 @@ async fn a_state_crosses_between_peers_and_garbage_is_counted() {
         .await
         .unwrap();
     publisher.put(b"\xff\x00garbage".to_vec()).await.unwrap();
-    put_message(&b, &keys.agent_state(AgentId(7)), &state(7, 3))
-        .await
-        .unwrap();
+    put_message(
+        &b,
+        &keys.agent_state(AgentId(7)),
+        &state(7, 3),
+        Delivery::Each,
+    )
+    .await
+    .unwrap();
 
     for (name, sub) in [("a", &sub_a), ("c", &sub_c)] {
         let mut counters = DecodeCounters::default();

@@ -186,7 +186,6 @@ async fn zenoh_tls_links_drop_under_duplex_load() {
     }
     let _a = echo(&router, "race/up", "race/down").await;
     let _b = echo(&client, "race/down", "race/up").await;
-    let started = std::time::Instant::now();
     let pump = |s: zenoh::Session, key: &'static str| {
         tokio::spawn(async move {
             loop {
@@ -211,10 +210,6 @@ async fn zenoh_tls_links_drop_under_duplex_load() {
     .await;
     p1.abort();
     p2.abort();
-    eprintln!(
-        "tls/ link under duplex load: dropped after {:?}",
-        started.elapsed()
-    );
     assert!(
         dropped.is_ok(),
         "the tls/ link held for 60 s under duplex load: Zenoh's TLS race may be fixed"

@@ -20,7 +20,6 @@ use engine::report::RunReport;
 use engine::{PlanSet, RunOptions, Transport, scenario};
 use plot::compare::{OverSeeds, PolicyTransitions, control_by_policy, transitions_by_policy};
 use std::fmt::Write as _;
-use std::path::Path;
 use std::time::Instant;
 
 const SEEDS: std::ops::Range<u64> = 0..10;
@@ -178,7 +177,7 @@ fn main() {
          FCBF's mean ‖u‖ is the lower in {lower_all}, FCBF's transition the \
          shorter in {faster_all}.\n"
     );
-    let figures = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/figures"));
+    let figures = test_support::repo::path("docs/figures");
     let seed0: Vec<(&str, &RunReport)> =
         vec![("fcbf", &runs[0][0]), ("rendezvous-glue", &runs[1][0])];
     let control = control_by_policy(
@@ -202,7 +201,7 @@ fn main() {
     )
     .unwrap();
     for f in [&control, &per] {
-        f.write(figures).unwrap();
+        f.write(&figures).unwrap();
     }
     let _ = writeln!(
         md,
@@ -211,8 +210,8 @@ fn main() {
          ![each transition, both policies](figures/glue-7-transitions.png)\n"
     );
     print!("{md}");
-    let doc = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/glue.md"));
-    let mut old = std::fs::read_to_string(doc).unwrap_or_default();
+    let doc = test_support::repo::path("docs/glue.md");
+    let mut old = std::fs::read_to_string(&doc).unwrap_or_default();
     // What the doc says about the figures is kept below this line.
     let kept = old
         .find("## What it shows")

@@ -14,7 +14,7 @@ use super::mail::Mailbox;
 use super::report::{AgentReport, HostReport};
 use crate::hosted::{HostedAgent, Outbox};
 use mission_kit::{AgentId, Graph};
-use net::Gate;
+use net::{Delivery, Gate};
 use std::collections::{BTreeMap, BTreeSet};
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::Instant;
@@ -252,7 +252,9 @@ impl Engine {
                 kind: EventKind::AgentLost { id: lost },
                 ..Event::default()
             };
-            let r = self.gate.publish(&self.session, &self.events, &event).await;
+            let r = (self.gate)
+                .publish(&self.session, &self.events, &event, Delivery::Event)
+                .await;
             self.report.publish_errors += u64::from(r.is_err());
         }
     }
@@ -373,6 +375,7 @@ impl Engine {
         let out_of_range = (self.mail).offer(id, p.tick.tick, &p.links, |s| agent.hear(s.clone()));
         agent.heard_out_of_range(out_of_range);
         let outbox = agent.step(&p.tick, &p.links);
+        let realtime = p.tick.realtime;
         if let Some(phase) = agent.take_joined() {
             tracing::warn!(
                 target: "baton::agent",
@@ -392,7 +395,8 @@ impl Engine {
                 .and_modify(|a| a.deadline_waits += 1);
         }
         if let Some(outbox) = outbox {
-            self.publish_outbox(id, &outbox).await;
+            self.publish_outbox(id, &outbox, Delivery::periodic(realtime))
+                .await;
         }
     }
 
@@ -405,19 +409,22 @@ impl Engine {
         }
     }
 
-    async fn publish_outbox(&mut self, id: AgentId, out: &Outbox) {
+    /// Puts one agent's step: its state, telemetry and command as
+    /// `periodic` (each used in lockstep, the latest in real time), an
+    /// event as [`Delivery::Event`].
+    async fn publish_outbox(&mut self, id: AgentId, out: &Outbox, periodic: Delivery) {
         let Some(p) = self.keys.get(&id) else {
             return;
         };
-        let g = &self.gate;
+        let (g, s) = (&self.gate, &self.session);
         let mut results = vec![
-            g.publish(&self.session, &p.state, &out.state).await,
-            g.publish(&self.session, &p.telemetry, &out.telemetry).await,
+            g.publish(s, &p.state, &out.state, periodic).await,
+            g.publish(s, &p.telemetry, &out.telemetry, periodic).await,
         ];
         if let Some(event) = &out.event {
-            results.push(g.publish(&self.session, &self.events, event).await);
+            results.push(g.publish(s, &self.events, event, Delivery::Event).await);
         }
-        results.push(g.publish(&self.session, &p.command, &out.command).await);
+        results.push(g.publish(s, &p.command, &out.command, periodic).await);
         self.report.publish_errors += results.iter().filter(|r| r.is_err()).count() as u64;
     }
 

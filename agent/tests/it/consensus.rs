@@ -103,10 +103,6 @@ fn everyone_done_means_everyone_switches_close_together() {
                 "{rname} on {gname}: not all switched"
             );
             let staggered = spread(&ticks);
-            let last = ticks.iter().map(|t| t.unwrap()).max().unwrap();
-            println!(
-                "{rname:<9} {gname:<8} D={d}: spread {together} ticks (all done at 0), {staggered} ticks (staggered; last switch at {last})"
-            );
             match rule {
                 ConsensusRule::MinPlus { .. } => {
                     assert!(
@@ -211,7 +207,6 @@ fn a_whole_plan_runs_to_the_end_when_every_phase_completes() {
                 }
             }
             // 3 behaviors: 6 phases to leave.
-            println!("{rname:<9} {gname:<8}: 6 phases in {ticks} ticks");
         }
     }
 }
@@ -242,7 +237,6 @@ fn two_disconnected_components_switch_under_averaging() {
         // Agent 1 (first team) never done: the second team switches, the
         // first does not.
         let ticks = simulate(&g, rule, &start, |i, _| i != 1, 10_000);
-        println!("{rname}: agent 1 stuck: {ticks:?}");
         assert!(ticks[..4].iter().all(Option::is_none), "{rname}: {ticks:?}");
         assert!(ticks[4..].iter().all(Option::is_some), "{rname}: {ticks:?}");
     }

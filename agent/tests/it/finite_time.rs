@@ -21,9 +21,13 @@
 //!   at most maxₕ≥₀(dt·ᾱ(h) − h) + dt²U², U the run's largest ‖uᵢ − uⱼ‖.
 //!
 //! A second test runs a general family (random connected graphs on a
-//! circle) and reports how often the hypothesis fails there: robots whose
-//! required neighbours drift to opposite sides get an infeasible or
-//! ill-conditioned QP (large vertex solutions, so large sampling deficits).
+//! circle), where the hypothesis can fail: robots whose required
+//! neighbours drift to opposite sides get an infeasible or ill-conditioned
+//! QP (large vertex solutions, so large sampling deficits), and the bound
+//! plus one step need not hold. What holds at every ρ, and is asserted, is
+//! the step itself: while both ends' QPs are feasible, each step raises h
+//! by at least the theorem's rate, h⁺ ≥ h − dt·ᾱ(h) − dt²‖uᵢ − uⱼ‖² (each
+//! end's row takes ᾱ/2); at ρ = 0 that sums to the discrete bound.
 //! Set `BATON_DEBUG_FT=1` to print every infeasible step and stalled edge.
 use agent::class_k::FiniteTimeAlpha;
 use agent::constraints::{HalfPlane, connectivity_row};
@@ -135,8 +139,6 @@ fn dip_tolerance(alpha: &FiniteTimeAlpha, dt: f64, u_rel_max: f64) -> f64 {
 struct RunResult {
     /// Steps after Tₖ at which the last edge entered Δ (≤ 0: on time).
     lateness_steps: f64,
-    /// The same against each edge's own bound Tₑ, worst edge.
-    edge_lateness_steps: f64,
     /// Worst dip below h = 0 after entering, as a fraction of the tolerance.
     dip_ratio: f64,
     infeasible_steps: usize,
@@ -145,6 +147,9 @@ struct RunResult {
     within_discrete_bound: bool,
     /// Every edge entered Δ within the horizon.
     entered_all: bool,
+    /// At every step where both ends' QPs were feasible, each edge's h rose
+    /// by at least the theorem's rate less the hold's dt²‖uᵢ − uⱼ‖².
+    rate_held: bool,
 }
 
 fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> RunResult {
@@ -166,6 +171,7 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
     let mut deficit = vec![0.0; cfg.edges.len()];
     let mut u_rel_max = 0.0f64;
     let mut infeasible_steps = 0;
+    let mut rate_held = true;
     let mut rows: Vec<HalfPlane> = Vec::new();
     for step in 0..=horizon {
         for (e, &edge) in cfg.edges.iter().enumerate() {
@@ -180,6 +186,7 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
             break;
         }
         let mut u = vec![Vec2::zeros(); n];
+        let mut solved = vec![true; n];
         for (i, ui) in u.iter_mut().enumerate() {
             rows.clear();
             for &(a, b) in &cfg.edges {
@@ -201,7 +208,8 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
                             x[i]
                         );
                     }
-                    infeasible_steps += 1
+                    infeasible_steps += 1;
+                    solved[i] = false;
                 }
             }
         }
@@ -212,18 +220,33 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
                 deficit[e] += dt * dt * rel * rel;
             }
         }
+        let before: Vec<f64> = cfg.edges.iter().map(|&e| h_of(&x, e)).collect();
         for i in 0..n {
             x[i] += u[i] * dt;
+        }
+        for (e, &(i, j)) in cfg.edges.iter().enumerate() {
+            if solved[i] && solved[j] {
+                let h = before[e];
+                let hold = dt * dt * (u[i] - u[j]).norm_squared();
+                // Each end's row holds up to the solver's feasibility
+                // tolerance: together 2·dt·tolerance of h.
+                let feasibility = 2.0 * dt * solver.tolerance;
+                let floor = h - dt * alpha.eval(h) - hold - feasibility;
+                // Round-off of the terms' own size (a vertex solution's
+                // hold reaches 1e4 on ill-conditioned steps).
+                let scale = 1.0 + h.abs() + hold + dt * alpha.eval(h).abs();
+                rate_held &= h_of(&x, (i, j)) >= floor - 1e-12 * scale;
+            }
         }
     }
     let tol = dip_tolerance(alpha, dt, u_rel_max);
     let mut result = RunResult {
         lateness_steps: f64::NEG_INFINITY,
-        edge_lateness_steps: f64::NEG_INFINITY,
         dip_ratio: 0.0,
         infeasible_steps,
         within_discrete_bound: true,
         entered_all: true,
+        rate_held,
     };
     for (e, &(i, j)) in cfg.edges.iter().enumerate() {
         // An edge that never entered counts as entering after the horizon.
@@ -239,7 +262,6 @@ fn run(cfg: &Configuration, alpha: &FiniteTimeAlpha, horizon_bounds: f64) -> Run
         }
         result.entered_all &= first_in[e].is_some();
         result.lateness_steps = result.lateness_steps.max(hit as f64 - t_k / dt);
-        result.edge_lateness_steps = result.edge_lateness_steps.max(hit as f64 - bounds[e] / dt);
         if min_h_after[e] < 0.0 {
             result.dip_ratio = result
                 .dip_ratio
@@ -274,7 +296,6 @@ fn required_edges_assemble_within_the_theorem_bound_and_stay() {
     }));
     let mut runs = 0;
     for alpha in grid() {
-        let (mut late, mut edge_late, mut dip) = (f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0f64);
         for (c, cfg) in configs.iter().enumerate() {
             let r = run(cfg, &alpha, 2.0);
             assert_eq!(
@@ -297,59 +318,40 @@ fn required_edges_assemble_within_the_theorem_bound_and_stay() {
                 alpha.gamma,
                 r.dip_ratio
             );
-            late = late.max(r.lateness_steps);
-            edge_late = edge_late.max(r.edge_lateness_steps);
-            dip = dip.max(r.dip_ratio);
+            assert!(
+                r.rate_held,
+                "ρ={} γ={} configuration {c}: a step raised h less than the rate",
+                alpha.rho, alpha.gamma
+            );
             runs += 1;
         }
-        println!(
-            "stars ρ={:<4} γ={:<3}: worst {:+.3} steps after Tₖ, {:+.3} after an edge's own bound, dip {:.3} of tolerance",
-            alpha.rho, alpha.gamma, late, edge_late, dip
-        );
     }
     assert_eq!(runs, CONFIGURATIONS * 12);
 }
 
-/// The general family, measured. Runs in which some robot's QP became
-/// infeasible (its required neighbours ended on opposite sides) are outside
-/// the theorem and only counted. On the others the continuous-time bound is met up to
-/// the sampling deficit. For ρ = 0 the discrete statement is exact (each
-/// step raises h by at least γ·dt − dt²‖uᵢ−uⱼ‖²) and is asserted; for all ρ
-/// how often every edge enters Δ within 4·Tₖ and how often "Tₖ plus one step" holds is
-/// printed, not asserted: it fails when a robot's neighbours end up on
-/// nearly opposite sides and its QP's vertex solution grows large.
+/// The general family. Every step at which both ends' QPs were feasible
+/// raises h at the theorem's rate less the hold (every ρ, every run), and
+/// at ρ = 0, on runs with no infeasible step, every edge enters Δ within
+/// the discrete bound. Runs in which some robot's QP became infeasible
+/// (its required neighbours ended on opposite sides) are outside the
+/// theorem's hypothesis for the bound.
 #[test]
-fn general_configurations_meet_the_bound_up_to_the_sampling_deficit() {
+fn general_configurations_keep_the_theorem_s_rate_at_every_step() {
     let mut rng = seeded(7);
     let configs: Vec<Configuration> = (0..200).map(|_| circle_configuration(&mut rng)).collect();
     for alpha in grid() {
-        let (mut on_time, mut entered, mut infeasible, mut worst) = (0, 0, 0, f64::NEG_INFINITY);
         for (c, cfg) in configs.iter().enumerate() {
             let r = run(cfg, &alpha, 4.0);
-            if r.infeasible_steps > 0 {
-                // Outside the theorem's hypothesis: counted, not judged.
-                infeasible += 1;
-                continue;
-            }
-            if r.entered_all {
-                entered += 1;
-            }
             assert!(
-                r.within_discrete_bound,
+                r.rate_held,
+                "ρ={} γ={} configuration {c}: a step raised h less than the rate",
+                alpha.rho, alpha.gamma
+            );
+            assert!(
+                r.infeasible_steps > 0 || r.within_discrete_bound,
                 "ρ=0 γ={} configuration {c}: later than the discrete bound",
                 alpha.gamma
             );
-            if r.lateness_steps <= 1.0 + 1e-9 {
-                on_time += 1;
-            }
-            worst = worst.max(r.lateness_steps);
         }
-        println!(
-            "circles ρ={:<4} γ={:<3}: of {} runs, {infeasible} met an infeasible QP; of the rest {on_time} within Tₖ + 1 step, {entered} within 4·Tₖ, worst {:+.1} steps",
-            alpha.rho,
-            alpha.gamma,
-            configs.len(),
-            worst
-        );
     }
 }

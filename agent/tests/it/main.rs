@@ -11,7 +11,8 @@
 //!   simulator's recorded barrier certificate.
 //! - `safety_filter`: the filter's promises over random inputs.
 //! - `solver_agreement`: the exact 2-D solver against Clarabel.
-//! - `walls`: wall rows on a non-convex building.
+//! - `walls`: wall rows on a non-convex building, the ellipse barrier in
+//!   closed loop.
 
 mod brain;
 mod clarabel_quirks;

@@ -238,12 +238,6 @@ async fn two_hosts_complete_the_plan_over_zenoh() {
 
     let ra = host_a.shutdown().await;
     let rb = host_b.shutdown().await;
-    eprintln!(
-        "{} world ticks; radio A {:?}, B {:?}",
-        run.ticks,
-        ra.radio_total(),
-        rb.radio_total()
-    );
     for (name, r) in [("A", &ra), ("B", &rb)] {
         // The stranger's garbage on agent 2's state key was refused by
         // source (it carries no tag) and counted.
@@ -304,7 +298,9 @@ async fn a_silent_world_ends_the_run() {
         ..WorldTick::default()
     };
     // Garbage world ticks are dropped, from a stranger (no tag) or from
-    // the world itself; the good tick 0 is answered at once.
+    // the world itself, and so are the world's own ticks that decode but
+    // carry a NaN, an ∞ or a pose 1e9 m away (tagged, so they reach the
+    // decoder); the good tick 0 is answered at once.
     let (party, token) = speak_as_world(&world, &keys, &host).await;
     world.put(keys.world_tick(), vec![1, 2, 3]).await.unwrap();
     let encoding = net::encoding_of::<WorldTick>();
@@ -312,6 +308,11 @@ async fn a_silent_world_ends_the_run() {
         .put_raw(&keys.world_tick(), vec![1, 2, 3], encoding)
         .await
         .unwrap();
+    for x in [f64::NAN, f64::INFINITY, 1e9] {
+        let mut bad = tick.clone();
+        bad.poses[0].pose = Pose::new(x, 0.0, 0.0);
+        party.put(&keys.world_tick(), &bad).await.unwrap();
+    }
     party.put(&keys.world_tick(), &tick).await.unwrap();
     let sample = tokio::time::timeout(Duration::from_secs(10), cmds.recv_async())
         .await
@@ -327,8 +328,14 @@ async fn a_silent_world_ends_the_run() {
     let report = host.shutdown().await;
     drop(token);
     assert_eq!(report.ticks, 1);
-    assert_eq!(report.decode.refused_source, 1, "{:?}", report.decode);
-    assert_eq!(report.decode.dropped(), 2, "{:?}", report.decode);
+    let d = report.decode;
+    assert_eq!(d.refused_source, 1, "{d:?}");
+    assert_eq!(
+        (d.malformed, d.non_finite, d.out_of_range),
+        (1, 2, 1),
+        "{d:?}"
+    );
+    assert_eq!(d.dropped(), 5, "{d:?}");
     assert_eq!(report.deadline_waits, 0);
 }
 
@@ -482,7 +489,6 @@ async fn a_flood_of_forgeries_is_refused_before_it_queues_and_ticks_go_on() {
         assert!(t < 1_000_000, "{:?}", host.report().trust);
     }
     let report = host.shutdown().await;
-    eprintln!("flood: {} ticks answered during {} forgeries", t, 2 * FLOOD);
     assert_eq!(report.ticks, t);
     assert_eq!(
         report.decode.refused_source,

@@ -131,7 +131,6 @@ fn centralized_qp_reproduces_every_robotarium_case() {
             assert!((u - r).amax() <= 2e-2, "{name}: far from rps's own answer");
         }
     }
-    println!("worst deviation from dxi_reference over all cases: {worst:e}");
 }
 
 #[test]

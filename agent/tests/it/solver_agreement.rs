@@ -5,9 +5,11 @@
 //! degenerate problems check the exact solver against brute-force
 //! enumeration.
 //!
-//! The cases come from a fixed seed (set `PROPTEST_RNG_SEED` for others);
-//! failures are saved in `solver_agreement.proptest-regressions` and
-//! replayed first.
+//! The cases come from a fixed seed (set `PROPTEST_RNG_SEED` for others).
+//! A failure is saved, by proptest's default persistence, in
+//! `solver_agreement.proptest-regressions` beside this file (the file
+//! appears with the first failure: none so far) and replayed first on
+//! every later run; commit it with the fix.
 //!
 //! Clarabel is an interior-point method, and it fails (NumericalError,
 //! MaxIterations, or an `AlmostSolved` x outside the rows) on about one

@@ -212,7 +212,7 @@ fn main() {
         "\nThe bench took {:.1} s of wall time on the machine that wrote this file.",
         started.elapsed().as_secs_f64()
     );
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/losses.md");
+    let path = test_support::repo::path("docs/losses.md");
     std::fs::write(path, &md).expect("docs/losses.md is writable");
     println!("\n{md}\nwritten to docs/losses.md");
 }

@@ -312,7 +312,7 @@ fn main() {
          (runs one after another).",
         started.elapsed().as_secs_f64()
     );
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/reliability.md");
+    let path = test_support::repo::path("docs/reliability.md");
     std::fs::write(path, &md).expect("docs/reliability.md is writable");
     println!("\n{md}\nwritten to docs/reliability.md");
 }

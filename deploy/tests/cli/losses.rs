@@ -21,7 +21,7 @@
 //! restarted swarm runs clean; a killed viz stops nothing.
 
 use crate::common::{BATON, read_report, scratch, swarm};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use test_support::process::Part;
 
 /// `baton agent --id k` for robots 1 to 5 of `swarm`, taking the world's
@@ -62,7 +62,7 @@ fn shipped_plan_on_agent_lost(
     name: &str,
     choice: &str,
 ) -> std::path::PathBuf {
-    let missions = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions");
+    let missions = test_support::repo::path("missions");
     let shipped = std::fs::read_to_string(missions.join(format!("{name}.toml"))).unwrap();
     let line = format!("[mission]\non_agent_lost = \"{choice}\"\n");
     let maps = format!("map = \"{}/maps/", missions.display());
@@ -105,9 +105,7 @@ fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
     let mut agents = agents_of(&swarm, &endpoint, "");
     world.wait_line("tick 300", Duration::from_secs(60));
     agents[2].kill();
-    let killed = Instant::now();
     let status = world.wait_exit(Duration::from_secs(30));
-    let took = killed.elapsed();
     assert_eq!(
         status.code(),
         Some(1),
@@ -131,9 +129,6 @@ fn abort_stops_every_robot_at_the_tick_an_agent_is_lost() {
     // loss was noticed at, so no step came after it.
     assert_eq!(published, lost_at, "the world stepped after the loss");
     assert_eq!(r["collision_ticks"], 0);
-    eprintln!(
-        "abort: agent 3 killed; the world stopped at tick {lost_at}, exited {took:?} after the kill"
-    );
     for (k, a) in agents.iter_mut().enumerate() {
         if k == 2 {
             continue;
@@ -187,10 +182,6 @@ fn drop_goes_on_without_an_agent_killed_mid_pursuit() {
             a.transcript()
         );
     }
-    eprintln!(
-        "drop: agent 3 killed at tick {}, the four finished at t = {} s",
-        r["lost"][0]["tick"], r["sim_time"]
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -223,10 +214,6 @@ fn drop_finishes_securing_a_building_without_a_killed_north_robot() {
             assert!(s.success(), "{}: {s}\n{}", a.name, a.transcript());
         }
     }
-    eprintln!(
-        "drop (securing-a-building): agent 4 killed at tick {}, the seven finished at t = {} s",
-        r["lost"][0]["tick"], r["sim_time"]
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -263,6 +250,10 @@ fn a_restarted_agent_rejoins_the_running_swarm() {
     world.wait_err_line("agent 3 is alive again", Duration::from_secs(30));
     let status = world.wait_exit(Duration::from_secs(240));
     let r = read_report(&report);
+    // Whether the plan finishes after a rejoin depends on the behaviors
+    // (docs/deploy.md); the exit code says which it was.
+    let finished = r["finished"] == true;
+    assert_eq!(status.code(), Some(if finished { 0 } else { 1 }), "{r}");
     assert_eq!(r["collision_ticks"], 0, "{r}");
     assert_eq!(r["world"]["robot_robot"], 0, "{r}");
     assert!(
@@ -270,10 +261,6 @@ fn a_restarted_agent_rejoins_the_running_swarm() {
             .any(|l| l.contains("execute 1 (formation-with-leader)") && l.contains("all 5 agents")),
         "the five enter the formation:\n{}",
         world.transcript()
-    );
-    eprintln!(
-        "rejoin: {joined}; the world ended with {status} at t = {} s, finished {}",
-        r["sim_time"], r["finished"]
     );
     again.wait_exit(Duration::from_secs(30));
     for (k, a) in agents.iter_mut().enumerate() {
@@ -305,7 +292,6 @@ fn a_killed_world_ends_its_agents_and_a_restarted_swarm_runs_clean() {
     let (mut world, mut agents) = start("first");
     world.wait_line("tick 300", Duration::from_secs(60));
     world.kill();
-    let killed = Instant::now();
     for a in &mut agents {
         let s = a.wait_exit(Duration::from_secs(20));
         assert_eq!(s.code(), Some(1), "{}: {s}\n{}", a.name, a.transcript());
@@ -315,10 +301,6 @@ fn a_killed_world_ends_its_agents_and_a_restarted_swarm_runs_clean() {
             a.transcript()
         );
     }
-    eprintln!(
-        "world killed: every agent exited within {:?}",
-        killed.elapsed()
-    );
 
     let (mut world, mut agents) = start("second");
     let status = world.wait_exit(Duration::from_secs(180));

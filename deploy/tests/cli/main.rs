@@ -13,6 +13,9 @@
 //! - `logging`: `RUST_LOG` shows Baton's and Zenoh's events.
 //! - `multi_host`: router, world and agents on three hosts (network
 //!   namespaces), with latency, loss and a cut cable.
+//! - `cut`: the same hosts in real time, one host's cable pulled mid-run:
+//!   the others go on (open and secure, the world beside the router or on
+//!   a host of its own).
 //! - `signals`: SIGTERM and Ctrl-C end every part cleanly, reports written.
 //! - `plans`: parts with another plan or seed are refused; a plan-less
 //!   agent takes the world's.
@@ -29,6 +32,7 @@
 mod attach;
 mod bench;
 mod common;
+mod cut;
 mod logging;
 mod losses;
 mod multi_host;

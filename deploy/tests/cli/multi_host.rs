@@ -1,5 +1,6 @@
 //! The swarm across hosts: network namespaces on one switch (made and
-//! removed by each test; root only, as CI runs), the parts started with
+//! removed by each test; root only, as CI runs, and skipped with a message
+//! otherwise), the parts started with
 //! the commands of docs/deploy.md and nothing else:
 //!
 //! ```text
@@ -22,51 +23,92 @@
 //!    `lost` naming agents 4 and 5), the cut-off agents stop when the
 //!    world falls silent (exit 1), the others when the world stops (exit
 //!    1: the plan did not finish); no process hangs.
+//!
+//! The same cut in real time, with the world beside the router or on a
+//! host of its own, open and secure, is `cut` ([`start`] and [`Run`] are
+//! shared with it).
 
 use crate::common::{BATON, read_report, scratch};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::time::{Duration, Instant};
-use test_support::netns::{Hosts, spawn_in};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+use test_support::netns::{Hosts, may_make_hosts, spawn_in};
 use test_support::process::Part;
 use test_support::relay::DelayRelay;
 const ROUTER_PORT: u16 = 7447;
 const RELAY_PORT: u16 = 7448;
 
-/// A run across three hosts: router and world on host 1, the agents split
-/// over hosts 2 and 3.
-struct Run {
-    hosts: Hosts,
+/// A run across hosts: the router on host 1, the world on host 1 (or on a
+/// host of its own, 2), the agents split over the next two hosts.
+pub(crate) struct Run {
+    pub hosts: Hosts,
     /// Held so the relay lives as long as the run.
     _relay: Option<DelayRelay>,
-    router: Part,
-    world: Part,
-    agents: Vec<Part>,
+    pub router: Part,
+    pub world: Part,
+    pub agents: Vec<Part>,
     report: PathBuf,
+    /// The hosts of `agents`, in order.
+    pub agent_hosts: [usize; 2],
 }
 
 /// Where the parts of `scenario` run and how.
-struct Setup<'a> {
-    scenario: &'a str,
-    /// The `--ids` of the agents on host 2 and on host 3.
-    split: [&'a str; 2],
+pub(crate) struct Setup<'a> {
+    pub scenario: &'a str,
+    /// The `--ids` of the agents on the two agent hosts.
+    pub split: [&'a str; 2],
     /// Added each way between the agent hosts and host 1.
-    delay: Option<Duration>,
-    agent_args: &'a [&'a str],
-    world_args: &'a [&'a str],
+    pub delay: Option<Duration>,
+    pub agent_args: &'a [&'a str],
+    pub world_args: &'a [&'a str],
+    /// The world on a host of its own (host 2, the agents on 3 and 4),
+    /// not beside the router on host 1.
+    pub world_apart: bool,
+    /// Secure mode: `baton certs` made here, QUIC with mutual TLS on
+    /// every link (docs/security.md).
+    pub secure: Option<&'a Path>,
 }
 
-fn start(name: &str, setup: &Setup<'_>) -> Run {
-    let hosts = Hosts::create(3).unwrap_or_else(|e| panic!("{e}"));
+impl Setup<'_> {
+    /// Robotarium-5 on three hosts, agents 1..=3 and 4..=5, nothing added.
+    pub(crate) fn plain(scenario: &str) -> Setup<'_> {
+        Setup {
+            scenario,
+            split: ["1..=3", "4..=5"],
+            delay: None,
+            agent_args: &[],
+            world_args: &[],
+            world_apart: false,
+            secure: None,
+        }
+    }
+}
+
+pub(crate) fn start(name: &str, setup: &Setup<'_>) -> Run {
+    let world_host = if setup.world_apart { 2 } else { 1 };
+    let agent_hosts = [world_host + 1, world_host + 2];
+    let hosts = Hosts::create(world_host + 2).unwrap_or_else(|e| panic!("{e}"));
     let h1 = hosts.host(1).ip.clone();
-    let listen = format!("tcp/0.0.0.0:{ROUTER_PORT}");
-    let mut router = Part::spawn_command(
-        "router",
-        &mut hosts.command(1, BATON, &["router", "--listen", &listen]),
-    );
+    let scheme = if setup.secure.is_some() {
+        "quic"
+    } else {
+        "tcp"
+    };
+    let listen = format!("{scheme}/0.0.0.0:{ROUTER_PORT}");
+    let certs = setup.secure.map(|d| d.display().to_string());
+    let secure: Vec<&str> = match &certs {
+        Some(dir) => vec!["--secure", dir],
+        None => vec![],
+    };
+    let mut router_args = vec!["router", "--listen", &listen];
+    router_args.extend(&secure);
+    let mut router = Part::spawn_command("router", &mut hosts.command(1, BATON, &router_args));
     let line = router.wait_line("listening on", Duration::from_secs(20));
     // The router says where other hosts reach it.
-    assert!(line.contains(&format!("tcp/{h1}:{ROUTER_PORT}")), "{line}");
+    assert!(
+        line.contains(&format!("{scheme}/{h1}:{ROUTER_PORT}")),
+        "{line}"
+    );
     let relay = setup.delay.map(|delay| {
         let listen = format!("{h1}:{RELAY_PORT}").parse().unwrap();
         let target = format!("{h1}:{ROUTER_PORT}").parse().unwrap();
@@ -78,9 +120,9 @@ fn start(name: &str, setup: &Setup<'_>) -> Run {
         .unwrap()
         .unwrap()
     });
-    let direct = format!("tcp/{h1}:{ROUTER_PORT}");
+    let direct = format!("{scheme}/{h1}:{ROUTER_PORT}");
     let for_agents = match setup.delay {
-        Some(_) => format!("tcp/{h1}:{RELAY_PORT}"),
+        Some(_) => format!("{scheme}/{h1}:{RELAY_PORT}"),
         None => direct.clone(),
     };
     let report = scratch(&format!("multi-host-{name}")).join("report.json");
@@ -94,14 +136,16 @@ fn start(name: &str, setup: &Setup<'_>) -> Run {
         &report_arg,
     ];
     args.extend_from_slice(setup.world_args);
-    let world = Part::spawn_command("world", &mut hosts.command(1, BATON, &args));
-    let agents = (setup.split.iter().enumerate())
-        .map(|(i, ids)| {
+    args.extend(&secure);
+    let world = Part::spawn_command("world", &mut hosts.command(world_host, BATON, &args));
+    let agents = (setup.split.iter().zip(agent_hosts))
+        .map(|(ids, host)| {
             let mut args = vec!["agent", "--connect", &for_agents, "--ids", ids];
             args.extend_from_slice(setup.agent_args);
+            args.extend(&secure);
             Part::spawn_command(
-                &format!("agents {ids} (host {})", i + 2),
-                &mut hosts.command(i + 2, BATON, &args),
+                &format!("agents {ids} (host {host})"),
+                &mut hosts.command(host, BATON, &args),
             )
         })
         .collect();
@@ -112,16 +156,17 @@ fn start(name: &str, setup: &Setup<'_>) -> Run {
         world,
         agents,
         report,
+        agent_hosts,
     }
 }
 
 impl Run {
-    fn report(&self) -> Value {
+    pub(crate) fn report(&self) -> Value {
         read_report(&self.report)
     }
 
     /// Every part's transcript, for a failed assertion.
-    fn transcripts(&self) -> String {
+    pub(crate) fn transcripts(&self) -> String {
         let mut all = format!("== world\n{}\n", self.world.transcript());
         for a in &self.agents {
             all += &format!("== {}\n{}\n", a.name, a.transcript());
@@ -130,7 +175,7 @@ impl Run {
     }
 
     /// Waits for the world, then the agents; asserts their exit codes.
-    fn wait(&mut self, within: Duration, world_code: i32, agent_code: i32) {
+    pub(crate) fn wait(&mut self, within: Duration, world_code: i32, agent_code: i32) {
         let status = self.world.wait_exit(within);
         assert_eq!(
             status.code(),
@@ -151,7 +196,7 @@ impl Run {
     }
 
     /// Stops the router (SIGTERM) and checks it exits cleanly.
-    fn stop_router(&mut self) {
+    pub(crate) fn stop_router(&mut self) {
         self.router.terminate();
         let status = self.router.wait_exit(Duration::from_secs(10));
         assert!(
@@ -189,15 +234,11 @@ fn agents_fetched_the_plan(run: &Run, scenario: &str) {
 }
 
 fn plain(name: &str, scenario: &str, split: [&str; 2], within: Duration) {
-    let wall = Instant::now();
     let mut run = start(
         name,
         &Setup {
-            scenario,
             split,
-            delay: None,
-            agent_args: &[],
-            world_args: &[],
+            ..Setup::plain(scenario)
         },
     );
     run.wait(within, 0, 0);
@@ -205,39 +246,29 @@ fn plain(name: &str, scenario: &str, split: [&str; 2], within: Duration) {
     assert_safe_and_connected(&run, &r, true);
     agents_fetched_the_plan(&run, scenario);
     run.stop_router();
-    eprintln!(
-        "multi-host {scenario}: {} s simulated in {:.1} s",
-        r["sim_time"],
-        wall.elapsed().as_secs_f64()
-    );
 }
 
 fn delayed(name: &str, scenario: &str, split: [&str; 2], within: Duration) {
-    let wall = Instant::now();
     let mut run = start(
         name,
         &Setup {
-            scenario,
             split,
             delay: Some(Duration::from_millis(20)),
             agent_args: &["--loss", "0.05"],
-            world_args: &[],
+            ..Setup::plain(scenario)
         },
     );
     run.wait(within, 0, 0);
     let r = run.report();
     assert_safe_and_connected(&run, &r, false);
     run.stop_router();
-    eprintln!(
-        "multi-host {scenario}, 20 ms each way and 5 % loss: {} s simulated in {:.1} s, {} connectivity-violation ticks",
-        r["sim_time"],
-        wall.elapsed().as_secs_f64(),
-        r["connectivity_violations"]
-    );
 }
 
 #[test]
 fn robotarium_5_on_three_hosts() {
+    if !may_make_hosts("multi_host::robotarium_5_on_three_hosts") {
+        return;
+    }
     plain(
         "r5",
         "robotarium-5",
@@ -248,6 +279,9 @@ fn robotarium_5_on_three_hosts() {
 
 #[test]
 fn securing_a_building_on_three_hosts() {
+    if !may_make_hosts("multi_host::securing_a_building_on_three_hosts") {
+        return;
+    }
     plain(
         "sab",
         "securing-a-building",
@@ -258,6 +292,9 @@ fn securing_a_building_on_three_hosts() {
 
 #[test]
 fn robotarium_5_on_three_hosts_with_20_ms_and_5_percent_loss() {
+    if !may_make_hosts("multi_host::robotarium_5_on_three_hosts_with_20_ms_and_5_percent_loss") {
+        return;
+    }
     delayed(
         "r5-slow",
         "robotarium-5",
@@ -268,6 +305,11 @@ fn robotarium_5_on_three_hosts_with_20_ms_and_5_percent_loss() {
 
 #[test]
 fn securing_a_building_on_three_hosts_with_20_ms_and_5_percent_loss() {
+    if !may_make_hosts(
+        "multi_host::securing_a_building_on_three_hosts_with_20_ms_and_5_percent_loss",
+    ) {
+        return;
+    }
     delayed(
         "sab-slow",
         "securing-a-building",
@@ -283,6 +325,9 @@ fn securing_a_building_on_three_hosts_with_20_ms_and_5_percent_loss() {
 /// connect to each other directly). robotarium-5, agents without a plan.
 #[test]
 fn robotarium_5_on_three_hosts_without_a_router() {
+    if !may_make_hosts("multi_host::robotarium_5_on_three_hosts_without_a_router") {
+        return;
+    }
     for peers in [false, true] {
         let hosts = Hosts::create(3).unwrap_or_else(|e| panic!("{e}"));
         let h1 = hosts.host(1).ip.clone();
@@ -331,33 +376,27 @@ fn robotarium_5_on_three_hosts_without_a_router() {
 /// How long after the cut the world may take to report the agents lost:
 /// Zenoh's lease (`net::LEASE_MS`, 3 s), one world deadline for the tick
 /// in flight (4 s), and slack for a loaded machine.
-const LOST_WITHIN: Duration = Duration::from_secs(15);
+pub(crate) const LOST_WITHIN: Duration = Duration::from_secs(15);
 
 #[test]
 fn a_host_cut_off_mid_run_is_reported_lost_and_nothing_hangs() {
+    if !may_make_hosts("multi_host::a_host_cut_off_mid_run_is_reported_lost_and_nothing_hangs") {
+        return;
+    }
     let mut run = start(
         "cut",
         &Setup {
-            scenario: "robotarium-5",
-            split: ["1..=3", "4..=5"],
-            delay: None,
-            agent_args: &[],
             // Uncut, robotarium-5 finishes in about 55 s.
             world_args: &["--max-time", "120"],
+            ..Setup::plain("robotarium-5")
         },
     );
     // Mid-run: the pursuit is under way.
     run.world.wait_line("tick 1000", Duration::from_secs(120));
     run.hosts.cut(3).unwrap();
-    let cut = Instant::now();
     for id in [4, 5] {
-        let line = run
-            .world
+        run.world
             .wait_err_line(&format!("agent {id} lost"), LOST_WITHIN);
-        eprintln!(
-            "cut: {:.1} s after the cut: {line}",
-            cut.elapsed().as_secs_f64()
-        );
     }
     // The cut-off host hears nothing more and stops; the world runs on.
     let status = run.agents[1].wait_exit(Duration::from_secs(60));

@@ -96,11 +96,8 @@ fn a_part_with_another_plan_or_seed_is_refused_naming_both() {
 fn an_agent_given_only_the_address_runs_a_custom_plan_from_the_world() {
     // A plan file only the world's host has: robotarium-5 renamed.
     let dir = scratch("plans");
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/robotarium-5.toml"
-    ))
-    .unwrap();
+    let text =
+        std::fs::read_to_string(test_support::repo::path("missions/robotarium-5.toml")).unwrap();
     let renamed = text.replacen("name = \"robotarium-5\"", "name = \"my-pursuit\"", 1);
     assert_ne!(renamed, text, "the plan names itself robotarium-5");
     let plan = dir.join("my-pursuit.toml");

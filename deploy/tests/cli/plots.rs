@@ -40,11 +40,6 @@ fn a_local_run_writes_its_figures_and_numbers_and_records() {
         let drawn = pixels.iter().filter(|p| **p != [255, 255, 255]).count();
         let colours: BTreeSet<[u8; 3]> = pixels.iter().copied().collect();
         let share = drawn as f64 / pixels.len() as f64;
-        println!(
-            "{name}: {:.1} % drawn, {} colours",
-            100.0 * share,
-            colours.len()
-        );
         assert!(share > 0.02, "{name} is nearly blank: {share}");
         assert!(colours.len() > 8, "{name}: {} colours", colours.len());
     }

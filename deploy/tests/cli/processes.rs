@@ -60,7 +60,6 @@ fn agents_with(swarm: &str, endpoint: &str, extra: &[&str]) -> Vec<Part> {
 
 #[test]
 fn world_and_five_agent_processes_complete_robotarium_5() {
-    let wall = Instant::now();
     let swarm = swarm("complete");
     let (mut world, endpoint) = world(&swarm, &[]);
     let mut agents = agents(&swarm, &endpoint);
@@ -75,7 +74,6 @@ fn world_and_five_agent_processes_complete_robotarium_5() {
         let status = a.wait_exit(Duration::from_secs(20));
         assert!(status.success(), "{}: {status}\n{}", a.name, a.transcript());
     }
-    eprintln!("processes: robotarium-5 done in {:?}", wall.elapsed());
 }
 
 /// Through an embedded router: `baton router`, then the world and five
@@ -238,7 +236,6 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
             }
         );
     }
-    let lost_after = noticed.iter().map(|(_, d)| *d).max().expect("three heard");
 
     // The world keeps ticking with the survivors, and nobody collides.
     // Survivors still waiting for the dead agent's states would take their
@@ -254,7 +251,6 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
         }
     }
 
-    let go_on = after_loss.elapsed();
     // Everything ends: the world at --max-time, the survivors with it.
     let status = world.wait_exit(Duration::from_secs(120));
     assert_eq!(
@@ -285,8 +281,4 @@ fn a_killed_agent_is_lost_within_a_second_and_the_rest_go_on() {
         }
     }
     runtime.block_on(async { session.close().await.unwrap() });
-    eprintln!(
-        "processes: agent {} lost after {lost_after:?}; 200 more ticks in {go_on:?}",
-        victim.0
-    );
 }

@@ -40,7 +40,7 @@ fn scratch(name: &str) -> PathBuf {
 /// `rrd_dump.py`'s JSON for `rrd`.
 fn dump(rrd: &Path) -> Value {
     let python = python::python_with_zenoh().unwrap_or_else(|e| panic!("{e}"));
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../viz/scripts/rrd_dump.py");
+    let script = test_support::repo::path("viz/scripts/rrd_dump.py");
     let out = Command::new(&python).arg(script).arg(rrd).output().unwrap();
     assert!(
         out.status.success(),
@@ -114,11 +114,6 @@ fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
         .arg(&run.rrd)
         .output()
         .unwrap();
-    println!(
-        "rerun rrd verify: {}{}",
-        String::from_utf8_lossy(&verify.stdout),
-        String::from_utf8_lossy(&verify.stderr)
-    );
     assert!(verify.status.success(), "rerun rrd verify failed");
 
     let d = &run.dump;
@@ -191,10 +186,6 @@ fn baton_run_saves_a_recording_rerun_verifies_and_reads_back() {
     // (1,5) starts beyond Δ and (2,5), (3,5) must be assembled: some
     // required links are missing for a while.
     assert!(links > 0 && missing > 0, "links {links}, missing {missing}");
-    println!(
-        "recording: {} ticks, {links} available and {missing} missing link strips, {switches} transitions",
-        ticks.len()
-    );
 }
 
 #[test]
@@ -229,7 +220,7 @@ fn the_headless_viewer_shows_robots_links_and_plots() {
         std::fs::copy(&shot, copy).unwrap();
     }
     let python = python::python_with_zenoh().unwrap();
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../viz/scripts/shot_check.py");
+    let script = test_support::repo::path("viz/scripts/shot_check.py");
     let out = Command::new(&python)
         .arg(script)
         .arg(&shot)
@@ -241,7 +232,6 @@ fn the_headless_viewer_shows_robots_links_and_plots() {
         String::from_utf8_lossy(&out.stderr)
     );
     let c: Value = serde_json::from_slice(&out.stdout).unwrap();
-    println!("screenshot: {c}");
     let (w, h) = (c["width"].as_u64().unwrap(), c["height"].as_u64().unwrap());
     let world_area = (w * 3 / 7) * h;
     let columns: Vec<u64> = (c["columns"].as_array().unwrap().iter())
@@ -317,7 +307,6 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
     let status = viz.wait_exit(Duration::from_secs(60));
     assert!(status.success(), "viz: {status}\n{}", viz.transcript());
     let line = viz.wait_line("viz:", Duration::ZERO);
-    println!("baton viz: {line}");
     assert!(
         line.contains("missing: 0 ticks, 0 states, 0 telemetry"),
         "{line}"
@@ -329,7 +318,6 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
         b["ticks"].as_object().unwrap(),
     );
     let ran = run.report["ticks"].as_u64().unwrap();
-    let mut compared = 0;
     for t in 0..=ran {
         let key = t.to_string();
         let (fa, fb) = (&ta[&key], &tb[&key]);
@@ -337,17 +325,12 @@ fn baton_viz_in_its_own_process_records_the_same_content() {
         for layer in ["robots", "labels", "available", "missing"] {
             assert_eq!(fa[layer], fb[layer], "tick {t}, {layer}");
         }
-        compared += 1;
     }
     assert_eq!(
         a["transitions"], b["transitions"],
         "transition lines differ"
     );
     assert_eq!(a["entities"], b["entities"]);
-    println!(
-        "baton viz and baton run recorded the same {compared} ticks and {} transitions",
-        a["transitions"].as_array().unwrap().len()
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -412,9 +395,8 @@ fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
         (of[k].0, of.get(k + 1).map_or(u64::MAX, |n| n.0))
     };
     let windows = [("6", window("agent 6")), ("7", window("agent 7"))];
-    println!("search windows (ticks): {windows:?}");
 
-    let mut drawn = 0;
+    let mut drawn = [0u64; 2];
     let mut ticks_with_cells = 0;
     let mut first_last = (u64::MAX, 0);
     for (tick, frame) in d["ticks"].as_object().unwrap() {
@@ -451,16 +433,14 @@ fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
                 !holds(robot(other)),
                 "tick {t}: robot {other} inside {id}'s cell"
             );
-            drawn += 1;
+            drawn[usize::from(*id == "7")] += 1;
         }
         for l in labels {
             assert!(l == "6" || l == "7", "tick {t}: a cell of agent {l}");
         }
     }
-    println!(
-        "{ticks_with_cells} ticks with cells (ticks {} to {}), {drawn} cells checked",
-        first_last.0, first_last.1
-    );
+    // Both robots' cells were drawn and checked.
+    assert!(drawn[0] > 0 && drawn[1] > 0, "cells drawn: {drawn:?}");
     // Drawn through the search: at least half its ticks have cells.
     let (enter, leave) = windows[0].1;
     assert!(

@@ -8,7 +8,7 @@
 //! it sends plain puts.
 
 use mission_kit::{AgentId, Vec2};
-use net::{Party, put_message};
+use net::{Delivery, Party, put_message};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use tokio::sync::mpsc;
@@ -89,8 +89,8 @@ impl Rogue {
                         party.put(&state_key, &state).await,
                     ),
                     None => (
-                        put_message(&session, &cmd_key, &cmd).await,
-                        put_message(&session, &state_key, &state).await,
+                        put_message(&session, &cmd_key, &cmd, Delivery::Each).await,
+                        put_message(&session, &state_key, &state, Delivery::Each).await,
                     ),
                 };
                 if a.is_ok() && b.is_ok() {

@@ -174,12 +174,6 @@ fn a_secure_swarm_keeps_strangers_out_and_denies_a_spoofing_agent() {
     let m = &r["messages"];
     let ticks = m["world_ticks"].as_u64().unwrap();
     let received = m["world_commands_received"].as_u64().unwrap();
-    eprintln!(
-        "secure: {ticks} ticks, {received} commands received, {} missed, rogue sent {sent}, \
-         agent 3 states heard {}",
-        m["world_missed_answers"],
-        states_heard.load(Ordering::Relaxed)
-    );
     assert!(sent > 1000, "the rogue attacked ({sent} messages)");
     assert_eq!(r["finished"], true);
     assert_eq!(r["collision_ticks"], 0, "{r}");

@@ -4,7 +4,7 @@
 //! a viz bridge flushes its recording, the router closes.
 
 use crate::common::{BATON, read_report, scratch, swarm};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 use test_support::process::Part;
 
 /// The promise: a clean exit within this long of the signal.
@@ -35,11 +35,9 @@ fn swarm_of(name: &str, world_extra: &[&str]) -> (Part, String, Part) {
 }
 
 /// Sends SIGTERM and waits for the exit, at most [`CLEAN_EXIT`].
-fn terminate(part: &mut Part) -> (std::process::ExitStatus, Duration) {
+fn terminate(part: &mut Part) -> std::process::ExitStatus {
     part.terminate();
-    let sent = Instant::now();
-    let status = part.wait_exit(CLEAN_EXIT);
-    (status, sent.elapsed())
+    part.wait_exit(CLEAN_EXIT)
 }
 
 #[test]
@@ -48,7 +46,7 @@ fn sigterm_stops_the_world_with_its_report_written() {
     let (mut world, _, mut agents) =
         swarm_of("world", &["--report", &report.display().to_string()]);
     world.wait_line("tick 300", Duration::from_secs(120));
-    let (status, took) = terminate(&mut world);
+    let status = terminate(&mut world);
     assert_eq!(status.code(), Some(1), "{status}\n{}", world.transcript());
     let r = read_report(&report);
     assert_eq!(r["stopped"], "interrupted", "{r:#}");
@@ -58,14 +56,13 @@ fn sigterm_stops_the_world_with_its_report_written() {
     // The agents see the world go and stop (not finished: exit 1).
     let status = agents.wait_exit(Duration::from_secs(20));
     assert_eq!(status.code(), Some(1), "{status}\n{}", agents.transcript());
-    eprintln!("signals: world out {took:?} after SIGTERM");
 }
 
 #[test]
 fn sigterm_stops_an_agent_host_and_the_world_stops_its_robots() {
     let (mut world, _, mut agents) = swarm_of("agent", &["--max-time", "30"]);
     world.wait_line("tick 300", Duration::from_secs(120));
-    let (status, took) = terminate(&mut agents);
+    let status = terminate(&mut agents);
     assert_eq!(status.code(), Some(1), "{status}\n{}", agents.transcript());
     assert!(
         agents.err.iter().any(|l| l.contains("interrupted")),
@@ -80,7 +77,6 @@ fn sigterm_stops_an_agent_host_and_the_world_stops_its_robots() {
         "{}",
         world.transcript()
     );
-    eprintln!("signals: agent host out {took:?} after SIGTERM");
 }
 
 #[test]
@@ -106,7 +102,7 @@ fn sigterm_stops_a_viz_bridge_with_its_recording_flushed() {
     );
     viz.wait_line("ready", Duration::from_secs(60));
     world.wait_line("tick 300", Duration::from_secs(120));
-    let (status, took) = terminate(&mut viz);
+    let status = terminate(&mut viz);
     // Interrupted: the recording is flushed, the bridge says so, exit 1
     // (it did not record the whole run).
     assert_eq!(status.code(), Some(1), "{status}\n{}", viz.transcript());
@@ -122,16 +118,14 @@ fn sigterm_stops_a_viz_bridge_with_its_recording_flushed() {
         rrd.display(),
         viz.transcript()
     );
-    eprintln!("signals: viz out {took:?} after SIGTERM, {size} bytes recorded");
 }
 
 #[test]
 fn sigterm_stops_the_router() {
     let mut router = Part::spawn(BATON, "router", &["router"]);
     router.wait_line("listening on", Duration::from_secs(20));
-    let (status, took) = terminate(&mut router);
+    let status = terminate(&mut router);
     assert!(status.success(), "{status}\n{}", router.transcript());
-    eprintln!("signals: router out {took:?} after SIGTERM");
 }
 
 #[test]
@@ -153,7 +147,6 @@ fn sigterm_and_ctrl_c_stop_baton_run_with_its_report_written() {
         // on a terminal here, so wait for the first phase event.
         run.wait_line("swarm ", Duration::from_secs(60));
         run.wait_line("[", Duration::from_secs(60));
-        let sent = Instant::now();
         if signal {
             run.terminate();
         } else {
@@ -172,11 +165,6 @@ fn sigterm_and_ctrl_c_stop_baton_run_with_its_report_written() {
             run.err.iter().any(|l| l.contains("interrupted at t =")),
             "{}",
             run.transcript()
-        );
-        eprintln!(
-            "signals: baton run out {:?} after SIG{}",
-            sent.elapsed(),
-            name.to_uppercase()
         );
     }
 }

@@ -35,7 +35,6 @@ fn seeds_and_set_write_a_report_per_seed_and_a_csv_row_each() {
     assert!(out.status.success(), "{said}");
     assert!(said.contains("3 of 3 seeds finished"), "{said}");
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
-    println!("{csv}");
     for seed in 0..3 {
         let figures = dir.join(format!("plots/seed-{seed}"));
         for name in [
@@ -89,10 +88,6 @@ fn seeds_and_set_write_a_report_per_seed_and_a_csv_row_each() {
         plain["provenance"]["plan_hash"],
         read_report(&dir.join("robotarium-5-seed-0.json"))["provenance"]["plan_hash"]
     );
-    println!(
-        "sim times with gamma = 1.0: {sim_times:?}, plain seed 0: {}",
-        plain["sim_time"]
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -114,7 +109,6 @@ fn a_set_the_plan_cannot_take_is_refused_naming_it() {
             .output()
             .unwrap();
         let stderr = String::from_utf8_lossy(&out.stderr);
-        println!("--set {set}: {stderr}");
         assert_eq!(out.status.code(), Some(2), "--set {set}: {stderr}");
         assert!(stderr.contains(says), "--set {set}: {stderr}");
         assert!(!dir.join("r.json").exists(), "--set {set} wrote a report");

@@ -101,11 +101,6 @@ fn an_open_swarm_refuses_a_spoofing_peer_by_source() {
         .and_then(|rest| rest.split(' ').next())
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("the agents say what they refused\n{agents_out}"));
-    eprintln!(
-        "open: {ticks} ticks, {accepted} commands accepted, {missed} missed; rogues sent {sent}; \
-         refused by source: world {refused} commands, {} tokens; agents {host_refused} messages",
-        n("world_tokens_refused")
-    );
     assert!(sent > 1000, "the rogues attacked ({sent} messages)");
     assert_eq!(r["finished"], true, "{r}");
     assert_eq!(r["collision_ticks"], 0, "{r}");

@@ -206,10 +206,7 @@ mod tests {
     use super::*;
 
     fn map() -> Map {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../missions/maps/securing-a-building.toml"
-        );
+        let path = test_support::repo::path("missions/maps/securing-a-building.toml");
         Map::load(path).unwrap()
     }
 

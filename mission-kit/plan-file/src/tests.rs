@@ -265,17 +265,14 @@ base_spacing = 0.2
 
 {stages}"#
     );
-    let file = concat!(env!("CARGO_MANIFEST_DIR"), "/../../missions/on-map.toml");
-    MissionPlan::from_toml_str(file, &text)
+    let file = test_support::repo::path("missions/on-map.toml");
+    MissionPlan::from_toml_str(&file.to_string_lossy(), &text)
 }
 
 #[test]
 fn the_securing_a_building_plan_loads_with_a_variant_per_target() {
-    let file = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../missions/securing-a-building.toml"
-    );
-    let plan = MissionPlan::load(std::path::Path::new(file)).unwrap();
+    let file = test_support::repo::path("missions/securing-a-building.toml");
+    let plan = MissionPlan::load(&file).unwrap();
     let map = plan.map.as_ref().expect("the plan names its map");
     assert_eq!(map.buildings.len(), 6);
     assert_eq!(plan.agents.len(), 8);

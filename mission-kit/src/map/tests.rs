@@ -44,7 +44,7 @@ position = [-0.25, 0.25]
 "#;
 
 fn shipped_path() -> std::path::PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../missions/maps/securing-a-building.toml")
+    test_support::repo::path("missions/maps/securing-a-building.toml")
 }
 
 /// The example with the first occurrence of `from` replaced by `to`.

@@ -174,8 +174,14 @@ pub fn compiler() -> Compiler {
     Compiler::new().with_behavior("line-up", build_line_up)
 }
 
-/// The example plan, beside this crate.
-pub const PLAN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/line-up.toml");
+/// The example plan, `line-up.toml` beside this crate: in the checkout
+/// cargo runs it from (`cargo run`, `cargo test` set `CARGO_MANIFEST_DIR`
+/// when they run it), else where it was built.
+pub fn plan_path() -> String {
+    let dir = std::env::var("CARGO_MANIFEST_DIR")
+        .unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").to_string());
+    format!("{dir}/line-up.toml")
+}
 
 #[cfg(test)]
 mod tests {
@@ -184,7 +190,8 @@ mod tests {
 
     #[test]
     fn a_plan_naming_line_up_runs_to_the_end_through_the_engine() {
-        let s = scenario::build_with(PLAN, 0, &compiler()).unwrap_or_else(|e| panic!("{e}"));
+        let s =
+            scenario::build_with(&plan_path(), 0, &compiler()).unwrap_or_else(|e| panic!("{e}"));
         let names: Vec<&str> = (0..s.plan.len())
             .map(|k| s.plan.behavior(k).map_or("?", |b| b.name()))
             .collect();
@@ -208,14 +215,14 @@ mod tests {
 
     #[test]
     fn without_the_registration_the_plan_is_refused_at_the_behavior() {
-        let e = scenario::build(PLAN, 0).unwrap_err().to_string();
+        let e = scenario::build(&plan_path(), 0).unwrap_err().to_string();
         assert!(e.contains("line-up.toml:"), "{e}");
         assert!(e.contains("unknown variant `line-up`"), "{e}");
     }
 
     #[test]
     fn bad_fields_are_refused_with_the_place() {
-        let text = std::fs::read_to_string(PLAN).unwrap();
+        let text = std::fs::read_to_string(plan_path()).unwrap();
         let bad = text.replacen("spacing = 0.35", "spacing = -1.0", 1);
         let e = compiler()
             .compile("bad.toml", &bad)

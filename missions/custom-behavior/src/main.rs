@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let mut args = std::env::args().skip(1);
-    let plan = args.next().unwrap_or_else(|| line_up::PLAN.to_string());
+    let plan = args.next().unwrap_or_else(line_up::plan_path);
     let seed = match args.next().map(|s| s.parse::<u64>()) {
         None => 0,
         Some(Ok(seed)) => seed,

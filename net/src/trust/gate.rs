@@ -10,7 +10,7 @@
 //! bind and unbind keys here too, in the order Zenoh delivers them.
 
 use super::{Refusal, Trust, TrustCounters};
-use crate::codec::{attachment_of, encoding_of, put_bytes};
+use crate::codec::{Delivery, attachment_of, encoding_of, put_bytes};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, PoisonError, RwLock, RwLockReadGuard, RwLockWriteGuard};
 use tokio::sync::mpsc;
@@ -91,18 +91,23 @@ impl Gate {
         }
     }
 
-    /// Puts `message` on `key` with this session's tags.
+    /// Puts `message` on `key` with this session's tags, travelling as
+    /// `delivery` says.
     pub async fn put<M: WireMessage>(
         &self,
         session: &zenoh::Session,
         key: &str,
         message: &M,
+        delivery: Delivery,
     ) -> Result<(), String> {
-        self.put_raw(session, key, message.encode(), encoding_of::<M>())
-            .await
+        let payload = message.encode();
+        let attachment = self.read().attachment(key, &payload);
+        let encoding = encoding_of::<M>();
+        put_bytes(session, key, payload, encoding, Some(attachment), delivery).await
     }
 
-    /// Puts any bytes on `key` with this session's tags.
+    /// Puts any bytes on `key` with this session's tags (as every message
+    /// is needed: [`Delivery::Each`]).
     pub async fn put_raw(
         &self,
         session: &zenoh::Session,
@@ -111,17 +116,26 @@ impl Gate {
         encoding: zenoh::bytes::Encoding,
     ) -> Result<(), String> {
         let attachment = self.read().attachment(key, &payload);
-        put_bytes(session, key, payload, encoding, Some(attachment)).await
+        put_bytes(
+            session,
+            key,
+            payload,
+            encoding,
+            Some(attachment),
+            Delivery::Each,
+        )
+        .await
     }
 
     /// Puts `message` on `key`, a key expression parsed once (and maybe
-    /// declared with [`crate::declare_key`]), with this session's tags and
-    /// `Block` congestion control, as [`Gate::put`].
+    /// declared with [`crate::declare_key`]), with this session's tags,
+    /// travelling as `delivery` says (as [`Gate::put`]).
     pub async fn publish<M: WireMessage>(
         &self,
         session: &zenoh::Session,
         key: &zenoh::key_expr::KeyExpr<'static>,
         message: &M,
+        delivery: Delivery,
     ) -> Result<(), String> {
         let payload = message.encode();
         let attachment = self.read().attachment(key.as_str(), &payload);
@@ -129,7 +143,8 @@ impl Gate {
             .put(key.clone(), payload)
             .encoding(encoding_of::<M>())
             .attachment(attachment)
-            .congestion_control(zenoh::qos::CongestionControl::Block)
+            .congestion_control(delivery.congestion_control())
+            .priority(delivery.priority())
             .await
             .map_err(|e| format!("put on {key}: {e}"))
     }

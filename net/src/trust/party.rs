@@ -4,6 +4,7 @@
 //! host's loop.
 
 use super::{Gate, Refusal, Trust};
+use crate::codec::Delivery;
 use std::time::Duration;
 use tokio::sync::watch;
 use wire::{Keys, Role, WireMessage};
@@ -65,9 +66,12 @@ impl Party {
             .map_err(|e| format!("declaring {key}: {e}"))
     }
 
-    /// Puts `message` on `key` with this session's tags.
+    /// Puts `message` on `key` with this session's tags (as every message
+    /// is needed: [`Delivery::Each`]).
     pub async fn put<M: WireMessage>(&self, key: &str, message: &M) -> Result<(), String> {
-        self.gate.put(&self.session, key, message).await
+        (self.gate)
+            .put(&self.session, key, message, Delivery::Each)
+            .await
     }
 
     /// Puts any bytes on `key` with this session's tags (a trusted sender

@@ -104,6 +104,167 @@ prop_compose! {
     }
 }
 
+prop_compose! {
+    fn command()(
+        id in id(), tick in any::<u64>(), seq in any::<u64>(), unicycle in any::<bool>(),
+        u in speed2(), v in within(crate::MAX_SPEED), omega in within(1e3),
+    ) -> Command {
+        let control = if unicycle { Control::Unicycle { v, omega } } else { Control::Velocity { u } };
+        Command { id, tick, seq, control, ..Command::default() }
+    }
+}
+
+fn event_kind() -> impl Strategy<Value = EventKind> {
+    prop_oneof![
+        (any::<u32>(), any::<bool>(), ".{0,16}").prop_map(|(k, e, behavior)| {
+            EventKind::PhaseEntered {
+                k,
+                mode: if e { Mode::Execute } else { Mode::Assemble },
+                behavior,
+            }
+        }),
+        (".{0,12}", vec2()).prop_map(|(what, position)| EventKind::Detection { what, position }),
+        id().prop_map(|id| EventKind::AgentLost { id }),
+        ".{0,40}".prop_map(|text| EventKind::Note { text }),
+    ]
+}
+
+prop_compose! {
+    fn event()(time in time(), agent in id(), kind in event_kind()) -> Event {
+        Event { time, agent, kind, ..Event::default() }
+    }
+}
+
+prop_compose! {
+    fn telemetry()(
+        id in id(), tick in any::<u64>(), rows in any::<u32>(),
+        active in prop::collection::vec("(connectivity|collision|wall):[0-9]{1,3}", 0..5),
+        solve_ns in any::<u64>(), status in 0usize..3, max_slack in within(1e3).prop_map(f64::abs),
+        relaxed in any::<u64>(), braked in any::<u64>(), nominal in speed2(),
+        unheard in prop::collection::vec(id(), 0..3),
+        cell in prop::option::of(prop::collection::vec(prop::collection::vec(vec2(), 3..6), 1..3)),
+    ) -> Telemetry {
+        Telemetry {
+            id, tick, rows, active, solve_ns, status: FILTER_STATUSES[status].to_owned(),
+            max_slack, relaxed, braked, nominal, unheard_required: unheard, cell,
+            ..Telemetry::default()
+        }
+    }
+}
+
+prop_compose! {
+    fn plan_offer()(
+        scenario in "[a-z0-9-]{1,12}", file in ".{0,20}", text in ".{0,200}",
+        maps in prop::collection::vec((".{0,10}", ".{0,40}").prop_map(|(name, text)| PlanMap { name, text }), 0..3),
+        seed in any::<u64>(), hash in "[0-9a-f]{64}",
+    ) -> PlanOffer {
+        PlanOffer { version: PlanOffer::VERSION, scenario, file, text, maps, seed, hash }
+    }
+}
+
+prop_compose! {
+    fn plan_ask()(
+        part in ".{0,20}", scenario in prop::option::of("[a-z0-9-]{1,12}"),
+        hash in prop::option::of("[0-9a-f]{64}"), seed in prop::option::of(any::<u64>()),
+    ) -> PlanAsk {
+        PlanAsk { version: PlanAsk::VERSION, part, scenario, hash, seed }
+    }
+}
+
+/// `value` with its `n`-th float (in CBOR order) replaced by `to`; `None`
+/// when it has fewer floats.
+fn with_float(value: &mut Value, n: usize, to: f64) -> bool {
+    fn visit(v: &mut Value, left: &mut usize, to: f64) -> bool {
+        match v {
+            Value::Float(x) => {
+                if *left == 0 {
+                    *x = to;
+                    return true;
+                }
+                *left -= 1;
+                false
+            }
+            Value::Array(items) => items.iter_mut().any(|i| visit(i, left, to)),
+            Value::Map(entries) => entries.iter_mut().any(|(_, i)| visit(i, left, to)),
+            _ => false,
+        }
+    }
+    visit(value, &mut { n }, to)
+}
+
+/// `value` with its `n`-th unsigned integer made negative (−1); false when
+/// it has fewer.
+fn with_negative_count(value: &mut Value, n: usize) -> bool {
+    fn visit(v: &mut Value, left: &mut usize) -> bool {
+        match v {
+            Value::Integer(i) if i128::from(*i) >= 0 => {
+                if *left == 0 {
+                    *v = Value::Integer((-1).into());
+                    return true;
+                }
+                *left -= 1;
+                false
+            }
+            Value::Array(items) => items.iter_mut().any(|i| visit(i, left)),
+            Value::Map(entries) => entries.iter_mut().any(|(_, i)| visit(i, left)),
+            _ => false,
+        }
+    }
+    visit(value, &mut { n })
+}
+
+/// Poisons one float of `m` (NaN, ±∞, or 1e300: beyond every range the wire
+/// accepts) or makes one count negative, and checks the decoder refuses it
+/// with the reason the poison calls for, and the counters count it there.
+fn refuses_poison<M: WireMessage + std::fmt::Debug>(
+    m: &M,
+    which: usize,
+    poison: u8,
+) -> Result<(), TestCaseError> {
+    let mut value: Value = ciborium::from_reader(m.encode().as_slice()).unwrap();
+    let (changed, reason) = match poison {
+        0 => (
+            with_float(&mut value, which, f64::NAN),
+            DropReason::NonFinite,
+        ),
+        1 => (
+            with_float(&mut value, which, f64::INFINITY),
+            DropReason::NonFinite,
+        ),
+        2 => (with_float(&mut value, which, 1e300), DropReason::OutOfRange),
+        _ => (
+            with_negative_count(&mut value, which),
+            DropReason::WrongShape,
+        ),
+    };
+    if !changed {
+        return Ok(());
+    }
+    let bytes = cbor_bytes(&value);
+    let mut c = DecodeCounters::default();
+    match M::decode(&bytes) {
+        Ok(back) => {
+            // A float the wire does not range-check (a heading, a
+            // consensus value) may hold 1e300; NaN and ∞ never pass.
+            prop_assert_eq!(poison, 2, "accepted {:?}", back);
+        }
+        Err(e) => {
+            // The first integer is the version: a negative one is a
+            // version this build does not read.
+            let version = poison == 3 && which == 0;
+            let expected = if version {
+                DropReason::UnsupportedVersion
+            } else {
+                reason
+            };
+            prop_assert_eq!(e.reason(), expected, "{}", e);
+            prop_assert!(c.decode::<M>(&bytes).is_none());
+            prop_assert_eq!((c.received, c.dropped()), (1, 1));
+        }
+    }
+    Ok(())
+}
+
 /// Decodes `bytes` as every message type; none may panic.
 fn decode_all(bytes: &[u8]) -> [bool; 5] {
     [
@@ -124,6 +285,39 @@ proptest! {
     #[test]
     fn world_tick_round_trips(t in world_tick()) {
         prop_assert_eq!(WorldTick::decode(&t.encode()), Ok(t));
+    }
+
+    #[test]
+    fn command_round_trips(c in command()) {
+        prop_assert_eq!(Command::decode(&c.encode()), Ok(c));
+    }
+
+    #[test]
+    fn event_round_trips(e in event()) {
+        prop_assert_eq!(Event::decode(&e.encode()), Ok(e));
+    }
+
+    #[test]
+    fn telemetry_round_trips(t in telemetry()) {
+        prop_assert_eq!(Telemetry::decode(&t.encode()), Ok(t));
+    }
+
+    #[test]
+    fn plan_messages_round_trip(o in plan_offer(), a in plan_ask()) {
+        prop_assert_eq!(PlanOffer::decode(&o.encode()), Ok(o));
+        prop_assert_eq!(PlanAsk::decode(&a.encode()), Ok(a));
+    }
+
+    #[test]
+    fn poisoned_messages_are_refused_and_counted_by_reason(
+        s in agent_state(), t in world_tick(), c in command(), e in event(), m in telemetry(),
+        which in 0usize..24, poison in 0u8..4,
+    ) {
+        refuses_poison(&s, which, poison)?;
+        refuses_poison(&t, which, poison)?;
+        refuses_poison(&c, which, poison)?;
+        refuses_poison(&e, which, poison)?;
+        refuses_poison(&m, which, poison)?;
     }
 
     #[test]

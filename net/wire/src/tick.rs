@@ -21,7 +21,9 @@ use serde::{Deserialize, Serialize};
 ///   "links": [[1, 2], [2, 5], ...],    # agents in radio range (and sight)
 ///   "collisions": {"agent_agent": 0, "agent_wall": 3},  # totals since start
 ///   # optional, absent when empty: facts the world's sensors taught agents
-///   "sensed": [{"agent": 3, "fact": {"name": "target", "value": {"name": "north"}, "tracking": false}}]
+///   "sensed": [{"agent": 3, "fact": {"name": "target", "value": {"name": "north"}, "tracking": false}}],
+///   # optional, absent when false: the world steps on the wall clock
+///   "realtime": true
 /// }
 /// ```
 ///
@@ -41,6 +43,12 @@ pub struct WorldTick {
     /// decode unchanged.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sensed: Vec<Sensed>,
+    /// The world steps on the wall clock, whether or not its agents
+    /// answered (a lockstep world waits for them): the agents' states,
+    /// telemetry and commands are then superseded by the next tick's, and
+    /// travel as `net::Delivery::Latest`. Absent on the wire when false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub realtime: bool,
 }
 
 /// The pose of one robot.
@@ -97,6 +105,7 @@ impl Default for WorldTick {
             links: Vec::new(),
             collisions: CollisionCounters::default(),
             sensed: Vec::new(),
+            realtime: false,
         }
     }
 }

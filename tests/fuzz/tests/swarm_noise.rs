@@ -8,10 +8,14 @@
 //! and the parts count what they dropped.
 //!
 //! The noise session holds no part's key, so the parts refuse its payloads
-//! by source before decoding them (`net::trust`); copies that would stay
+//! by source before decoding them (`net::trust`): this tests the trust
+//! gate under a flood of noise, not the decoders. Copies that would stay
 //! valid (another seq, tick or id: forgeries rather than noise) are refused
-//! the same way (the CLI test `trust.rs` spoofs on purpose). The decoders
-//! themselves meet the noise in the fuzz targets.
+//! the same way (the CLI test `trust.rs` spoofs on purpose). NaN, ∞ and
+//! out-of-range values from a *trusted* sender, which do reach the
+//! decoders, are the node tests' (`world/tests/it/node.rs`: a trusted
+//! agent's NaN commands; `agent/tests/it/node.rs`: the world's own NaN
+//! ticks), and the decoders meet random bytes in the fuzz targets.
 
 use ciborium::Value;
 use engine::{RunEvent, RunOptions, scenario};
@@ -86,15 +90,8 @@ fn a_swarm_survives_poisoned_copies_and_random_bytes_on_every_key() {
     stop.store(true, Ordering::Relaxed);
     noise.join().expect("the noise thread does not panic");
     let sent = sent.load(Ordering::Relaxed);
-    let m = r.messages.expect("a zenoh run counts messages");
+    let m = r.messages.clone().expect("a zenoh run counts messages");
     let dropped = m.host_dropped + m.world_commands_dropped + m.monitor_dropped;
-    println!(
-        "noise: {sent} payloads sent; dropped: hosts {}, world {}, monitor {}; {}",
-        m.host_dropped,
-        m.world_commands_dropped,
-        m.monitor_dropped,
-        r.summary().lines().last().unwrap_or_default()
-    );
     assert!(sent > 1000, "the noise ran ({sent} payloads)");
     assert!(dropped > 0, "the noise was dropped and counted");
     assert!(

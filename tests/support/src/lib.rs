@@ -14,6 +14,8 @@
 //! - [`netns`]: [`netns::Hosts`], hosts made of network namespaces on one
 //!   switch (root only), with a cable to cut.
 //! - [`relay`]: [`relay::DelayRelay`], a TCP relay adding latency.
+//! - [`repo`]: the checkout under test, found when the test runs (never a
+//!   path compiled into the binary).
 //! - [`fixtures`]: where the recorded Robotarium fixtures live
 //!   (`tests/fixtures/`, or `$BATON_FIXTURES`).
 
@@ -22,4 +24,5 @@ pub mod netns;
 pub mod process;
 pub mod python;
 pub mod relay;
+pub mod repo;
 pub mod rng;

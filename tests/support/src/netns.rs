@@ -53,6 +53,25 @@ pub fn ip(args: &[&str]) -> Result<(), String> {
     }
 }
 
+/// Whether this process may make network namespaces (it runs as root, as
+/// CI does); if not, says on stderr that `test` is skipped and why. A
+/// test that needs [`Hosts`] returns early when this is false:
+///
+/// ```ignore
+/// if !test_support::netns::may_make_hosts("multi_host::robotarium_5") { return; }
+/// ```
+pub fn may_make_hosts(test: &str) -> bool {
+    // SAFETY: geteuid(2) has no preconditions and cannot fail.
+    let root = unsafe { libc::geteuid() } == 0;
+    if !root {
+        eprintln!(
+            "skipped {test}: it makes network namespaces (`ip netns`), which needs root; \
+             run the tests as root (CI does) to include it"
+        );
+    }
+    root
+}
+
 impl Hosts {
     /// Makes `n` hosts (1 ≤ n ≤ 200) on a fresh switch.
     pub fn create(n: usize) -> Result<Hosts, String> {

@@ -6,7 +6,10 @@
 //!   with the same features (one build for the README's two commands).
 //! - `module_cycles`: no crate has modules that import each other in a
 //!   circle of three or more.
+//! - `shared_target`: test data is read from the checkout under test, with
+//!   a target folder shared between two checkouts and after a move.
 
 mod module_cycles;
 mod one_build;
 mod python_listener;
+mod shared_target;

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 type Modules = BTreeMap<Vec<String>, PathBuf>;
 
 fn workspace() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+    test_support::repo::root()
 }
 
 /// Every crate's `src` folder, from the workspace's member list.

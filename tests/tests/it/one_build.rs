@@ -12,7 +12,8 @@ use std::process::Command;
 /// Every package `cargo tree` lists, with the feature sets it is built with.
 fn features(args: &[&str]) -> BTreeMap<String, BTreeSet<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml");
+    let manifest = test_support::repo::path("Cargo.toml");
+    let manifest = manifest.to_str().expect("a UTF-8 path");
     let out = Command::new(cargo)
         .args(["tree", "--offline", "--manifest-path", manifest])
         .args(["--prefix", "none", "--format", "{p}|{f}"])

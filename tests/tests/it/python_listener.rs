@@ -39,10 +39,8 @@ async fn the_python_client_decodes_every_agents_state() {
         .unwrap();
 
     // The third-party listener, connected to the world's endpoint only.
-    let script = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../deploy/examples/listen_states.py"
-    );
+    let script = test_support::repo::path("deploy/examples/listen_states.py");
+    let script = script.to_str().expect("a UTF-8 path");
     let mut child = Command::new(&python)
         .args([
             script,

@@ -56,7 +56,6 @@ async fn everything_sent_is_logged_and_reads_back() {
         report.line()
     );
     fake.close().await;
-    println!("{}", report.line());
 
     assert_eq!(report.ticks.received, sent.ticks);
     assert_eq!(report.states.received, sent.states + 1, "one garbage state");
@@ -82,7 +81,7 @@ async fn everything_sent_is_logged_and_reads_back() {
 
     // Read the file back with Rerun's reader.
     let python = python::python_with_zenoh().unwrap_or_else(|e| panic!("{e}"));
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/rrd_dump.py");
+    let script = test_support::repo::package().join("scripts/rrd_dump.py");
     let out = Command::new(&python)
         .arg(script)
         .arg(&path)

@@ -28,7 +28,9 @@
 //!    [`publish::new_sightings`]).
 //! 4. An agent whose token vanishes is marked dead at once (the world stops
 //!    waiting for it) and an `Event{AgentLost{id}}` is published; a token
-//!    that comes back revives the agent.
+//!    that comes back revives the agent. A live agent silent for
+//!    [`SILENCE_WARNING`] is named in a warning; the run ends
+//!    ([`RunEnd::EveryoneLeft`]) when the last live agent is lost.
 //!
 //! Payloads that do not decode are dropped and counted, never a panic.
 //! The run ends after `max_ticks` steps, when a [`StopHandle`] is used, or
@@ -42,13 +44,18 @@
 //! - `run`: the startup wait and the lockstep and real-time loops.
 //! - [`inbox`]: decoding and checking commands and liveliness samples,
 //!   [`CommandCounters`].
+//! - [`answers`]: who answered each step (fresh, reused, held per robot),
+//!   and the warning that names a live agent silent for
+//!   [`SILENCE_WARNING`].
 //! - [`publish`]: [`TickReport`] → wire tick and events, and the
 //!   [`publish::Outbox`] that puts them.
 
+pub mod answers;
 pub mod inbox;
 pub mod publish;
 mod run;
 
+pub use answers::{AgentAnswers, Answers, SILENCE_WARNING};
 pub use inbox::{CommandCounters, Inbox, Liveness, Received};
 pub use publish::WORLD_REPORTER;
 
@@ -145,6 +152,9 @@ pub enum RunEnd {
     /// says `"drop"` and cannot go on without it: no step was taken after
     /// the tick it was noticed at.
     AgentLost,
+    /// Every robot's agent was gone, the last lost during the run (its
+    /// token went; each is in [`WorldRunSummary::lost`] with its tick).
+    EveryoneLeft,
 }
 
 /// An agent whose liveliness token vanished during the run.
@@ -186,6 +196,11 @@ pub struct WorldRunSummary {
     #[serde(default)]
     pub trust: net::TrustCounters,
     pub commands: CommandCounters,
+    /// Per robot: its agent's commands used, the steps its robot took on a
+    /// fresh or an older command or held still with none, its longest
+    /// silence ([`answers`]).
+    #[serde(default)]
+    pub answers: std::collections::BTreeMap<AgentId, AgentAnswers>,
     /// Puts (ticks, events) that failed.
     pub publish_failures: u64,
     pub final_report: TickReport,

@@ -2,16 +2,18 @@
 //!
 //! The conversions from the core's [`TickReport`] are plain functions
 //! (testable without zenoh); [`Outbox`] puts the results on the swarm's
-//! keys with their CBOR schema encoding and blocking congestion control
-//! (a lockstep world that loses a tick waits for a deadline, so ticks and
-//! events are never dropped by a full queue). A failed put is logged once
-//! and counted, never fatal: the run goes on.
+//! keys with their CBOR schema encoding: a lockstep world's ticks as
+//! [`Delivery::Each`] (a lost tick would cost a deadline, so a full queue
+//! waits), a real-time world's as [`Delivery::Latest`] (the next one
+//! replaces it, and a dead link to one host must not stall the router that
+//! carries everyone's), events as [`Delivery::Event`]. A failed put is
+//! logged once and counted, never fatal: the run goes on.
 
 use crate::contacts::ContactCounters;
 use crate::sensor::Detection;
 use crate::world::TickReport;
 use mission_kit::AgentId;
-use net::Gate;
+use net::{Delivery, Gate};
 use wire::{AgentPose, CollisionCounters, Event, EventKind, Keys, Sensed, WireMessage, WorldTick};
 
 /// The `agent` (reporter) of the events the world itself publishes
@@ -46,6 +48,8 @@ pub fn world_tick(report: &TickReport, contacts: &ContactCounters) -> WorldTick 
                 })
             })
             .collect(),
+        // Set by the Outbox, which knows the world's clock.
+        realtime: false,
     }
 }
 
@@ -95,34 +99,47 @@ pub struct Outbox {
     session: zenoh::Session,
     tick_key: String,
     events_key: String,
+    /// The world steps on the wall clock: ticks say so and travel as
+    /// [`Delivery::Latest`].
+    realtime: bool,
     /// Puts that failed.
     pub failures: u64,
 }
 
 impl Outbox {
-    pub fn new(session: zenoh::Session, keys: &Keys) -> Self {
+    pub fn new(session: zenoh::Session, keys: &Keys, realtime: bool) -> Self {
         Outbox {
             session,
             tick_key: keys.world_tick(),
             events_key: keys.events(),
+            realtime,
             failures: 0,
         }
     }
 
-    /// Puts a tick, tagged by `gate` (see `net::trust`).
-    pub async fn tick(&mut self, tick: &WorldTick, gate: &Gate) {
+    /// Puts a tick (marked real-time if the world is), tagged by `gate`
+    /// (see `net::trust`).
+    pub async fn tick(&mut self, mut tick: WorldTick, gate: &Gate) {
         let key = self.tick_key.clone();
-        self.put(&key, tick, gate).await;
+        tick.realtime = self.realtime;
+        let delivery = Delivery::periodic(self.realtime);
+        self.put(&key, &tick, gate, delivery).await;
     }
 
     /// Puts an event, tagged by `gate`.
     pub async fn event(&mut self, event: &Event, gate: &Gate) {
         let key = self.events_key.clone();
-        self.put(&key, event, gate).await;
+        self.put(&key, event, gate, Delivery::Event).await;
     }
 
-    async fn put<M: WireMessage>(&mut self, key: &str, message: &M, gate: &Gate) {
-        if let Err(e) = gate.put(&self.session, key, message).await {
+    async fn put<M: WireMessage>(
+        &mut self,
+        key: &str,
+        message: &M,
+        gate: &Gate,
+        delivery: Delivery,
+    ) {
+        if let Err(e) = gate.put(&self.session, key, message, delivery).await {
             if self.failures == 0 {
                 tracing::warn!(target: "baton::world", "{e} (further failures only counted)");
             } else {

@@ -6,6 +6,7 @@
 //! trust gate is shared with Zenoh's callbacks (they check senders and
 //! bind keys before queueing).
 
+use super::answers::{Answers, Notice};
 use super::inbox::{Inbox, Liveness};
 use super::publish::{Outbox, detection_event, new_sightings, world_event, world_tick};
 use super::{ClockMode, LostAgent, NodeError, RunEnd, TickHook, WorldNode, WorldRunSummary};
@@ -81,6 +82,8 @@ struct Runner {
     /// Why the plan cannot go on without the agents lost (drop refused).
     drop_refused: Option<String>,
     never_seen: Vec<AgentId>,
+    /// Who answered each step, and who has been silent.
+    answers: Answers,
     /// The report last published.
     last: Option<TickReport>,
 }
@@ -145,11 +148,17 @@ pub(super) async fn run(
         .await
         .map_err(declare_err("the world's liveliness token", key))?;
 
+    let robots: BTreeSet<AgentId> = world.agents().collect();
     let mut runner = Runner {
-        robots: world.agents().collect(),
+        answers: Answers::new(robots.iter().copied(), Instant::now()),
+        robots,
         world,
         inbox: Inbox::new(keys.clone()),
-        outbox: Outbox::new(session, &keys),
+        outbox: Outbox::new(
+            session,
+            &keys,
+            matches!(options.clock, ClockMode::Realtime { .. }),
+        ),
         gate,
         cmds,
         alive,
@@ -180,6 +189,7 @@ pub(super) async fn run(
         }
     };
     let end = runner.startup(&mut mode, options.startup_timeout).await;
+    runner.answers.restart(Instant::now());
     if let (Mode::Realtime(clock, _), ClockMode::Realtime { max_catch_up, .. }) =
         (&mut mode, options.clock)
     {
@@ -221,6 +231,8 @@ impl Runner {
     fn done(&self, max_ticks: Option<u64>) -> Option<RunEnd> {
         if self.aborted() {
             Some(RunEnd::AgentLost)
+        } else if self.everyone_left() {
+            Some(RunEnd::EveryoneLeft)
         } else if *self.stop.borrow() {
             Some(RunEnd::Stopped)
         } else if max_ticks.is_some_and(|m| self.world.tick() >= m) {
@@ -236,6 +248,26 @@ impl Runner {
     fn aborted(&self) -> bool {
         (self.on_agent_lost == mission_kit::OnAgentLost::Abort && !self.lost.is_empty())
             || self.drop_refused.is_some()
+    }
+
+    /// Every robot's agent is gone, and the last of them was lost during
+    /// the run (its token went): nobody is left to drive a robot.
+    fn everyone_left(&self) -> bool {
+        !self.lost.is_empty() && self.robots.iter().all(|r| self.dead.contains(r))
+    }
+
+    /// Says what [`Answers`] noticed (a live agent silent for a while, or
+    /// heard again), as a warning naming the agent.
+    fn say(&self, notices: impl IntoIterator<Item = Notice>) {
+        for n in notices {
+            let (Notice::Silent(id, _) | Notice::Resumed(id, _)) = n;
+            tracing::warn!(target: "baton::world", agent = id.0, "{}", n.text(self.world.tick()));
+        }
+    }
+
+    /// The next wake: `at`, or a silence warning falling due first.
+    fn wake(&self, at: Instant) -> Instant {
+        self.answers.next_warning_at().map_or(at, |w| w.min(at))
     }
 
     /// Under `on_agent_lost = "drop"`: whether the plan goes on without
@@ -304,12 +336,18 @@ impl Runner {
                 if let Some(reason) = clock.should_step(Instant::now()) {
                     break reason;
                 }
-                match self.next(Some(published_at + clock.deadline())).await {
+                let wake = self.wake(published_at + clock.deadline());
+                let input = self.next(Some(wake)).await;
+                let notices = self.answers.silences(Instant::now());
+                self.say(notices);
+                match input {
                     Input::Cmd(s) => {
                         if let Some(r) = self.receive(&s)
                             && self.inbox.commands.count(clock.answer(r.agent, r.tick))
                         {
                             commands.insert(r.agent, r.command);
+                            let notice = self.answers.accepted(r.agent, Instant::now());
+                            self.say(notice);
                         }
                     }
                     Input::Alive(s) => {
@@ -324,6 +362,7 @@ impl Runner {
                 }
             };
             clock.stepped(reason);
+            self.answers.stepped(&commands);
             let report = self.world.step(&std::mem::take(&mut commands));
             self.publish(&report).await;
             published_at = Instant::now();
@@ -343,7 +382,10 @@ impl Runner {
             if let Some(end) = self.done(max_ticks) {
                 return end;
             }
-            match self.next(Some(clock.next_step_at())).await {
+            let input = self.next(Some(self.wake(clock.next_step_at()))).await;
+            let notices = self.answers.silences(Instant::now());
+            self.say(notices);
+            match input {
                 Input::Cmd(s) => {
                     let Some(r) = self.receive(&s) else { continue };
                     let answer = if !self.robots.contains(&r.agent) {
@@ -355,6 +397,8 @@ impl Runner {
                     };
                     if self.inbox.commands.count(answer) {
                         latest.update(r.agent, r.command, Instant::now());
+                        let notice = self.answers.accepted(r.agent, Instant::now());
+                        self.say(notice);
                     }
                 }
                 Input::Alive(s) => {
@@ -366,7 +410,9 @@ impl Runner {
                         if self.done(max_ticks).is_some() {
                             break;
                         }
-                        let report = self.world.step(&latest.current(now));
+                        let used = latest.current(now);
+                        self.answers.stepped(&used);
+                        let report = self.world.step(&used);
                         self.publish(&report).await;
                     }
                 }
@@ -399,6 +445,7 @@ impl Runner {
                 );
             }
             Some(Liveness::Appeared(id)) if self.dead.remove(&id) => {
+                self.answers.back(id, Instant::now());
                 tracing::warn!(
                     target: "baton::world",
                     agent = id.0,
@@ -435,6 +482,7 @@ impl Runner {
     /// Stops waiting for `id` and announces it on `events`.
     async fn mark_dead(&mut self, id: AgentId, mode: ModeRef<'_>) {
         self.dead.insert(id);
+        self.answers.gone(id, Instant::now());
         match mode {
             ModeRef::Lockstep(clock) => clock.mark_dead(id),
             ModeRef::Realtime(latest) => latest.forget(id),
@@ -445,7 +493,7 @@ impl Runner {
 
     async fn publish(&mut self, report: &TickReport) {
         let tick = world_tick(report, &self.world.counters().contacts);
-        self.outbox.tick(&tick, &self.gate).await;
+        self.outbox.tick(tick, &self.gate).await;
         let fresh: Vec<_> = new_sightings(report, self.last.as_ref())
             .map(|d| detection_event(report.time, d))
             .collect();
@@ -481,6 +529,7 @@ impl Runner {
             decode: refused_as_dropped(self.inbox.decode, &trust),
             trust,
             commands: self.inbox.commands,
+            answers: self.answers.finish(Instant::now()),
             publish_failures: self.outbox.failures,
             final_report: self.last.unwrap_or_else(|| self.world.snapshot()),
             counters: self.world.counters().clone(),

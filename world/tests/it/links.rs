@@ -197,10 +197,6 @@ fn ray_cast_link_graph_matches_pure_geometry_on_random_scenes() {
         .run(&scene(), |s| check_scene(&s, &mut tally.borrow_mut()))
         .unwrap();
     let tally = tally.into_inner();
-    eprintln!(
-        "pairs compared: {} linked, {} occluded; {} near-degenerate skipped",
-        tally.linked, tally.occluded, tally.skipped
-    );
     // The comparison must not be vacuous: both outcomes occur often.
     assert!(
         tally.linked > 200 && tally.occluded > 200,

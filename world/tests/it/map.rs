@@ -13,9 +13,8 @@ use world::{
 const ROBOT_RADIUS: f64 = 0.08;
 
 fn map() -> Map {
-    Map::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../missions/maps/securing-a-building.toml"
+    Map::load(test_support::repo::path(
+        "missions/maps/securing-a-building.toml",
     ))
     .unwrap()
 }

@@ -47,6 +47,10 @@ struct Script {
     silent_from: BTreeMap<AgentId, u64>,
     /// At this tick, put garbage on agent 1's cmd key and answer twice.
     misbehave_at: Option<u64>,
+    /// At this tick agent 2 first sends commands that decode but carry
+    /// NaN, +∞ and 1e9 m/s (from its own, trusted session), then its real
+    /// one.
+    poison_at: Option<u64>,
 }
 
 struct Fake {
@@ -163,6 +167,19 @@ async fn answer(
             control: Control::Velocity { u },
             ..Command::default()
         };
+        if script.poison_at == Some(tick.tick) && id == AgentId(2) {
+            for u in [
+                Vec2::new(f64::NAN, 0.0),
+                Vec2::new(0.0, f64::INFINITY),
+                Vec2::new(1e9, 0.0),
+            ] {
+                let bad = Command {
+                    control: Control::Velocity { u },
+                    ..cmd
+                };
+                put_cmd(party, keys, id, bad.encode()).await;
+            }
+        }
         let misbehave = script.misbehave_at == Some(tick.tick) && id == AgentId(1);
         if misbehave {
             put_cmd(party, keys, id, b"\xffnot cbor at all".to_vec()).await;
@@ -263,7 +280,6 @@ async fn lost_agent_is_announced_within_a_second_and_not_waited_for() {
     token.undeclare().await.unwrap();
     let event = fake.event(Duration::from_secs(2)).await;
     let noticed = dropped_at.elapsed();
-    eprintln!("agent 3's lost token noticed after {noticed:?}");
     assert_eq!(event.kind, EventKind::AgentLost { id: AgentId(3) });
     assert_eq!(event.agent, world::node::WORLD_REPORTER);
     assert!(
@@ -321,13 +337,43 @@ async fn garbage_and_duplicate_commands_are_counted_and_ignored() {
     assert_eq!(summary.deadline_steps, 0);
 }
 
+/// A trusted agent's commands with NaN, ∞ and an impossible speed reach
+/// the world's decoder (its own session tags them, so the trust gate lets
+/// them through) and are dropped there, each counted by its reason; the
+/// real command of the same tick is used and no pose goes non-finite.
+#[tokio::test(flavor = "multi_thread")]
+async fn a_trusted_agent_s_nan_commands_are_dropped_and_counted() {
+    let s = setup("node-nan", NodeOptions::lockstep()).await;
+    let run = tokio::spawn(s.node.run(Some(10)));
+    let script = Script {
+        poison_at: Some(5),
+        ..Script::default()
+    };
+    let mut fake = start_fake(s.fake_session, s.keys, &ids(), script).await;
+    loop {
+        let t = fake.tick().await;
+        for p in &t.poses {
+            assert!(p.pose.position.x.is_finite() && p.pose.position.y.is_finite());
+        }
+        if t.tick == 10 {
+            break;
+        }
+    }
+    let summary = finish(run).await;
+    let d = summary.decode;
+    assert_eq!((d.non_finite, d.out_of_range), (2, 1), "{d:?}");
+    assert_eq!(d.dropped(), 3);
+    assert_eq!(d.refused_source, 0, "trusted, so decoded: {d:?}");
+    assert_eq!(summary.commands.accepted, 30);
+    assert_eq!(summary.deadline_steps, 0);
+}
+
 #[tokio::test(flavor = "multi_thread")]
 async fn an_agent_never_seen_is_named_and_not_waited_for() {
     let options = NodeOptions::lockstep()
         .with_deadline(Duration::from_secs(5))
         .with_startup_timeout(Duration::from_millis(300));
     let s = setup("node-never", options).await;
-    let started = Instant::now();
     let run = tokio::spawn(s.node.run(Some(5)));
     let two = [AgentId(1), AgentId(2)];
     let mut fake = start_fake(s.fake_session, s.keys, &two, Script::default()).await;
@@ -345,17 +391,16 @@ async fn an_agent_never_seen_is_named_and_not_waited_for() {
     // Not waited for: no step waited out its deadline for agent 3 (a
     // count, not a clock, so a loaded machine cannot fail it).
     assert_eq!(summary.deadline_steps, 0);
-    eprintln!("node-never: 5 ticks in {:?}", started.elapsed());
 }
 
 #[tokio::test(flavor = "multi_thread")]
 async fn realtime_steps_with_latest_commands_until_stopped() {
     let s = setup("node-realtime", NodeOptions::realtime()).await;
+    let started = Instant::now();
     let stop = s.node.stop_handle();
     let mut reports = s.reports;
     let run = tokio::spawn(s.node.run(None));
     let mut fake = start_fake(s.fake_session, s.keys, &ids(), Script::default()).await;
-    let started = Instant::now();
     let stop_tick = loop {
         let r = timeout(WAIT, reports.recv()).await.unwrap().unwrap();
         if r.tick >= 15 {

@@ -59,3 +59,35 @@ impl Connectivity {
         self.occluded += u64::from(occluded);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mission_kit::AgentId;
+
+    fn plan() -> Plan {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        (*s.plan).clone()
+    }
+
+    #[test]
+    fn a_tick_with_a_too_long_or_cut_edge_is_one_violation() {
+        let (a, b, c) = (AgentId(1), AgentId(2), AgentId(3));
+        let plan = plan();
+        let links = Graph::from_pairs([(1, 2)]);
+        let mut books = Connectivity::default();
+        // Tick 1: both edges fine (within Δ and linked, or beyond Δ by less
+        // than the tolerance with no world to say).
+        books.observe(0.1, 0.6, &[(a, b, 0, 0.5)], Some(&links), &plan);
+        books.observe(0.2, 0.6, &[(a, b, 0, 0.6 + 0.5e-3)], None, &plan);
+        assert_eq!((books.violations, books.occluded), (0, 0));
+        // Tick 3: one edge too long, one cut: one tick, one occluded.
+        let two = [(a, b, 0, 0.61), (b, c, 1, 0.3)];
+        books.observe(0.3, 0.6, &two, Some(&links), &plan);
+        assert_eq!((books.violations, books.occluded), (1, 1));
+        let cut = books.first_occluded.clone().unwrap();
+        assert_eq!((cut.a, cut.b, cut.time), (2, 3, 0.3));
+        assert!(cut.behavior.starts_with("1 ("), "{}", cut.behavior);
+        assert_eq!(books.max_edge, 0.61);
+    }
+}

@@ -93,3 +93,110 @@ pub fn outcome(
         final_positions,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::Entry;
+    use mission_kit::{AgentId, Pose, Vec2};
+
+    fn event(time: f64, k: u32, entered: usize) -> TeamEvent {
+        TeamEvent {
+            time,
+            tick: (time / 0.02).round() as u64,
+            k,
+            mode: "execute".into(),
+            label: String::new(),
+            entry: Entry::Last,
+            agent: 1,
+            entered,
+            team: 8,
+        }
+    }
+
+    #[test]
+    fn phases_group_consecutive_stages_by_name() {
+        let s = crate::scenario::build("securing-a-building", 0).unwrap();
+        let phases = phases_of(&s);
+        let names: Vec<&str> = phases.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["FIND", "ISOLATE", "RESCUE", "FOLLOW-THROUGH"]);
+        // Every stage in exactly one phase, in order.
+        let stages: Vec<u32> = phases.iter().flat_map(|(_, s)| s.clone()).collect();
+        assert_eq!(stages, (0..s.plan.len() as u32).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn the_outcome_places_each_robot_and_times_each_phase() {
+        let s = crate::scenario::build("securing-a-building", 0).unwrap();
+        let (map, choice) = s.map.clone().unwrap();
+        let target = map.buildings[choice.building].outline.centroid();
+        let base = map.base.center();
+        let far = Vec2::new(-100.0, -100.0);
+        let poses: BTreeMap<AgentId, Pose> = [(1, target), (2, base), (3, far), (4, target)]
+            .into_iter()
+            .map(|(id, p)| (AgentId(id), Pose::new(p.x, p.y, 0.0)))
+            .collect();
+        let last = TickReport {
+            tick: 500,
+            time: 10.0,
+            poses,
+            links: Default::default(),
+            contacts: Vec::new(),
+            detections: Vec::new(),
+            commands: Default::default(),
+            subject: Some(map.safe_zone.center()),
+        };
+        let phases = phases_of(&s);
+        let find_last = *phases[0].1.last().unwrap();
+        // FIND starts at 0, and ends when the last agent reaches the
+        // stage after it (the first agent's entry does not end it).
+        let events = [
+            event(0.0, 0, 8),
+            event(4.0, find_last + 1, 3),
+            event(5.0, find_last + 1, 8),
+        ];
+        let sightings: BTreeMap<String, f64> = [("target".to_string(), 3.5)].into();
+        let o = outcome(&s, Some(&last), &events, sightings.clone()).unwrap();
+        assert_eq!(o.target, choice.name);
+        assert_eq!(o.robots_in_target, [1, 4]);
+        assert_eq!(o.robots_at_base, [2]);
+        assert_eq!(o.robots_elsewhere, [3]);
+        assert!(o.subject_in_safe_zone);
+        assert_eq!(o.first_sighting, sightings);
+        assert_eq!((o.phases[0].start, o.phases[0].end), (Some(0.0), Some(5.0)));
+        assert_eq!(o.phases[1].start, Some(4.0));
+        assert_eq!(o.phases[1].end, None);
+        assert_eq!(o.phases[3].start, None);
+        // A subject outside the safe zone, and no map: said so.
+        let outside = TickReport {
+            subject: Some(far),
+            ..last
+        };
+        assert!(
+            !outcome(&s, Some(&outside), &events, BTreeMap::new())
+                .unwrap()
+                .subject_in_safe_zone
+        );
+        let r5 = crate::scenario::build("robotarium-5", 0).unwrap();
+        assert!(outcome(&r5, None, &events, BTreeMap::new()).is_none());
+    }
+
+    #[test]
+    fn a_sighting_is_noted_once_at_its_first_time() {
+        let mut first = BTreeMap::new();
+        let mut r = TickReport {
+            tick: 1,
+            time: 0.5,
+            poses: BTreeMap::new(),
+            links: Default::default(),
+            contacts: Vec::new(),
+            detections: vec![world::Detection::new(AgentId(2), "target", Vec2::zeros())],
+            commands: Default::default(),
+            subject: None,
+        };
+        note_sightings(&mut first, &r);
+        r.time = 0.7;
+        note_sightings(&mut first, &r);
+        assert_eq!(first, [("target".to_string(), 0.5)].into());
+    }
+}

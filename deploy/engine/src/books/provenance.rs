@@ -45,3 +45,50 @@ pub fn provenance(scenario: &Scenario) -> Provenance {
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn provenance_says_the_plan_its_hash_and_the_framework_as_run() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let p = provenance(&s);
+        assert_eq!(p.plan, "robotarium-5");
+        assert_eq!(
+            p.plan_hash,
+            crate::scenario::plan_hash(crate::scenario::SCENARIOS[0].text)
+        );
+        let f = &p.framework;
+        // robotarium-5.toml: Δ 0.6, Dₐ 0.17, u_max 0.2, γ 0.5, ρ 0.5,
+        // collision γ 10, averaging.
+        assert_eq!(
+            (f.delta, f.safety_distance, f.u_max),
+            (0.6, 0.17, Some(0.2))
+        );
+        assert_eq!((f.gamma, f.rho), (0.5, 0.5));
+        assert_eq!(f.collision, "linear(10)");
+        assert!(
+            f.consensus.starts_with("averaging(sigma_bar = "),
+            "{}",
+            f.consensus
+        );
+        assert_eq!(f.transition, "fcbf");
+        assert_eq!(f.robots, "single-integrator");
+        let sab = crate::scenario::build("securing-a-building", 0).unwrap();
+        assert_eq!(provenance(&sab).framework.consensus, "min-plus(n = 8)");
+    }
+
+    #[test]
+    fn unicycles_and_glue_are_named() {
+        let sets = [
+            "mission.robots=unicycle",
+            "framework.transition=rendezvous-glue",
+        ]
+        .map(|s| s.parse::<crate::PlanSet>().unwrap());
+        let s = crate::scenario::build_set("robotarium-5", 0, &sets).unwrap();
+        let f = provenance(&s).framework;
+        assert_eq!(f.robots, "unicycle(d = 0.05)");
+        assert_eq!(f.transition, "rendezvous-glue");
+    }
+}

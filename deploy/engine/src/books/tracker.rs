@@ -649,6 +649,131 @@ mod tests {
         t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
     }
 
+    /// Three robots on a line plan (1–2–3), Δ = 0.6, Dₐ = 0.17, and a
+    /// keep: robot 3 within 1 m of the origin, all executing stage 0.
+    fn line_books() -> (Tracker, Vec<Vec2>) {
+        let text = r#"[mission]
+name = "books"
+agents = [1, 2, 3]
+arena = [8.0, 4.0]
+dt = 0.02
+[framework]
+delta = 0.6
+safety_distance = 0.17
+[start]
+positions = { 1 = [0.4, 0.0], 2 = [0.0, 0.0], 3 = [-0.4, 0.0] }
+[[stage]]
+name = "hold"
+teams.all = { behavior = "hold", graph = "line" }
+[[stage.keep]]
+agent = 3
+within = 1.0
+of = [0.0, 0.0]
+"#;
+        let source = crate::scenario::PlanSource {
+            file: "books.toml".into(),
+            text: text.into(),
+            maps: Vec::new(),
+        };
+        let s = crate::scenario::from_source(source, 0, &plan_file::Compiler::new()).unwrap();
+        let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
+        let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
+        let mut t = Tracker::new(s.plan.clone(), ids.clone(), s.config.barrier, &x);
+        let exec: Vec<(AgentId, Phase)> = (ids.iter())
+            .map(|&id| {
+                (
+                    id,
+                    Phase {
+                        k: 0,
+                        mode: Mode::Execute,
+                    },
+                )
+            })
+            .collect();
+        t.observe_phases(1, 0.02, &x, &exec);
+        (t, x)
+    }
+
+    /// The start, with robot 1 at `d` from robot 2 (to the east).
+    fn one_at(x: &[Vec2], d: f64) -> Vec<Vec2> {
+        let mut y = x.to_vec();
+        y[0] = y[1] + Vec2::new(d, 0.0);
+        y
+    }
+
+    #[test]
+    fn a_pair_closer_than_the_safety_distance_counts_a_collision_tick() {
+        let (mut t, x) = line_books();
+        let d_a = t.barrier.safety_distance;
+        // Counted: anywhere below Dₐ less the tolerance, touching included.
+        for (i, d) in [0.10, d_a - 2.0 * COLLISION_TOLERANCE, 0.0]
+            .iter()
+            .enumerate()
+        {
+            t.observe_positions(0.1 + i as f64 * 0.02, &one_at(&x, *d), None);
+        }
+        // Not counted: at Dₐ, and within the tolerance below it.
+        for (i, d) in [d_a, d_a - 0.5 * COLLISION_TOLERANCE, 0.3]
+            .iter()
+            .enumerate()
+        {
+            t.observe_positions(0.2 + i as f64 * 0.02, &one_at(&x, *d), None);
+        }
+        assert_eq!(t.collision_ticks, 3);
+        assert_eq!(t.min_distance, 0.0);
+        assert_eq!(t.min_pair, (1, 2));
+    }
+
+    #[test]
+    fn a_required_edge_too_long_or_cut_by_a_wall_counts_a_violation() {
+        let (mut t, x) = line_books();
+        let delta = t.barrier.delta;
+        let links_without_12 = Graph::from_pairs([(2, 3)]);
+        let all_links = Graph::from_pairs([(1, 2), (2, 3)]);
+        // Too long: beyond Δ plus the tolerance (twice, the links given or not).
+        t.observe_positions(0.1, &one_at(&x, delta + 2.0 * CONNECTIVITY_TOLERANCE), None);
+        let long = one_at(&x, delta + 0.05);
+        t.observe_positions(0.12, &long, Some(&all_links));
+        // Within Δ but cut by a wall (not in the world's link graph).
+        t.observe_positions(0.14, &one_at(&x, 0.5), Some(&links_without_12));
+        // Not violations: within the tolerance beyond Δ, and a linked edge.
+        t.observe_positions(
+            0.16,
+            &one_at(&x, delta + 0.5 * CONNECTIVITY_TOLERANCE),
+            None,
+        );
+        t.observe_positions(0.18, &one_at(&x, 0.5), Some(&all_links));
+        assert_eq!(t.connectivity.violations, 3);
+        assert_eq!(t.connectivity.occluded, 1);
+        let cut = t
+            .connectivity
+            .first_occluded
+            .clone()
+            .expect("one edge was cut");
+        assert_eq!((cut.a, cut.b, cut.time), (1, 2, 0.14));
+        assert!((t.connectivity.max_edge - (delta + 0.05)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_broken_keep_counts_a_keep_violation_while_executing() {
+        let (mut t, x) = line_books();
+        let mut far = x.clone();
+        // Robot 3 at 1.1 m from the origin (the keep's 1 m): broken by 0.1.
+        far[2] = Vec2::new(-1.1, 0.0);
+        t.observe_positions(0.1, &far, None);
+        t.observe_positions(0.12, &far, None);
+        // Within the tolerance beyond 1 m: not broken.
+        far[2] = Vec2::new(-1.0005, 0.0);
+        t.observe_positions(0.14, &far, None);
+        t.observe_positions(0.16, &x, None);
+        assert_eq!(t.keep_violations, 2);
+        assert!(
+            (t.max_keep_excess - 0.1).abs() < 1e-9,
+            "{}",
+            t.max_keep_excess
+        );
+    }
+
     #[test]
     fn a_transition_that_needed_slack_is_flagged() {
         let clean = run_transition(0);

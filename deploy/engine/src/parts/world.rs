@@ -30,7 +30,7 @@ use std::time::{Duration, Instant};
 use tokio::sync::mpsc;
 use wire::{Keys, Role, Topic};
 use world::node::RunEnd;
-use world::{NodeOptions, StopHandle, TickReport, WorldNode};
+use world::{NodeOptions, TickReport, WorldNode};
 use zenoh::sample::SampleKind;
 
 /// What the world part runs.
@@ -111,21 +111,20 @@ impl WorldEnd {
     }
 }
 
-/// A liveliness (`alive`) or `ready` token of a role changed.
+/// A `ready` token of an agent or a viz bridge changed.
 struct Token {
     topic: Topic,
     up: bool,
 }
 
-/// The world part's listener: `tick …` lines, the team's events, and the
-/// agents' liveliness (every agent gone stops the world).
-struct Books<'a, 'b> {
+/// The world part's listener: `tick …` lines and the team's events. (Who
+/// is alive is the world node's to say: it ends the run when the last
+/// agent is lost, `RunEnd::EveryoneLeft`, with each one in its `lost`.)
+struct Books<'b> {
     say: Say<'b>,
-    alive: &'a mut BTreeSet<AgentId>,
-    everyone_left: bool,
 }
 
-impl Listener<Token> for Books<'_, '_> {
+impl Listener<Token> for Books<'_> {
     fn tick(&mut self, r: &TickReport) {
         if r.tick.is_multiple_of(100) && r.tick > 0 {
             (self.say)(&format!("tick {} (t = {:.2} s)", r.tick, r.time));
@@ -135,18 +134,6 @@ impl Listener<Token> for Books<'_, '_> {
     fn counted(&mut self, events: &[TeamEvent], _ticks: u64) {
         for e in events {
             (self.say)(&e.line());
-        }
-    }
-
-    fn other(&mut self, token: Token, stop: &StopHandle) {
-        if let Topic::Alive(Role::Agent, id) = token.topic {
-            if token.up {
-                self.alive.insert(AgentId(id));
-            } else if self.alive.remove(&AgentId(id)) && self.alive.is_empty() && !stop.is_stopped()
-            {
-                self.everyone_left = true;
-                stop.stop();
-            }
         }
     }
 }
@@ -198,7 +185,6 @@ pub async fn run(
     let monitor = (Monitor::start(&session, &keys, &tx).await).map_err(PartError::Setup)?;
     let mut token_subs = Vec::new();
     for key in [
-        keys.alive_of_role(Role::Agent),
         keys.ready_of_role(Role::Agent),
         keys.ready_of_role(Role::Viz),
     ] {
@@ -228,7 +214,6 @@ pub async fn run(
 
     // Startup: wait until every robot's agent (and `wait_for_viz`
     // bridges) is ready.
-    let mut alive = BTreeSet::new();
     let mut ready = BTreeSet::new();
     let mut viz_ready = BTreeSet::new();
     let until = tokio::time::Instant::now() + STARTUP;
@@ -237,7 +222,6 @@ pub async fn run(
             input = rx.recv() => match input {
                 Some(Input::Other(Token { topic, up })) => {
                     let (set, id) = match topic {
-                        Topic::Alive(Role::Agent, id) => (&mut alive, id),
                         Topic::Ready(Role::Agent, id) => (&mut ready, id),
                         Topic::Ready(Role::Viz, id) => (&mut viz_ready, id),
                         _ => continue,
@@ -284,11 +268,7 @@ pub async fn run(
     let stop = node.stop_handle();
     let wall = Instant::now();
     let world_task = tokio::spawn(node.run(Some(max_ticks)));
-    let mut listener = Books {
-        say,
-        alive: &mut alive,
-        everyone_left: false,
-    };
+    let mut listener = Books { say };
     let Counted {
         books,
         decode,
@@ -303,7 +283,6 @@ pub async fn run(
         &mut listener,
     )
     .await;
-    let everyone_left = listener.everyone_left;
     for sub in token_subs {
         let _ = sub.undeclare().await;
     }
@@ -357,7 +336,7 @@ pub async fn run(
         // Agents leaving after that (the world's token went) are the end
         // of the run, not its cause.
         WorldStop::MaxTime
-    } else if everyone_left {
+    } else if summary.end == RunEnd::EveryoneLeft {
         WorldStop::EveryoneLeft
     } else {
         WorldStop::MaxTime

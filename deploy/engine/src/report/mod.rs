@@ -276,7 +276,7 @@ pub struct WorldContacts {
 /// What went over Zenoh in a run, and how it was timed. These numbers
 /// depend on scheduling (the world runs on after the team finishes until
 /// it is stopped), so two runs of one seed may differ here only.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct MessageCounters {
     /// Ticks the world published in all (≥ the report's `ticks`).
     pub world_ticks: u64,
@@ -314,6 +314,10 @@ pub struct MessageCounters {
     /// own session): the world's commands, the hosts' ticks and states.
     pub world_inbox_full: u64,
     pub host_inbox_full: u64,
+    /// Per robot (by id): its agent's commands the world used, the steps
+    /// its robot took on a fresh or an older command or held still with
+    /// none while the agent was alive, and its longest silence (s, wall).
+    pub world_answers: std::collections::BTreeMap<u32, world::node::AgentAnswers>,
 }
 
 /// The summary of a run.

@@ -289,6 +289,7 @@ pub(crate) fn messages(
         world_refused_source: world.decode.refused_source,
         world_tokens_refused: world.trust.tokens_refused,
         world_inbox_full: world.trust.inbox_full,
+        world_answers: (world.answers.iter()).map(|(id, a)| (id.0, *a)).collect(),
         ..MessageCounters::default()
     };
     for h in hosts {

@@ -49,7 +49,6 @@ teams.all = {{ behavior = "hold", graph = [[1, 2]], dwell = 0.5 }}
 #[test]
 fn a_bound_the_input_bound_cannot_meet_is_reported() {
     let r = run(5.0);
-    println!("{}", r.summary());
     assert!(r.finished, "{}", r.summary());
     let t = r
         .transitions

@@ -46,13 +46,6 @@ fn both_policies_finish_glue_7_and_fcbf_moves_the_robots_less_in_every_transitio
     }
     for (f, g) in fcbf.transitions.iter().zip(&glue.transitions).skip(1) {
         let (uf, ug) = (f.mean_speed.unwrap(), g.mean_speed.unwrap());
-        println!(
-            "to {} {}: fcbf {:.3} s at mean |u| {uf:.4} m/s, glue {:.3} s at {ug:.4} m/s",
-            f.k,
-            f.behavior,
-            f.duration.unwrap(),
-            g.duration.unwrap()
-        );
         assert!(uf < ug, "transition to {}: fcbf {uf}, glue {ug}", f.k);
     }
 }

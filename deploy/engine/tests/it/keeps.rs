@@ -146,7 +146,6 @@ of = [0.0, 0.0]
     let waited = entered(&r, 1, "execute") - entered(&r, 1, "assemble");
     // Robot 3 starts the transition 1.5 ± 0.01 m out: h₀ = R² − d₀².
     let t = bound(1.0f64.powi(2) - 1.51f64.powi(2), gamma, rho);
-    println!("relay: the stage started {waited:.3} s after its transition opened (T = {t:.3} s)");
     // It had 0.5 m to go at no more than u_max: the stage waited for it ...
     assert!(waited >= 0.49 / 0.2, "started after {waited:.2} s");
     // ... and no longer than the bound (plus the consensus' few ticks).
@@ -188,7 +187,6 @@ from = [[-0.3, -0.3], [0.3, -0.3], [0.3, 0.3], [-0.3, 0.3]]
     let waited = entered(&r, 0, "execute");
     // h₀ = −(depth + distance) = −0.3 m; it has 0.3 m to go.
     let t = bound(-0.3, gamma, rho);
-    println!("unsafe start: the stage started at {waited:.3} s (T = {t:.3} s)");
     assert!(waited >= 0.29 / 0.2, "started after {waited:.2} s");
     assert!(waited <= t + 0.1, "{waited:.2} s against T = {t:.2} s");
 }

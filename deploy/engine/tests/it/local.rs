@@ -36,10 +36,6 @@ fn local_lockstep_equals_zenoh_lockstep() {
     assert!(here.finished && here.collision_ticks == 0);
     assert!(here.messages.is_none());
     assert_eq!(comparable(here.clone()), comparable(zenoh.clone()));
-    println!(
-        "robotarium-5: local {:.1}x real time, zenoh lockstep {:.1}x",
-        here.real_time_factor, zenoh.real_time_factor
-    );
     // And again: the same seed gives the same run.
     let again = engine::run(&scenario, &local, &mut |_| {}).unwrap();
     assert_eq!(comparable(again), comparable(here));
@@ -74,12 +70,6 @@ fn securing_a_building_completes_for_ten_seeds() {
             0,
             "seed {seed}"
         );
-        if let Some(e) = &r.first_occluded_edge {
-            println!(
-                "seed {seed}: {} ticks with a required edge cut by a wall, first {e:?}",
-                r.occluded_required_edges
-            );
-        }
         assert_eq!(
             (r.relaxed, r.braked, r.solver_faults),
             (0, 0, 0),
@@ -118,10 +108,6 @@ fn securing_a_building_completes_for_ten_seeds() {
                 t.id
             );
         }
-        println!(
-            "seed {seed}: target {}, {:.1} s simulated, {:.1}x real time",
-            m.target, r.sim_time, r.real_time_factor
-        );
     }
     assert_eq!(
         targets.len(),
@@ -166,6 +152,5 @@ fn both_missions_finish_under_averaging_consensus_for_ten_seeds() {
             );
             times.push(r.sim_time);
         }
-        println!("{name} under averaging, seeds 0..10: finished at {times:?} s");
     }
 }

@@ -118,11 +118,6 @@ fn a_killed_agent_never_brings_a_collision() {
         .map(|(name, r)| format!("{name}: {}", summary(r)))
         .collect();
     assert!(bad.is_empty(), "{}", bad.join("\n"));
-    let finished = runs.iter().filter(|(_, r)| r.finished).count();
-    eprintln!(
-        "{finished} of {} runs with a killed agent finished",
-        runs.len()
-    );
 }
 
 #[test]

@@ -81,7 +81,6 @@ fn a_required_edge_cut_by_a_wall_is_counted_broken() {
     // drive on and reach their goals with the edge cut (before, the books
     // counted none of it: distance only).
     let r = run(slab_at(-0.6));
-    println!("{}", r.summary());
     assert!(
         r.max_required_edge < r.delta,
         "in range: {}",

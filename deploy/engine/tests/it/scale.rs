@@ -52,7 +52,6 @@ fn work_per_robot_and_tick_does_not_grow_with_n() {
             per_robot_tick(count(&small), &small, 64),
             per_robot_tick(count(&big), &big, 1024),
         );
-        println!("{what}: {at_64:.3} per robot-tick at N = 64, {at_1024:.3} at N = 1024");
         assert!(at_64 > 0.0, "{what}: nothing counted at N = 64");
         assert!(
             at_1024 <= 1.25 * at_64,

@@ -22,24 +22,14 @@ fn both_missions_run_secure_and_equal_the_local_run() {
         let r = engine::run(&s, &secure, &mut |_| {}).unwrap();
         assert!(r.finished, "{name}: {}", r.summary());
         assert_eq!(r.collision_ticks, 0, "{name}");
-        let m = r.messages.expect("a zenoh run counts messages");
+        let m = r.messages.clone().expect("a zenoh run counts messages");
         let local = RunOptions::for_scenario(&s).with_transport(Transport::Local);
         let l = engine::run(&s, &local, &mut |_| {}).unwrap();
-        println!(
-            "{name}: secure {:.1}x real time, local {:.1}x",
-            r.real_time_factor, l.real_time_factor
-        );
         // A deadline step (an answer later than the lockstep's deadline,
         // seen once with every test running at once on 2 cores) makes the
         // run take another path; without one it must be the local run.
         if m.world_deadline_steps == 0 && m.host_deadline_waits == 0 {
             assert_eq!(comparable(r), comparable(l), "{name}");
-        } else {
-            println!(
-                "{name}: {} world deadline steps, {} host deadline waits under load: \
-                 not compared with the local run",
-                m.world_deadline_steps, m.host_deadline_waits
-            );
         }
     }
     let _ = std::fs::remove_dir_all(&dir);

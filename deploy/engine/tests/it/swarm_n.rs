@@ -14,10 +14,6 @@ fn every_team_of_swarm_n_runs_pursuit_then_formation() {
         assert_eq!(s.start.len(), n);
         let options = RunOptions::for_scenario(&s).with_transport(Transport::Local);
         let r = engine::run(&s, &options, &mut |_| {}).unwrap();
-        println!(
-            "swarm-{n}: finished {} at {:.2} s, {} switches, min distance {:.4} m",
-            r.finished, r.sim_time, r.switches, r.min_distance
-        );
         assert!(r.finished, "swarm-{n}: {:?}", r.unfinished);
         assert_eq!(r.collision_ticks, 0, "swarm-{n}");
         assert!(r.min_distance >= r.safety_distance, "swarm-{n}");

@@ -4,7 +4,6 @@
 
 use engine::transport::zenoh;
 use engine::{Clock, RunEvent, RunOptions, RunReport, scenario};
-use std::time::Instant;
 
 /// Runs robotarium-5 with `seed` over Zenoh; returns the report whether
 /// or not the plan finished, and the lines printed for team events.
@@ -32,10 +31,8 @@ async fn run(
 
 #[tokio::test(flavor = "multi_thread")]
 async fn lockstep_run_is_safe_connected_and_reproducible() {
-    let started = Instant::now();
     let (a, lines) = run(3, Clock::Lockstep, None, None).await;
-    let first = started.elapsed();
-    eprintln!("{}\n{}", lines.join("\n"), a.summary());
+    assert!(lines.iter().any(|l| l.contains("finished")), "{lines:?}");
     assert!(a.finished, "{}", a.summary());
     assert_eq!(a.transport, "zenoh-lockstep");
     let world = a.world.expect("a Zenoh run reports the world's contacts");
@@ -72,7 +69,7 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
             e.b
         );
     }
-    let m = a.messages.expect("a Zenoh run counts messages");
+    let m = a.messages.clone().expect("a Zenoh run counts messages");
     assert_eq!(
         (m.host_dropped, m.world_commands_dropped, m.monitor_dropped),
         (0, 0, 0)
@@ -95,7 +92,7 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
         assert!(t.control_effort > 0.0 && t.control_effort.is_finite());
     }
     // Every key the report writes is documented in docs/report.md.
-    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/report.md"))
+    let doc = std::fs::read_to_string(test_support::repo::path("docs/report.md"))
         .expect("docs/report.md");
     let json: serde_json::Value = serde_json::from_str(&a.to_json()).unwrap();
     let mut keys = std::collections::BTreeSet::new();
@@ -111,12 +108,6 @@ async fn lockstep_run_is_safe_connected_and_reproducible() {
 
     // Same seed, same books: everything but wall time and message counts.
     let (b, _) = run(3, Clock::Lockstep, None, None).await;
-    eprintln!(
-        "lockstep runs: {:.1} s and {:.1} s of wall time for {} ticks",
-        first.as_secs_f64(),
-        started.elapsed().as_secs_f64() - first.as_secs_f64(),
-        a.ticks
-    );
     assert_eq!(a.deterministic_part(), b.deterministic_part());
 }
 
@@ -124,7 +115,11 @@ fn collect_keys(v: &serde_json::Value, keys: &mut std::collections::BTreeSet<Str
     match v {
         serde_json::Value::Object(m) => {
             for (k, v) in m {
-                keys.insert(k.clone());
+                // A map keyed by robot id (`world_answers`) is documented
+                // by its entries' keys.
+                if k.parse::<u32>().is_err() {
+                    keys.insert(k.clone());
+                }
                 collect_keys(v, keys);
             }
         }
@@ -146,7 +141,6 @@ async fn lockstep_run_with_radio_delay_and_loss_finishes_safely() {
     let r = zenoh::run(&scenario, &options, &mut |_| {})
         .await
         .unwrap_or_else(|e| panic!("{e}"));
-    eprintln!("{}", r.summary());
     assert!(r.finished);
     assert_eq!(r.collision_ticks, 0);
     assert_eq!(r.connectivity_violations, 0, "{}", r.summary());
@@ -162,14 +156,7 @@ async fn lockstep_run_with_radio_delay_and_loss_finishes_safely() {
 #[tokio::test(flavor = "multi_thread")]
 async fn realtime_run_steps_on_the_wall_clock() {
     // 3 s of sim time at dt = 0.05 s: 60 steps, about 3 s of wall time.
-    let started = Instant::now();
     let (r, lines) = run(0, Clock::Realtime, Some(0.05), Some(3.0)).await;
-    let wall = started.elapsed().as_secs_f64();
-    eprintln!(
-        "{}\n{}\nrealtime run: {wall:.2} s of wall time",
-        lines.join("\n"),
-        r.summary()
-    );
     assert_eq!(r.transport, "zenoh-realtime");
     assert!(!r.finished, "the plan takes about a minute");
     let m = r.messages.expect("message counters");

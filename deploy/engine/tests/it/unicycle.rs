@@ -36,14 +36,6 @@ fn robotarium_5_runs_on_unicycles_and_assembles_2_5_and_3_5_within_their_bound()
         assert_eq!(ends, [(2, 5), (3, 5)]);
         let assembled = t.assembled_at.expect("assembled") - t.start;
         let end = t.end.expect("the formation started") - t.start;
-        println!(
-            "seed {seed}: (2,5) {:.3} m, (3,5) {:.3} m at the transition, assembled after {assembled:.2} s (bound {:.2} s), formation from {end:.2} s; finished at {:.2} s, min distance {:.4} m",
-            t.new_edges[0].distance_at_start,
-            t.new_edges[1].distance_at_start,
-            t.bound,
-            r.sim_time,
-            r.min_distance
-        );
         assert!(assembled <= end, "seed {seed}: the formation started first");
         assert!(
             assembled <= t.bound + 1e-9,

@@ -7,7 +7,7 @@
 //! link, so it then knows the bridge's subscribers).
 
 use mission_kit::{AgentId, Pose, Vec2};
-use net::{NetConfig, free_loopback_endpoint, open_session, put_message};
+use net::{Delivery, NetConfig, free_loopback_endpoint, open_session, put_message};
 use std::time::{Duration, Instant};
 use viz::{Scene, Stage};
 use wire::{
@@ -185,7 +185,7 @@ impl Fake {
                 links,
                 ..WorldTick::default()
             };
-            put_message(&self.world, &self.keys.world_tick(), &tick)
+            put_message(&self.world, &self.keys.world_tick(), &tick, Delivery::Each)
                 .await
                 .unwrap();
             sent.ticks += 1;
@@ -213,7 +213,7 @@ impl Fake {
                             .collect(),
                         ..AgentState::default()
                     };
-                    put_message(session, &self.keys.agent_state(id), &state)
+                    put_message(session, &self.keys.agent_state(id), &state, Delivery::Each)
                         .await
                         .unwrap();
                     sent.states += 1;
@@ -231,9 +231,14 @@ impl Fake {
                         ]),
                         ..Telemetry::default()
                     };
-                    put_message(session, &self.keys.agent_telemetry(id), &telemetry)
-                        .await
-                        .unwrap();
+                    put_message(
+                        session,
+                        &self.keys.agent_telemetry(id),
+                        &telemetry,
+                        Delivery::Each,
+                    )
+                    .await
+                    .unwrap();
                     sent.telemetry += 1;
                     if t > 0 && phase(i, t - 1) != ph {
                         let event = Event {
@@ -246,7 +251,7 @@ impl Fake {
                             },
                             ..Event::default()
                         };
-                        put_message(session, &self.keys.events(), &event)
+                        put_message(session, &self.keys.events(), &event, Delivery::Event)
                             .await
                             .unwrap();
                         sent.events += 1;
@@ -270,7 +275,7 @@ impl Fake {
             },
             ..Event::default()
         };
-        put_message(session, &self.keys.events(), &event)
+        put_message(session, &self.keys.events(), &event, Delivery::Event)
             .await
             .unwrap();
         let note = Event {
@@ -281,7 +286,7 @@ impl Fake {
             },
             ..Event::default()
         };
-        put_message(session, &self.keys.events(), &note)
+        put_message(session, &self.keys.events(), &note, Delivery::Event)
             .await
             .unwrap();
         session
