@@ -1,30 +1,60 @@
 //! `net::Gate` and `net::Party` on a real session (its own puts reach its
 //! own subscribers): the gate binds a part to the key of its first token,
 //! admits that key's messages into a bounded inbox and counts the ones a
-//! full inbox drops, refuses another key's and unsigned ones by source and
-//! counts them, and a party waits for a binding or gives up at its
-//! deadline.
+//! full inbox drops (warning once), refuses another key's and unsigned ones
+//! by source and counts them; whatever way a bound part puts (`put`,
+//! `put_raw`, `publish` on a declared key), its messages are admitted; a
+//! party checks a sample the same way and waits for a binding or gives up
+//! at its deadline.
 
 use mission_kit::AgentId;
-use net::{Gate, NetConfig, Party, Trust, open_session};
+use net::{Delivery, Gate, NetConfig, Party, Refusal, Trust, open_session};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 use tokio::sync::mpsc;
-use wire::{Command, Keys, Role};
+use wire::{Command, Keys, Role, WireMessage};
 use zenoh::sample::Sample;
 
 const WAIT: Duration = Duration::from_secs(10);
 
+/// What the process logs, for the one test that reads it (the inbox's
+/// warning comes from Zenoh's callback thread, so the subscriber is
+/// global).
+#[derive(Clone, Default)]
+struct Lines(Arc<Mutex<Vec<u8>>>);
+
+impl std::io::Write for Lines {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        self.0.lock().unwrap().extend_from_slice(b);
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
 #[tokio::test(flavor = "multi_thread")]
 async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
+    let lines = Lines::default();
+    let out = lines.clone();
+    tracing::subscriber::set_global_default(
+        tracing_subscriber::fmt()
+            .with_max_level(tracing::Level::WARN)
+            .with_ansi(false)
+            .with_writer(move || out.clone())
+            .finish(),
+    )
+    .unwrap();
     let keys = Keys::new("gate-test").unwrap();
     let session = open_session(&NetConfig::loopback()).await.unwrap();
-    // The world's gate: tokens bind keys, commands go to an inbox of 2.
+    // The receiver: a gate bound as agent 9 (so senders tag for it), its
+    // commands into an inbox of 2.
     let gate = Gate::new(Trust::new(keys.clone()).unwrap());
     let (bound_tx, mut bound) = mpsc::unbounded_channel();
     let g = gate.clone();
     let _alive = session
         .liveliness()
-        .declare_subscriber(keys.alive_of_role(Role::Agent))
+        .declare_subscriber(keys.all_alive())
         .history(true)
         .callback(move |s: Sample| {
             let _ = bound_tx.send(g.on_token(&s));
@@ -32,65 +62,115 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
         .await
         .unwrap();
     let (inbox_tx, mut inbox) = mpsc::channel::<Vec<u8>>(2);
-    let (seen_tx, mut seen) = mpsc::unbounded_channel::<()>();
-    let g = gate.clone();
+    // A party checks every command too, as the world would.
+    let world = Party::join(&session, &keys).await.unwrap();
+    let _world_token = world.declare(Role::World, 0).await.unwrap();
+    let world = Arc::new(world);
+    let (seen_tx, mut seen) = mpsc::unbounded_channel::<Result<(), Refusal>>();
+    let (g, w) = (gate.clone(), world.clone());
     let _cmds = session
         .declare_subscriber(keys.all_agent_cmds())
         .callback(move |s: Sample| {
             g.admit(&s, &inbox_tx, |s| s.payload().to_bytes().into_owned());
-            let _ = seen_tx.send(());
+            let _ = seen_tx.send(w.check(&s));
         })
         .await
         .unwrap();
-
-    // The world's token carries its key: parties tag for it once bound.
-    let world_token = session
+    let own_token = session
         .liveliness()
-        .declare_token(gate.claim(Role::World, 0))
+        .declare_token(gate.claim(Role::Agent, 9))
         .await
         .unwrap();
-    // Agent 3's host (a party on the same session) declares its token;
-    // a rogue party's token for agent 3 comes second and binds nothing.
+    // Each token handled says what it bound (or `None`), in order.
+    let mut until = async |want: Option<(Role, u32)>| loop {
+        let got = tokio::time::timeout(WAIT, bound.recv()).await.unwrap();
+        if got == Some(want) {
+            break;
+        }
+    };
+    // (Its own token binds at the claim: nothing to act on when it shows.)
+    until(Some((Role::World, 0))).await;
+
+    // Agent 3's host (a party on the same session) declares its token; a
+    // rogue party's token for agent 3 comes second and binds nothing.
     let host = Party::join(&session, &keys).await.unwrap();
     let rogue = Party::join(&session, &keys).await.unwrap();
     for p in [&host, &rogue] {
+        assert!(p.wait_bound(Role::Agent, 9, WAIT).await);
         assert!(p.wait_bound(Role::World, 0, WAIT).await);
     }
     let _token = host.declare(Role::Agent, 3).await.unwrap();
-    let first = tokio::time::timeout(WAIT, bound.recv()).await.unwrap();
-    assert_eq!(first, Some(Some((Role::Agent, 3))));
+    until(Some((Role::Agent, 3))).await;
+    assert!(world.wait_bound(Role::Agent, 3, WAIT).await);
     let _rogue_token = rogue.declare(Role::Agent, 3).await.unwrap();
-    let second = tokio::time::timeout(WAIT, bound.recv()).await.unwrap();
-    assert_eq!(second, Some(None), "the rogue's token binds nothing");
+    // The rogue's token for agent 3 binds nothing.
+    until(None).await;
 
     let key = keys.agent_cmd(AgentId(3));
     let cmd = Command {
         id: AgentId(3),
         ..Command::default()
     };
-    // Five from the owner into an inbox of two; one from the rogue; one
-    // unsigned.
-    for _ in 0..5 {
+    // Five from the owner, three ways, into an inbox of two; one from the
+    // rogue; one unsigned.
+    for _ in 0..3 {
         host.put(&key, &cmd).await.unwrap();
     }
-    rogue.put(&key, &cmd).await.unwrap();
-    net::put_message(&session, &key, &cmd, net::Delivery::Each)
+    let encoding = net::encoding_of::<Command>();
+    (host.put_raw(&key, cmd.encode(), encoding.clone()))
         .await
         .unwrap();
+    let own = keys.agent_cmd(AgentId(9));
+    let declared = net::declare_key(&session, own.clone()).await.unwrap();
+    let cmd9 = Command {
+        id: AgentId(9),
+        ..Command::default()
+    };
+    (gate.publish(&session, &declared, &cmd9, Delivery::Each))
+        .await
+        .unwrap();
+    rogue.put(&key, &cmd).await.unwrap();
+    net::put_message(&session, &key, &cmd, Delivery::Each)
+        .await
+        .unwrap();
+    let mut checked = Vec::new();
     for _ in 0..7 {
-        tokio::time::timeout(WAIT, seen.recv()).await.unwrap();
+        checked.push(
+            tokio::time::timeout(WAIT, seen.recv())
+                .await
+                .unwrap()
+                .unwrap(),
+        );
     }
+    // The world's party: the owner's five (agent 9's own is its own key's,
+    // bound too) pass, the rogue's and the unsigned one do not.
+    assert_eq!(
+        checked,
+        [
+            Ok(()),
+            Ok(()),
+            Ok(()),
+            Ok(()),
+            Ok(()),
+            Err(Refusal::NotOwner),
+            Err(Refusal::Unsigned)
+        ]
+    );
     let c = gate.counters();
     assert_eq!(c.inbox_full, 3, "{c:?}");
     assert_eq!(c.messages_refused(), 2, "{c:?}");
     assert_eq!(c.tokens_refused, 1, "{c:?}");
-    // The two admitted are the owner's, intact.
+    // The two admitted are the owner's first two, intact.
     for _ in 0..2 {
         let bytes = inbox.try_recv().unwrap();
-        assert_eq!(<Command as wire::WireMessage>::decode(&bytes), Ok(cmd));
+        assert_eq!(Command::decode(&bytes), Ok(cmd));
     }
     assert!(inbox.try_recv().is_err());
-    drop(world_token);
+    // A full inbox warns once; the later drops are only counted.
+    let text = String::from_utf8(lines.0.lock().unwrap().clone()).unwrap();
+    let warned = text.lines().filter(|l| l.contains("inbox full")).count();
+    assert_eq!(warned, 1, "{text}");
+    drop(own_token);
 }
 
 #[tokio::test(flavor = "multi_thread")]

@@ -39,7 +39,7 @@ group() {
   shift
   tests=("$@")
   mkdir -p "$OUT/$name"
-  echo "== $name: $package, ${#files[@]} globs"
+  echo "== $name: $package, $(( ${#files[@]} / 2 )) file globs"
   # Exit code 2 means "some mutants were missed", 3 "some timed out": the
   # lists say which. Anything else is a failure of the run itself.
   cargo mutants --in-place --no-shuffle --profile release -p "$package" \

@@ -17,8 +17,8 @@ use zenoh::sample::Sample;
 pub struct Party {
     session: zenoh::Session,
     gate: Gate,
-    /// Bumped after every token handled.
-    heard: watch::Receiver<u64>,
+    /// Told after every token handled (what was handled is the gate's).
+    heard: watch::Receiver<()>,
     _alive: Subscriber<()>,
 }
 
@@ -28,14 +28,14 @@ impl Party {
     pub async fn join(session: &zenoh::Session, keys: &Keys) -> Result<Party, String> {
         let gate = Gate::new(Trust::new(keys.clone()).map_err(|e| e.to_string())?);
         let g = gate.clone();
-        let (tell, heard) = watch::channel(0u64);
+        let (tell, heard) = watch::channel(());
         let alive = session
             .liveliness()
             .declare_subscriber(keys.all_alive())
             .history(true)
             .callback(move |s: Sample| {
                 g.on_token(&s);
-                tell.send_modify(|n| *n += 1);
+                tell.send_replace(());
             })
             .await
             .map_err(|e| format!("subscribing to liveliness: {e}"))?;

@@ -169,3 +169,169 @@ fn tokens_without_a_key_or_with_a_bad_one_are_refused_viz_passes() {
     assert_eq!(world.on_token("baton/other/alive/agent/1", true), None);
     assert_eq!(world.counters().tokens_refused, 1);
 }
+
+#[test]
+fn refusals_say_what_they_are() {
+    let said: Vec<String> = [
+        Refusal::Unsigned,
+        Refusal::NotOwner,
+        Refusal::NotForUs,
+        Refusal::BadTag,
+    ]
+    .iter()
+    .map(Refusal::to_string)
+    .collect();
+    assert_eq!(
+        said,
+        [
+            "no trust attachment",
+            "sent by a session that does not own the key",
+            "no tag for this session",
+            "a tag that does not verify",
+        ]
+    );
+}
+
+#[test]
+fn counters_add_up_by_kind_and_merge_field_by_field() {
+    let a = TrustCounters {
+        unsigned: 1,
+        not_owner: 2,
+        not_for_us: 4,
+        bad_tag: 8,
+        tokens_refused: 16,
+        inbox_full: 32,
+    };
+    assert_eq!(a.messages_refused(), 15);
+    let mut total = TrustCounters {
+        unsigned: 100,
+        not_owner: 200,
+        not_for_us: 300,
+        bad_tag: 400,
+        tokens_refused: 500,
+        inbox_full: 600,
+    };
+    total.merge(&a);
+    total.merge(&a);
+    assert_eq!(
+        total,
+        TrustCounters {
+            unsigned: 102,
+            not_owner: 204,
+            not_for_us: 308,
+            bad_tag: 416,
+            tokens_refused: 532,
+            inbox_full: 664,
+        }
+    );
+    assert_eq!(
+        a.summary(),
+        "15 messages (1 unsigned, 2 from another session's key, 4 not tagged for this one, \
+         8 bad tags), 16 tokens; 32 dropped at a full inbox"
+    );
+}
+
+#[test]
+fn a_trust_shows_its_bindings_and_counters_but_no_key() {
+    let mut t = trust();
+    let token = t.token(Role::World, 0);
+    t.on_token(&token, true);
+    let shown = format!("{t:?}");
+    assert!(
+        shown.starts_with("Trust { owners: 1, counters: TrustCounters {"),
+        "{shown}"
+    );
+    let public: String = t.public_key().iter().map(|b| format!("{b:02x}")).collect();
+    assert!(!shown.contains(&public[..16]), "{shown}");
+}
+
+/// The first refused token is a warning, the next ones debug lines (a
+/// flood of rogue tokens must not flood the log); each is counted.
+#[test]
+fn the_first_refused_token_warns_and_the_rest_are_debug() {
+    let mut world = trust();
+    let (host, rogue) = (trust(), trust());
+    let text = logged(|| {
+        world.on_token(&host.token(Role::Agent, 3), true);
+        for _ in 0..3 {
+            world.on_token(&rogue.token(Role::Agent, 3), true);
+        }
+    });
+    let refused: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("refused token"))
+        .collect();
+    assert_eq!(refused.len(), 3, "{text}");
+    assert!(refused[0].contains("WARN"), "{text}");
+    assert!(refused[1..].iter().all(|l| l.contains("DEBUG")), "{text}");
+    assert_eq!(world.counters().tokens_refused, 3);
+}
+
+/// Events may come from any bound part (agents and the world all put
+/// them), never from a session that binds none.
+#[test]
+fn events_are_taken_from_any_bound_part_only() {
+    let k = keys();
+    let (mut world, mut host, rogue) = (trust(), trust(), trust());
+    let tokens = [world.token(Role::World, 0), host.token(Role::Agent, 3)];
+    meet(&mut [&mut world, &mut host], &tokens);
+    let payload = b"event".to_vec();
+    let from_host = host.attachment(&k.events(), &payload);
+    assert_eq!(world.check(&k.events(), &payload, Some(&from_host)), Ok(()));
+    let from_rogue = rogue.attachment(&k.events(), &payload);
+    assert_eq!(
+        world.check(&k.events(), &payload, Some(&from_rogue)),
+        Err(Refusal::NotOwner)
+    );
+}
+
+/// The first refused message is a warning, the next ones debug lines.
+#[test]
+fn the_first_refused_message_warns_and_the_rest_are_debug() {
+    let k = keys();
+    let mut world = trust();
+    let rogue = trust();
+    let t = world.token(Role::World, 0);
+    world.on_token(&t, true);
+    let payload = b"x".to_vec();
+    let forged = rogue.attachment(&k.agent_cmd(AgentId(3)), &payload);
+    let text = logged(|| {
+        for _ in 0..3 {
+            let _ = world.check(&k.agent_cmd(AgentId(3)), &payload, Some(&forged));
+        }
+    });
+    let refused: Vec<&str> = text
+        .lines()
+        .filter(|l| l.contains("refused a message"))
+        .collect();
+    assert_eq!(refused.len(), 3, "{text}");
+    assert!(refused[0].contains("WARN"), "{text}");
+    assert!(refused[1..].iter().all(|l| l.contains("DEBUG")), "{text}");
+}
+
+/// What `f` logs at debug and above on this thread, as text.
+fn logged(f: impl FnOnce()) -> String {
+    use std::sync::{Arc, Mutex};
+    #[derive(Clone, Default)]
+    struct Lines(Arc<Mutex<Vec<u8>>>);
+    impl std::io::Write for Lines {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            self.0.lock().unwrap().extend_from_slice(b);
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let lines = Lines::default();
+    let out = lines.clone();
+    let subscriber = tracing_subscriber::fmt()
+        .with_max_level(tracing::Level::DEBUG)
+        .with_ansi(false)
+        .without_time()
+        .with_writer(move || out.clone())
+        .finish();
+    tracing::subscriber::with_default(subscriber, f);
+    let bytes = lines.0.lock().unwrap().clone();
+    String::from_utf8(bytes).unwrap()
+}

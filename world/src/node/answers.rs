@@ -70,14 +70,19 @@ pub enum Notice {
 }
 
 impl Notice {
-    /// The warning's text.
-    pub fn text(&self, tick: u64) -> String {
+    /// The warning's text, for a world that steps in real time or in
+    /// lockstep (which says what becomes of the silent agent's robot).
+    pub fn text(&self, tick: u64, realtime: bool) -> String {
         match *self {
             Notice::Silent(id, d) => format!(
-                "no command from agent {} for {:.1} s (tick {tick}): its robot is held still \
-                 once its last command is too old",
+                "no command from agent {} for {:.1} s (tick {tick}): {}",
                 id.0,
-                d.as_secs_f64()
+                d.as_secs_f64(),
+                if realtime {
+                    "its robot is held still once its last command is too old"
+                } else {
+                    "the world waits for it up to its deadline, then steps without it"
+                }
             ),
             Notice::Resumed(id, d) => format!(
                 "agent {} answers again after {:.1} s without a command (tick {tick})",

@@ -117,6 +117,11 @@ impl Outbox {
         }
     }
 
+    /// Whether the world steps on the wall clock.
+    pub fn realtime(&self) -> bool {
+        self.realtime
+    }
+
     /// Puts a tick (marked real-time if the world is), tagged by `gate`
     /// (see `net::trust`).
     pub async fn tick(&mut self, mut tick: WorldTick, gate: &Gate) {

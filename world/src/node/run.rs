@@ -261,7 +261,8 @@ impl Runner {
     fn say(&self, notices: impl IntoIterator<Item = Notice>) {
         for n in notices {
             let (Notice::Silent(id, _) | Notice::Resumed(id, _)) = n;
-            tracing::warn!(target: "baton::world", agent = id.0, "{}", n.text(self.world.tick()));
+            let text = n.text(self.world.tick(), self.outbox.realtime());
+            tracing::warn!(target: "baton::world", agent = id.0, "{text}");
         }
     }
 
