@@ -3,6 +3,9 @@
 #
 #   tests/mutation/run.sh            # every group (hours on 2 cores)
 #   tests/mutation/run.sh agent      # one group: agent, books or trust
+#   MUTANTS_ARGS=--iterate tests/mutation/run.sh trust
+#                                    # again, only the mutants not caught
+#                                    # last time (after adding tests)
 #
 # Each group runs cargo-mutants (`cargo install cargo-mutants`) in place
 # over its files, with the tests of its own package that exercise them,
@@ -42,8 +45,9 @@ group() {
   echo "== $name: $package, $(( ${#files[@]} / 2 )) file globs"
   # Exit code 2 means "some mutants were missed", 3 "some timed out": the
   # lists say which. Anything else is a failure of the run itself.
+  # shellcheck disable=SC2086 # MUTANTS_ARGS is a list of flags.
   cargo mutants --in-place --no-shuffle --profile release -p "$package" \
-    "${files[@]}" --output "$OUT/$name" --timeout-multiplier 3 \
+    "${files[@]}" --output "$OUT/$name" --timeout-multiplier 3 ${MUTANTS_ARGS:-} \
     -- "${tests[@]}" || {
       rc=$?
       [ "$rc" = 2 ] || [ "$rc" = 3 ] || exit "$rc"
