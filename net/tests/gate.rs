@@ -112,10 +112,20 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
         ..Command::default()
     };
     // Five from the owner, three ways, into an inbox of two; one from the
-    // rogue; one unsigned.
+    // rogue; one unsigned. The third from the owner is the first the full
+    // inbox drops, and the warning comes with it.
+    let warnings = || {
+        let text = String::from_utf8(lines.0.lock().unwrap().clone()).unwrap();
+        text.lines().filter(|l| l.contains("inbox full")).count()
+    };
     for _ in 0..3 {
         host.put(&key, &cmd).await.unwrap();
     }
+    let mut checked = Vec::new();
+    for _ in 0..3 {
+        checked.push(tokio::time::timeout(WAIT, seen.recv()).await.unwrap().unwrap());
+    }
+    assert_eq!((gate.counters().inbox_full, warnings()), (1, 1));
     let encoding = net::encoding_of::<Command>();
     (host.put_raw(&key, cmd.encode(), encoding.clone()))
         .await
@@ -133,8 +143,7 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
     net::put_message(&session, &key, &cmd, Delivery::Each)
         .await
         .unwrap();
-    let mut checked = Vec::new();
-    for _ in 0..7 {
+    for _ in 0..4 {
         checked.push(
             tokio::time::timeout(WAIT, seen.recv())
                 .await
@@ -166,10 +175,8 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
         assert_eq!(Command::decode(&bytes), Ok(cmd));
     }
     assert!(inbox.try_recv().is_err());
-    // A full inbox warns once; the later drops are only counted.
-    let text = String::from_utf8(lines.0.lock().unwrap().clone()).unwrap();
-    let warned = text.lines().filter(|l| l.contains("inbox full")).count();
-    assert_eq!(warned, 1, "{text}");
+    // The later drops are only counted.
+    assert_eq!(warnings(), 1);
     drop(own_token);
 }
 

@@ -30,11 +30,30 @@ KINDS = ["caught", "missed", "timeout", "unviable"]
 NAME = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<what>.*)$")
 
 
-def read(group, kind):
-    path = OUT / group / "mutants.out" / f"{kind}.txt"
+def read(group, kind, run="mutants.out"):
+    path = OUT / group / run / f"{kind}.txt"
     if not path.exists():
         return None
     return [l for l in path.read_text().splitlines() if l.strip()]
+
+
+def verdicts(group):
+    """Each mutant of the group's current list and its verdict: from the
+    last run, or, for one it did not test again (`--iterate` skips those
+    caught or unviable before), from the run before (`mutants.out.old`).
+    `None` when the group never ran."""
+    if read(group, "caught") is None:
+        return None
+    listed = read(group, "list", run=".") or []
+    last = {n: k for k in KINDS for n in read(group, k) or []}
+    older = {n: k for k in KINDS for n in read(group, k, run="mutants.out.old") or []}
+    out = {}
+    for name in listed or last:
+        kind = last.get(name) or older.get(name)
+        if kind is None:
+            raise SystemExit(f"{group}: {name} was never tested: run the group again")
+        out[name] = kind
+    return out
 
 
 def key(name):
@@ -49,20 +68,19 @@ def main():
     reasons = reasons.get("missed", {})
     rows, missed, unexplained, ran = [], [], [], []
     for group in GROUPS:
-        lists = {k: read(group, k) for k in KINDS}
-        if lists["caught"] is None:
+        found = verdicts(group)
+        if found is None:
             continue
         ran.append(group)
         per_file = collections.defaultdict(collections.Counter)
-        for kind in KINDS:
-            for name in lists[kind] or []:
-                m = NAME.match(name)
-                per_file[m["file"] if m else "?"][kind] += 1
+        for name, kind in found.items():
+            m = NAME.match(name)
+            per_file[m["file"] if m else "?"][kind] += 1
         for file, c in sorted(per_file.items()):
             total = sum(c.values())
             rows.append(f"| {group} | `{file}` | {total} | {c['caught']} | "
                         f"{c['missed']} | {c['timeout']} | {c['unviable']} |")
-        for name in (lists["missed"] or []) + (lists["timeout"] or []):
+        for name in [n for n, k in found.items() if k in ("missed", "timeout")]:
             k = key(name)
             why = reasons.get(k)
             missed.append((name, why))

@@ -42,6 +42,9 @@ group() {
   shift
   tests=("$@")
   mkdir -p "$OUT/$name"
+  # The group's mutants as the source stands: with --iterate, the report
+  # takes an earlier run's verdict for those not tested again.
+  cargo mutants --list -p "$package" "${files[@]}" > "$OUT/$name/list.txt"
   echo "== $name: $package, $(( ${#files[@]} / 2 )) file globs"
   # Exit code 2 means "some mutants were missed", 3 "some timed out": the
   # lists say which. Anything else is a failure of the run itself.

@@ -283,6 +283,12 @@ fn events_are_taken_from_any_bound_part_only() {
         world.check(&k.events(), &payload, Some(&from_rogue)),
         Err(Refusal::NotOwner)
     );
+    // A listener that binds the host alone takes the host's event too.
+    let mut listener = trust();
+    host.on_token(&listener.token(Role::Agent, 7), true);
+    listener.on_token(&host.token(Role::Agent, 3), true);
+    let tagged = host.attachment(&k.events(), &payload);
+    assert_eq!(listener.check(&k.events(), &payload, Some(&tagged)), Ok(()));
 }
 
 /// The first refused message is a warning, the next ones debug lines.
