@@ -123,7 +123,12 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
     }
     let mut checked = Vec::new();
     for _ in 0..3 {
-        checked.push(tokio::time::timeout(WAIT, seen.recv()).await.unwrap().unwrap());
+        checked.push(
+            tokio::time::timeout(WAIT, seen.recv())
+                .await
+                .unwrap()
+                .unwrap(),
+        );
     }
     assert_eq!((gate.counters().inbox_full, warnings()), (1, 1));
     let encoding = net::encoding_of::<Command>();

@@ -115,16 +115,11 @@ fn team_reaches_a_centroidal_configuration_on_an_l_shape() {
     let team = ids(5);
     let b = Coverage::new(Graph::line(&team), l_shape());
     let mut x = bunched(5, Vec2::new(0.5, 0.5), 3);
-    let (t, costs) = drive(&b, &team, &mut x, 300.0);
+    let (_, costs) = drive(&b, &team, &mut x, 300.0);
     assert_centroidal(&b, &x);
     assert!(
         costs.windows(2).all(|w| w[1] <= w[0] * (1.0 + 1e-9)),
         "{costs:?}"
-    );
-    eprintln!(
-        "L-shape: centroidal after {t:.1} s, H {:.3} → {:.3}",
-        costs[0],
-        costs.last().unwrap()
     );
 }
 
@@ -143,14 +138,9 @@ fn team_covers_rooms_with_a_density() {
     b.max_speed = 0.5;
     b.quadrature = Quadrature::new(0.2);
     let mut x = bunched(6, Vec2::new(1.0, 1.0), 8);
-    let (t, costs) = drive(&b, &team, &mut x, 400.0);
+    let (_, costs) = drive(&b, &team, &mut x, 400.0);
     assert_centroidal(&b, &x);
     assert!(costs.last().unwrap() < &(0.5 * costs[0]));
-    eprintln!(
-        "rooms + density: centroidal after {t:.1} s, H {:.3} → {:.3}",
-        costs[0],
-        costs.last().unwrap()
-    );
 }
 
 #[test]

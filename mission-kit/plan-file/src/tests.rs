@@ -99,7 +99,6 @@ fn unknown_behaviors_list_the_known_ones() {
         msg.contains("unknown variant `dance`") && msg.contains("rendezvous"),
         "{msg}"
     );
-    eprintln!("{msg}");
 }
 
 #[test]
@@ -156,7 +155,6 @@ fn missing_required_fields_are_named() {
         line > line_of(&text, "name = \"formation-with-leader\""),
         "{msg}"
     );
-    eprintln!("{msg}");
 }
 
 #[test]

@@ -277,7 +277,6 @@ mod tests {
             (Quadrature::new(h).convex(&sq, &g, Vec2::zeros()).mass - reference).abs() / reference
         };
         let (e1, e2, e3) = (err(0.5), err(0.25), err(0.125));
-        eprintln!("relative mass error at h = 0.5, 0.25, 0.125 m: {e1:e} {e2:e} {e3:e}");
         assert!(e1 < 1e-6, "{e1}");
         assert!(e3 < 1e-10, "{e3}");
         // Halving h cuts the error by about 2⁶ = 64.

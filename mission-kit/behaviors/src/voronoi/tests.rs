@@ -230,7 +230,6 @@ fn partitions_tile_every_domain_for_many_seeds() {
             }
         }
     }
-    eprintln!("worst |Σ area − area(Q)| over all domains and seeds: {worst:e} m²");
 }
 
 #[test]

@@ -96,12 +96,6 @@ fn lloyd_descends_and_converges_uniform_density() {
                 "{name}/{seed}: ‖C − x‖ = {:e}",
                 r.residual
             );
-            eprintln!(
-                "uniform {name}/{seed}: H {h0:.4} → {hn:.4} ({:.1}% less), worst rise {:e} H₀, residual {:e}",
-                100.0 * (1.0 - hn / h0),
-                r.worst_rise,
-                r.residual
-            );
         }
     }
 }
@@ -117,13 +111,6 @@ fn lloyd_descends_and_converges_cubic_density() {
             r.worst_rise
         );
         assert!(r.residual < 1e-3, "{name}: ‖C − x‖ = {:e}", r.residual);
-        eprintln!(
-            "cubic {name}: H {:.4} → {:.4}, worst rise {:e} H₀, residual {:e}",
-            r.costs[0],
-            r.costs.last().unwrap(),
-            r.worst_rise,
-            r.residual
-        );
     }
 }
 
@@ -146,13 +133,6 @@ fn lloyd_gathers_robots_where_a_gaussian_density_peaks() {
     // quadrature's own relative error (module docs) per step.
     assert!(r.worst_rise <= 1e-10, "cost rose by {:e} H₀", r.worst_rise);
     assert!(r.residual < 2e-3, "‖C − x‖ = {:e}", r.residual);
-    eprintln!(
-        "gaussian building: H {:.4} → {:.4}, worst rise {:e} H₀, residual {:e}",
-        r.costs[0],
-        r.costs.last().unwrap(),
-        r.worst_rise,
-        r.residual
-    );
     // More robots near the peak than a uniform density would put there.
     let near = |xs: &[Vec2]| xs.iter().filter(|p| (*p - peak).norm() < 3.0).count();
     let u = run_lloyd(&d, x0, &Uniform, &q, 250).last;
