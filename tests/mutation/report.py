@@ -40,18 +40,22 @@ def read(group, kind, run="mutants.out"):
 def verdicts(group):
     """Each mutant of the group's current list and its verdict: from the
     last run, or, for one it did not test again (`--iterate` skips those
-    caught or unviable before), from the run before (`mutants.out.old`).
-    `None` when the group never ran."""
+    caught or unviable before and lists them in previously_caught.txt),
+    from the run before (`mutants.out.old`), else caught. Exits naming a
+    listed mutant no run tested (a run stopped part way). `None` when the
+    group never ran."""
     if read(group, "caught") is None:
         return None
     listed = read(group, "list", run=".") or []
     last = {n: k for k in KINDS for n in read(group, k) or []}
     older = {n: k for k in KINDS for n in read(group, k, run="mutants.out.old") or []}
+    earlier = set(read(group, "previously_caught") or [])
     out = {}
     for name in listed or last:
-        kind = last.get(name) or older.get(name)
+        kind = last.get(name) or (name in earlier and older.get(name, "caught")) or None
         if kind is None:
-            raise SystemExit(f"{group}: {name} was never tested: run the group again")
+            raise SystemExit(f"{group}: {name} was never tested: run the group again "
+                             f"(MUTANTS_ARGS=--iterate tests/mutation/run.sh {group})")
         out[name] = kind
     return out
 
@@ -100,6 +104,9 @@ def main():
         "|---|---|---|---|---|---|---|",
         *rows,
         "",
+        *([f"Not measured yet: {', '.join(g for g in GROUPS if g not in ran)} "
+           "(each group is hours on two cores; run it with `tests/mutation/run.sh <group>`).", ""]
+          if len(ran) < len(GROUPS) else []),
         "A timeout counts as caught when the mutant made the tests run forever "
         "(a loop that no longer ends); it is listed below with the missed ones "
         "so that each has its reason.",

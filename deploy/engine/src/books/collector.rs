@@ -433,4 +433,87 @@ mod tests {
         assert_eq!((r.ticks, r.finished), (3, false));
         assert_eq!(r.world, Some(WorldContacts::default()));
     }
+
+    /// Feeds ticks `0..=last` with every agent heard in `phase`.
+    fn feed(c: &mut Collector, s: &Scenario, reports: Vec<TickReport>, phase: Phase) {
+        for r in reports {
+            if r.tick > 0 {
+                for (id, _) in &s.start {
+                    c.state(&state(id.0, r.tick - 1, phase));
+                    c.telemetry(&telemetry(id.0, r.tick - 1));
+                }
+            }
+            c.tick(r);
+        }
+        c.advance();
+    }
+
+    #[test]
+    fn a_contact_is_counted_once_when_it_starts_and_every_tick_it_lasts() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s);
+        let robots = Contact::robots(AgentId(2), AgentId(1));
+        let wall = Contact::Obstacle(AgentId(3), world::Obstacle::ArenaBoundary);
+        // Touching at ticks: robots 1, 2, 4 (two contacts: it ended at 3),
+        // the wall 2 and 3 (one contact); 2 clipped commands at tick 1, 3 at 4.
+        let touching: [&[Contact]; 6] = [&[], &[robots], &[robots, wall], &[wall], &[robots], &[]];
+        let clipped = [0, 2, 0, 0, 3, 0];
+        let reports = (0..6)
+            .map(|t| {
+                let mut r = report(&s, t as u64);
+                r.contacts = touching[t].to_vec();
+                r.commands.clipped = clipped[t];
+                r
+            })
+            .collect();
+        feed(&mut c, &s, reports, Phase::new(0, Mode::Assemble));
+        assert_eq!(c.ticks(), 5);
+        let r = c.finish(0.1, 0.0, &BTreeMap::new(), "test");
+        let expected = WorldContacts {
+            robot_robot: 2,
+            robot_wall: 1,
+            robot_robot_ticks: 3,
+            robot_wall_ticks: 2,
+            clipped_commands: 5,
+        };
+        assert_eq!(r.world, Some(expected));
+    }
+
+    #[test]
+    fn phases_are_the_start_then_the_last_counted() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s);
+        let start: Vec<_> = s.start.iter().map(|(id, _)| (*id, Phase::START)).collect();
+        assert_eq!(c.phases(), start);
+        let exec = Phase::new(0, Mode::Execute);
+        feed(&mut c, &s, (0..3).map(|t| report(&s, t)).collect(), exec);
+        assert_eq!(c.ticks(), 2);
+        let now: Vec<_> = s.start.iter().map(|(id, _)| (*id, exec)).collect();
+        assert_eq!(c.phases(), now);
+    }
+
+    /// Whether tick 0 is counted with agent 5 lost and back, and 1–4 heard.
+    fn counts_after_lost_and_back(on_lost: mission_kit::OnAgentLost) -> u64 {
+        let mut s = crate::scenario::build("robotarium-5", 0).unwrap();
+        s.config.on_agent_lost = on_lost;
+        let mut c = Collector::new(&s);
+        c.lost(AgentId(5));
+        c.alive(AgentId(5));
+        let phase = Phase::new(0, Mode::Assemble);
+        for id in 1..=4 {
+            c.state(&state(id, 0, phase));
+            c.telemetry(&telemetry(id, 0));
+        }
+        c.tick(report(&s, 0));
+        c.tick(report(&s, 1));
+        c.advance();
+        c.ticks()
+    }
+
+    #[test]
+    fn an_agent_back_is_waited_for_again_unless_the_plan_dropped_it() {
+        use mission_kit::OnAgentLost;
+        assert_eq!(counts_after_lost_and_back(OnAgentLost::Continue), 0);
+        assert_eq!(counts_after_lost_and_back(OnAgentLost::Drop), 1);
+    }
 }
