@@ -41,23 +41,23 @@ def verdicts(group):
     """Each mutant of the group's current list and its verdict: from the
     last run, or, for one it did not test again (`--iterate` skips those
     caught or unviable before and lists them in previously_caught.txt),
-    from the run before (`mutants.out.old`), else caught. Exits naming a
-    listed mutant no run tested (a run stopped part way). `None` when the
-    group never ran."""
+    from the run before (`mutants.out.old`), else caught; and how many
+    listed mutants no run tested yet (a run stopped part way, to be
+    resumed with --iterate). `None` when the group never ran."""
     if read(group, "caught") is None:
         return None
     listed = read(group, "list", run=".") or []
     last = {n: k for k in KINDS for n in read(group, k) or []}
     older = {n: k for k in KINDS for n in read(group, k, run="mutants.out.old") or []}
     earlier = set(read(group, "previously_caught") or [])
-    out = {}
-    for name in listed or last:
+    out, untested = {}, 0
+    for name in listed or [*last, *(earlier - last.keys())]:
         kind = last.get(name) or (name in earlier and older.get(name, "caught")) or None
         if kind is None:
-            raise SystemExit(f"{group}: {name} was never tested: run the group again "
-                             f"(MUTANTS_ARGS=--iterate tests/mutation/run.sh {group})")
-        out[name] = kind
-    return out
+            untested += 1
+        else:
+            out[name] = kind
+    return out, untested
 
 
 def key(name):
@@ -71,9 +71,16 @@ def main():
     reasons = tomllib.loads(REASONS.read_text()) if REASONS.exists() else {}
     reasons = reasons.get("missed", {})
     rows, missed, unexplained, ran = [], [], [], []
+    partial = {}  # group: what part of it ran
     for group in GROUPS:
         found = verdicts(group)
         if found is None:
+            continue
+        found, untested = found
+        if untested:
+            partial[group] = (f"{group} ({len(found)} of {len(found) + untested} mutants "
+                              f"tested; `MUTANTS_ARGS=--iterate tests/mutation/run.sh {group}` "
+                              "goes on)")
             continue
         ran.append(group)
         per_file = collections.defaultdict(collections.Counter)
@@ -90,6 +97,7 @@ def main():
             missed.append((name, why))
             if why is None:
                 unexplained.append(k)
+    unmeasured = [g for g in GROUPS if g not in ran and g not in partial]
     version = subprocess.run(["cargo", "mutants", "--version"], capture_output=True,
                              text=True).stdout.strip() or "cargo-mutants"
     lines = [
@@ -104,9 +112,10 @@ def main():
         "|---|---|---|---|---|---|---|",
         *rows,
         "",
-        *([f"Not measured yet: {', '.join(g for g in GROUPS if g not in ran)} "
-           "(each group is hours on two cores; run it with `tests/mutation/run.sh <group>`).", ""]
-          if len(ran) < len(GROUPS) else []),
+        *([f"Not measured yet: {', '.join(unmeasured)} (each group is hours on two "
+           "cores; run it with `tests/mutation/run.sh <group>`).", ""] if unmeasured else []),
+        *([f"Partly measured, not in the table: {'; '.join(partial.values())}.", ""]
+          if partial else []),
         "A timeout counts as caught when the mutant made the tests run forever "
         "(a loop that no longer ends); it is listed below with the missed ones "
         "so that each has its reason.",

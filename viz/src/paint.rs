@@ -44,6 +44,15 @@ struct Clock {
 }
 
 impl Clock {
+    /// Whether an event of `agent` at `time` can be given its tick yet:
+    /// its agent's state of that time, or a world tick at or after it,
+    /// has arrived. Events travel on a priority of their own (docs/design.md
+    /// §5), so one can overtake the state and the world tick of its step.
+    fn dates(&self, agent: AgentId, time: f64) -> bool {
+        self.states.get(&agent).is_some_and(|&(t, _)| t == time)
+            || self.world.back().is_some_and(|&(t, _)| t >= time)
+    }
+
     fn tick_of(&self, agent: AgentId, time: f64) -> Option<u64> {
         if let Some(&(t, seq)) = self.states.get(&agent)
             && t == time
@@ -71,6 +80,9 @@ pub struct Painter {
     cells_drawn: bool,
     graph_edges: Option<BTreeSet<(AgentId, AgentId)>>,
     clock: Clock,
+    /// Events that arrived before their tick could be told
+    /// ([`Clock::dates`]), in arrival order.
+    undated: VecDeque<Event>,
     pub counters: PaintCounters,
 }
 
@@ -106,6 +118,7 @@ impl Painter {
             cells_drawn: false,
             graph_edges: None,
             clock: Clock::default(),
+            undated: VecDeque::new(),
             counters: PaintCounters::default(),
             scene,
         };
@@ -184,6 +197,7 @@ impl Painter {
     /// an event it publishes at that time gets that tick.
     pub fn note_state(&mut self, agent: AgentId, time: f64, seq: u64) {
         self.clock.states.insert(agent, (time, seq));
+        self.log_dated();
     }
 
     /// Notes the world's tick `tick` at `time`.
@@ -192,6 +206,30 @@ impl Painter {
         w.push_back((time, tick));
         if w.len() > 1024 {
             w.pop_front();
+        }
+        self.log_dated();
+    }
+
+    /// Logs the waiting events whose tick can now be told.
+    fn log_dated(&mut self) {
+        if self.undated.is_empty() {
+            return;
+        }
+        let waiting = std::mem::take(&mut self.undated);
+        for e in waiting {
+            if self.clock.dates(e.agent, e.time) {
+                self.log_event(&e);
+            } else {
+                self.undated.push_back(e);
+            }
+        }
+    }
+
+    /// Logs the events still waiting for their tick (at the end of a
+    /// run), each at the newest tick at or before its time.
+    pub fn flush_events(&mut self) {
+        for e in std::mem::take(&mut self.undated) {
+            self.log_event(&e);
         }
     }
 
@@ -374,10 +412,19 @@ impl Painter {
         out
     }
 
-    /// Logs one event as a line of the text log: transitions under
-    /// `events/transitions`, detections under `events/detections`, the
-    /// rest under `events/notes`.
+    /// Logs one event as a line of the text log at its tick: transitions
+    /// under `events/transitions`, detections under `events/detections`,
+    /// the rest under `events/notes`. An event that overtook its tick's
+    /// state and world tick waits for one of them.
     pub fn event(&mut self, e: &Event) {
+        if self.clock.dates(e.agent, e.time) {
+            self.log_event(e);
+        } else {
+            self.undated.push_back(e.clone());
+        }
+    }
+
+    fn log_event(&mut self, e: &Event) {
         let tick = self.clock.tick_of(e.agent, e.time);
         self.set_time(tick, e.time);
         let who = if e.agent.0 == u32::MAX {
@@ -462,6 +509,45 @@ mod tests {
         assert_eq!(c.tick_of(AgentId(3), 0.25), Some(2));
         assert_eq!(c.tick_of(AgentId(9), 0.15), Some(1));
         assert_eq!(c.tick_of(AgentId(9), -1.0), None);
+    }
+
+    #[test]
+    fn an_event_waits_for_its_tick_to_arrive() {
+        let mut c = Clock::default();
+        c.world.extend([(0.0, 0), (0.1, 1)]);
+        // Agent 3's event of tick 2 came before tick 2 and its state.
+        assert!(!c.dates(AgentId(3), 0.2));
+        c.states.insert(AgentId(3), (0.2, 2));
+        assert!(c.dates(AgentId(3), 0.2));
+        assert_eq!(c.tick_of(AgentId(3), 0.2), Some(2));
+        // Another agent's, and the world's, wait for the world's tick.
+        assert!(!c.dates(AgentId(4), 0.2));
+        c.world.push_back((0.2, 2));
+        assert!(c.dates(AgentId(4), 0.2) && c.dates(AgentId(u32::MAX), 0.15));
+        assert_eq!(c.tick_of(AgentId(4), 0.2), Some(2));
+    }
+
+    #[test]
+    fn the_painter_logs_an_early_event_once_its_tick_arrives() {
+        let (rec, _storage) = rerun::RecordingStreamBuilder::new("t").memory().unwrap();
+        let mut p = Painter::new(rec, Scene::bare("t", &[AgentId(1)], 0.5));
+        p.note_world(0.0, 0);
+        let note = |time| Event {
+            time,
+            agent: AgentId(1),
+            kind: EventKind::Note { text: "n".into() },
+            ..Event::default()
+        };
+        p.event(&note(0.1));
+        assert_eq!(p.counters.notes, 0, "logged before its tick was known");
+        p.note_state(AgentId(1), 0.1, 1);
+        assert_eq!(p.counters.notes, 1);
+        // One whose tick never comes is logged at the end.
+        p.event(&note(0.3));
+        p.note_world(0.1, 1);
+        assert_eq!(p.counters.notes, 1);
+        p.flush_events();
+        assert_eq!(p.counters.notes, 2);
     }
 
     #[test]

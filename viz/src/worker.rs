@@ -231,6 +231,7 @@ fn work(
         paint(assembler.ready(), &mut painter, &mut arrived);
     }
     paint(assembler.drain(), &mut painter, &mut arrived);
+    painter.flush_events();
     report.ticks.missing = tick_gaps.missing();
     report.states.missing = state_gaps.missing();
     report.telemetry.missing = telemetry_gaps.missing();
