@@ -3,16 +3,17 @@
 
     python3 tests/mutation/report.py
 
-Reads cargo-mutants' lists in tests/mutation/out/<group>/mutants.out/
-(written by tests/mutation/run.sh) and tests/mutation/missed.toml (why
-each missed mutant is equivalent, or which test catches it now), and
-replaces everything below the results marker of docs/testing.md with a
+Reads each group's mutants (tests/mutation/out/<group>/list.txt) and
+their verdicts (history.tsv), both written by tests/mutation/run.sh,
+and tests/mutation/missed.toml (why each missed mutant is equivalent,
+or which test catches it now), and replaces everything below the results marker of docs/testing.md with a
 table per group and file and the list of missed mutants with their
 reasons. Exits 1, naming them, when a missed mutant has no reason.
 """
 
 import collections
 import datetime
+import json
 import pathlib
 import platform
 import re
@@ -38,26 +39,40 @@ def read(group, kind, run="mutants.out"):
 
 
 def verdicts(group):
-    """Each mutant of the group's current list and its verdict: from the
-    last run, or, for one it did not test again (`--iterate` skips those
-    caught or unviable before and lists them in previously_caught.txt),
-    from the run before (`mutants.out.old`), else caught; and how many
-    listed mutants no run tested yet (a run stopped part way, to be
-    resumed with --iterate). `None` when the group never ran."""
-    if read(group, "caught") is None:
+    """Each mutant of the group's current list (list.txt) and its newest
+    verdict in the group's history.tsv (run.sh appends every run's, so a
+    mutant that --iterate skipped keeps its own); and how many listed
+    mutants no run tested yet (a run stopped part way, to be resumed with
+    --iterate). `None` when the group never ran."""
+    history = OUT / group / "history.tsv"
+    if not history.exists():
         return None
-    listed = read(group, "list", run=".") or []
-    last = {n: k for k in KINDS for n in read(group, k) or []}
-    older = {n: k for k in KINDS for n in read(group, k, run="mutants.out.old") or []}
-    earlier = set(read(group, "previously_caught") or [])
-    out, untested = {}, 0
-    for name in listed or [*last, *(earlier - last.keys())]:
-        kind = last.get(name) or (name in earlier and older.get(name, "caught")) or None
-        if kind is None:
-            untested += 1
-        else:
-            out[name] = kind
-    return out, untested
+    newest = {}
+    for line in history.read_text().splitlines():
+        kind, _, name = line.partition("\t")
+        if kind in KINDS and name:
+            newest[name] = kind
+    listed = read(group, "list", run=".") or list(newest)
+    found = {n: newest[n] for n in listed if n in newest}
+    return found, len(listed) - len(found)
+
+
+def broken_builds(group):
+    """Mutants the last run called unviable because the link failed, not
+    the compiler: rustc's incremental release build can be left broken
+    (undefined symbols) by a run that was killed, and every mutant after
+    would count as unviable. Such a verdict says nothing of the tests."""
+    path = OUT / group / "mutants.out" / "outcomes.json"
+    if not path.exists():
+        return []
+    suspect = []
+    for o in json.loads(path.read_text()).get("outcomes", []):
+        if o.get("summary") != "Unviable" or not o.get("log_path"):
+            continue
+        log = OUT / group / "mutants.out" / o["log_path"]
+        if log.exists() and "undefined symbol" in log.read_text(errors="replace"):
+            suspect.append(o["scenario"]["Mutant"]["name"])
+    return suspect
 
 
 def key(name):
@@ -77,6 +92,11 @@ def main():
         if found is None:
             continue
         found, untested = found
+        if broken := broken_builds(group):
+            raise SystemExit(
+                f"{group}: {len(broken)} mutants unviable by a link error (a broken incremental "
+                f"build, e.g. {broken[0]}): `cargo clean --release` in the mutants target folder "
+                f"and run the group again")
         if untested:
             partial[group] = (f"{group} ({len(found)} of {len(found) + untested} mutants "
                               f"tested; `MUTANTS_ARGS=--iterate tests/mutation/run.sh {group}` "

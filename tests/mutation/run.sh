@@ -10,7 +10,8 @@
 # Each group runs cargo-mutants (`cargo install cargo-mutants`) in place
 # over its files, with the tests of its own package that exercise them,
 # and leaves cargo-mutants' lists (caught.txt, missed.txt, timeout.txt,
-# unviable.txt) in tests/mutation/out/<group>/. Then
+# unviable.txt) in tests/mutation/out/<group>/mutants.out/, each run's
+# verdicts appended to tests/mutation/out/<group>/history.tsv. Then
 # `python3 tests/mutation/report.py` writes docs/testing.md's table from
 # those lists and tests/mutation/missed.toml, which says for every missed
 # mutant why it is equivalent or which test now catches it.
@@ -45,6 +46,10 @@ group() {
   # The group's mutants as the source stands: with --iterate, the report
   # takes an earlier run's verdict for those not tested again.
   cargo mutants --list -p "$package" "${files[@]}" > "$OUT/$name/list.txt"
+  # A run that was killed can leave the package's incremental release
+  # build broken (undefined symbols at link time), which would make every
+  # mutant after it "unviable": start the package from clean (a minute).
+  cargo clean --release -p "$package" --quiet
   echo "== $name: $package, $(( ${#files[@]} / 2 )) file globs"
   # Exit code 2 means "some mutants were missed", 3 "some timed out": the
   # lists say which. Anything else is a failure of the run itself.
@@ -53,8 +58,21 @@ group() {
     "${files[@]}" --output "$OUT/$name" --timeout-multiplier 3 ${MUTANTS_ARGS:-} \
     -- "${tests[@]}" || {
       rc=$?
-      [ "$rc" = 2 ] || [ "$rc" = 3 ] || exit "$rc"
+      [ "$rc" = 2 ] || [ "$rc" = 3 ] || { record "$name"; exit "$rc"; }
     }
+  record "$name"
+}
+
+# Appends the run's verdicts to the group's history.tsv (verdict, tab,
+# mutant), newest last: --iterate moves the run before aside and lists
+# the mutants it skips only as "previously caught" (caught or unviable),
+# so the history is what keeps each mutant's own verdict across runs.
+record() {
+  local dir="$OUT/$1/mutants.out" kind
+  for kind in caught missed timeout unviable; do
+    [ -f "$dir/$kind.txt" ] && sed "s/^/$kind\t/" "$dir/$kind.txt" >> "$OUT/$1/history.tsv"
+  done
+  return 0
 }
 
 want="${1:-all}"
