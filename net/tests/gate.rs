@@ -9,33 +9,20 @@
 
 use mission_kit::AgentId;
 use net::{Delivery, Gate, NetConfig, Party, Refusal, Trust, open_session};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 use std::time::Duration;
+use test_support::log_lines::LogLines;
 use tokio::sync::mpsc;
 use wire::{Command, Keys, Role, WireMessage};
 use zenoh::sample::Sample;
 
 const WAIT: Duration = Duration::from_secs(10);
 
-/// What the process logs, for the one test that reads it (the inbox's
-/// warning comes from Zenoh's callback thread, so the subscriber is
-/// global).
-#[derive(Clone, Default)]
-struct Lines(Arc<Mutex<Vec<u8>>>);
-
-impl std::io::Write for Lines {
-    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
-        self.0.lock().unwrap().extend_from_slice(b);
-        Ok(b.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
-    let lines = Lines::default();
+    // What the process logs (the inbox's warning comes from Zenoh's
+    // callback thread, so the subscriber is global).
+    let lines = LogLines::default();
     let out = lines.clone();
     tracing::subscriber::set_global_default(
         tracing_subscriber::fmt()
@@ -115,7 +102,7 @@ async fn the_gate_admits_the_owner_counts_a_full_inbox_and_refuses_the_rest() {
     // rogue; one unsigned. The third from the owner is the first the full
     // inbox drops, and the warning comes with it.
     let warnings = || {
-        let text = String::from_utf8(lines.0.lock().unwrap().clone()).unwrap();
+        let text = lines.text();
         text.lines().filter(|l| l.contains("inbox full")).count()
     };
     for _ in 0..3 {

@@ -16,10 +16,13 @@
 //! - [`relay`]: [`relay::DelayRelay`], a TCP relay adding latency.
 //! - [`repo`]: the checkout under test, found when the test runs (never a
 //!   path compiled into the binary).
+//! - [`log_lines`]: [`log_lines::LogLines`], what a `tracing` subscriber
+//!   logged, for tests that read log lines.
 //! - [`fixtures`]: where the recorded Robotarium fixtures live
 //!   (`tests/fixtures/`, or `$BATON_FIXTURES`).
 
 pub mod fixtures;
+pub mod log_lines;
 pub mod netns;
 pub mod process;
 pub mod python;
