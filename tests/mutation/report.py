@@ -41,9 +41,9 @@ def read(group, kind, run="mutants.out"):
 def verdicts(group):
     """Each mutant of the group's current list (list.txt) and its newest
     verdict in the group's history.tsv (run.sh appends every run's, so a
-    mutant that --iterate skipped keeps its own); and how many listed
-    mutants no run tested yet (a run stopped part way, to be resumed with
-    --iterate). `None` when the group never ran."""
+    mutant a later run skipped keeps its own); and how many listed
+    mutants no run tested yet (a run stopped part way: run.sh goes on).
+    `None` when the group never ran."""
     history = OUT / group / "history.tsv"
     if not history.exists():
         return None
@@ -99,7 +99,7 @@ def main():
                 f"and run the group again")
         if untested:
             partial[group] = (f"{group} ({len(found)} of {len(found) + untested} mutants "
-                              f"tested; `MUTANTS_ARGS=--iterate tests/mutation/run.sh {group}` "
+                              f"tested; `tests/mutation/run.sh {group}` "
                               "goes on)")
             continue
         ran.append(group)

@@ -18,6 +18,9 @@ mod brain;
 mod clarabel_quirks;
 mod consensus;
 mod finite_time;
+// The Zenoh host, behind the crate's default feature `node` (without it,
+// e.g. `tests/mutation/run.sh agent`, the rest builds with no Zenoh).
+#[cfg(feature = "node")]
 mod node;
 mod robotarium_fixtures;
 mod safety_filter;

@@ -74,8 +74,8 @@ pub struct FrameworkDoc {
     pub rho: Spanned<f64>,
     /// Linear α(h) = γ_c·h of the collision and wall rows.
     pub collision_gamma: Spanned<f64>,
-    /// `min-plus` (exact, needs `n` ≥ the graph's diameter; default n =
-    /// team size) or `averaging`.
+    /// `averaging` (the paper's Algorithm 1, the default) or `min-plus`
+    /// (exact, needs `n` ≥ the graph's diameter; n = the team size).
     pub consensus: Spanned<String>,
     /// `fcbf` (the paper's minimally invasive transitions) or
     /// `rendezvous-glue` (rendezvous until the next graph is assembled).
@@ -92,7 +92,7 @@ impl Default for FrameworkDoc {
             gamma: s(0.5),
             rho: s(0.5),
             collision_gamma: s(10.0),
-            consensus: Spanned::new(0..0, "min-plus".to_string()),
+            consensus: Spanned::new(0..0, "averaging".to_string()),
             transition: Spanned::new(0..0, "fcbf".to_string()),
         }
     }

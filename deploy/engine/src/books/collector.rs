@@ -511,6 +511,78 @@ mod tests {
     }
 
     #[test]
+    fn a_kept_series_has_each_robots_speed_over_its_tick() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s).keep_series(true);
+        // Robot 1 moves 0.05 m along x every 0.1 s tick (0.5 m/s); the
+        // others stand still.
+        let reports = (0..5)
+            .map(|t| {
+                let mut r = report(&s, t);
+                let p = r.poses.get_mut(&AgentId(1)).unwrap();
+                p.position.x += 0.05 * t as f64;
+                r
+            })
+            .collect();
+        feed(&mut c, &s, reports, Phase::new(0, Mode::Assemble));
+        assert_eq!(c.ticks(), 4);
+        let series = c.finish(0.1, 0.0, &BTreeMap::new(), "test").series.unwrap();
+        assert_eq!(series.rows.len(), 4);
+        for row in &series.rows {
+            assert!(
+                (row.speed[0] - 0.5).abs() < 1e-9,
+                "tick {}: {:?}",
+                row.tick,
+                row.speed
+            );
+            assert!(row.speed[1..].iter().all(|&v| v == 0.0), "{:?}", row.speed);
+        }
+    }
+
+    #[test]
+    fn a_transition_counts_the_filter_steps_of_every_agent_summed() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s);
+        let (assemble, execute) = (Phase::new(0, Mode::Assemble), Phase::new(0, Mode::Execute));
+        // Everyone assembles stage 0 at ticks 0–2 and executes it from
+        // tick 3. Agent 1's filter relaxes one step a tick, agent 2's
+        // relaxes two and brakes one (the telemetry's running counters).
+        for t in 0..5u64 {
+            for id in 1..=5 {
+                c.state(&state(id, t, if t < 3 { assemble } else { execute }));
+                let mut tm = telemetry(id, t);
+                (tm.relaxed, tm.braked) = match id {
+                    1 => (t + 1, 0),
+                    2 => (2 * (t + 1), t + 1),
+                    _ => (0, 0),
+                };
+                c.telemetry(&tm);
+            }
+            c.tick(report(&s, t));
+        }
+        c.tick(report(&s, 5));
+        c.advance();
+        assert_eq!(c.ticks(), 5);
+        let r = c.finish(0.1, 0.0, &BTreeMap::new(), "test");
+        // Transition 0 ended as tick 3's phases were counted: the team's
+        // totals after tick 2 are 3 + 6 relaxed and 3 braked steps.
+        let t0 = r.transitions.iter().find(|t| t.k == 0).unwrap();
+        assert!(t0.end.is_some());
+        assert_eq!((t0.relaxed_steps, t0.braked_steps), (9, 3));
+        assert!(t0.needed_slack);
+        // Each agent's own counters are its last telemetry's (tick 4).
+        let counters: Vec<_> = r
+            .agents
+            .iter()
+            .map(|a| (a.id, a.relaxed, a.braked))
+            .collect();
+        assert_eq!(
+            counters,
+            [(1, 5, 0), (2, 10, 5), (3, 0, 0), (4, 0, 0), (5, 0, 0)]
+        );
+    }
+
+    #[test]
     fn an_agent_back_is_waited_for_again_unless_the_plan_dropped_it() {
         use mission_kit::OnAgentLost;
         assert_eq!(counts_after_lost_and_back(OnAgentLost::Continue), 0);

@@ -75,7 +75,8 @@ mod tests {
         );
         assert_eq!(f.transition, "fcbf");
         assert_eq!(f.robots, "single-integrator");
-        let sab = crate::scenario::build("securing-a-building", 0).unwrap();
+        let min_plus: crate::PlanSet = "framework.consensus=min-plus".parse().unwrap();
+        let sab = crate::scenario::build_set("securing-a-building", 0, &[min_plus]).unwrap();
         assert_eq!(provenance(&sab).framework.consensus, "min-plus(n = 8)");
     }
 

@@ -14,7 +14,8 @@
 //!
 //! A deliberate change of behavior re-records them, in two steps:
 //! `BATON_BLESS=diff cargo test --release --workspace --test it golden`
-//! prints every value that would change and fails; `BATON_BLESS=overwrite`
+//! prints every value that would change and fails (passes where none
+//! would); `BATON_BLESS=overwrite`
 //! prints them and writes the files. Any other value is refused.
 
 use engine::{RunOptions, Transport, scenario};
@@ -557,6 +558,7 @@ fn check(name: &str) {
             std::fs::write(&path, serde_json::to_string_pretty(&now).unwrap()).unwrap();
             return;
         }
+        Ok("diff") if recorded.is_ok() && out.is_empty() => {}
         Ok("diff") => panic!(
             "{} values would change in {} (BATON_BLESS=overwrite writes them):\n{}",
             out.len(),
