@@ -26,6 +26,7 @@ use crate::constraints::{
 use crate::detour::{Side, around_stopped};
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
 use crate::unicycle::NearIdentity;
+use mission_kit::map::HandOverAsk;
 use mission_kit::{
     AgentId, BehaviorContext, Ellipse, Facts, Graph, Keep, NeighborState, OnAgentLost, Plan,
     PlanError, Polygon, Pose, Segment, Vec2,
@@ -207,6 +208,9 @@ pub struct StepOutput {
     pub switched: Option<Switch>,
     pub finished: bool,
     pub telemetry: StepTelemetry,
+    /// The hand-over to ask the world for with this command
+    /// ([`mission_kit::Behavior::hand_over`]).
+    pub hand_over: Option<HandOverAsk>,
 }
 
 /// One agent of the team: plan, sequencer and safety filter.
@@ -426,6 +430,11 @@ impl AgentBrain {
             None => (running.map(|b| b.nominal_control(&ctx))).unwrap_or_else(Vec2::zeros),
         };
         let cell = running.and_then(|b| b.cell(&ctx));
+        // A hand-over is asked for only while its behavior runs (its graph
+        // assembled), never while the next graph is being assembled.
+        let hand_over = (phase.mode == Mode::Execute && !glue)
+            .then(|| running.and_then(|b| b.hand_over(&ctx)))
+            .flatten();
 
         // 3. Rows.
         let p = &self.barrier;
@@ -529,6 +538,7 @@ impl AgentBrain {
                 nominal,
                 cell,
             },
+            hand_over,
         }
     }
 }

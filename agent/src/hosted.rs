@@ -359,6 +359,7 @@ impl HostedAgent {
                     }
                 }
             },
+            hand_over: out.hand_over,
             ..Command::default()
         };
         Some(Outbox {

@@ -10,6 +10,7 @@ use crate::facts::Facts;
 use crate::geometry::{Polygon, Vec2};
 use crate::graph::Graph;
 use crate::ids::AgentId;
+use crate::map::HandOverAsk;
 use std::collections::BTreeSet;
 use std::fmt;
 use std::sync::Arc;
@@ -172,6 +173,16 @@ pub trait Behavior: Send + Sync + fmt::Debug {
         let _ = ctx;
         None
     }
+
+    /// The hand-over agent `ctx.me` asks the world for this tick: a team
+    /// crossing between a building's door and its inset's on a two-scale
+    /// map ([`crate::map::HandOverAsk`], docs/design.md §6). The agent
+    /// sends it with its command while the behavior runs. `None` by
+    /// default.
+    fn hand_over(&self, ctx: &BehaviorContext<'_>) -> Option<HandOverAsk> {
+        let _ = ctx;
+        None
+    }
 }
 
 /// The answer of [`Behavior::without`].
@@ -246,6 +257,10 @@ impl Behavior for SameLawWithout {
 
     fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
         self.inner.cell(ctx)
+    }
+
+    fn hand_over(&self, ctx: &BehaviorContext<'_>) -> Option<HandOverAsk> {
+        self.inner.hand_over(ctx)
     }
 
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {

@@ -15,6 +15,7 @@
 
 use crate::error::WorldError;
 use crate::obstacle::Opening;
+use mission_kit::map::HandOver;
 use mission_kit::{AgentId, Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -175,6 +176,19 @@ pub struct WorldConfig {
     /// rounding; the default is 1 mm.
     #[serde(default = "default_contact_tolerance")]
     pub contact_tolerance: f64,
+    /// The doors a team may be handed over between, by building index: a
+    /// building's small door and its inset's ([`mission_kit::map::HandOver`],
+    /// carried out by [`crate::hand_over`]).
+    #[serde(default)]
+    pub hand_overs: BTreeMap<u16, HandOver>,
+    /// The least gap (m, surface to surface) a handed-over robot lands
+    /// from any other robot; the default is 5 cm.
+    #[serde(default = "default_hand_over_gap")]
+    pub hand_over_gap: f64,
+}
+
+fn default_hand_over_gap() -> f64 {
+    0.05
 }
 
 fn default_contact_tolerance() -> f64 {
@@ -198,6 +212,8 @@ impl WorldConfig {
             occlusion: true,
             dt: 0.033,
             contact_tolerance: default_contact_tolerance(),
+            hand_overs: BTreeMap::new(),
+            hand_over_gap: default_hand_over_gap(),
         }
     }
 
@@ -277,6 +293,7 @@ impl WorldConfig {
             ("dt", self.dt, false),
             ("radio_range", self.radio_range, true),
             ("contact_tolerance", self.contact_tolerance, true),
+            ("hand_over_gap", self.hand_over_gap, true),
         ] {
             if !(x.is_finite() && (x > 0.0 || (allow_zero && x == 0.0))) {
                 let bound = if allow_zero { ">= 0" } else { "> 0" };

@@ -2,7 +2,8 @@
 //!
 //! Stepping never fails (bad commands are clipped or zeroed and counted, see
 //! [`crate::command`]), so every error here is about the input to
-//! [`crate::World::new`]. Each variant names the agent or config field at
+//! [`crate::World::new`] (and to [`crate::World::relocate`], which moves
+//! robots by the same rules). Each variant names the agent or config field at
 //! fault and the numbers that break the rule, because the person reading it
 //! is fixing a scenario file and needs to know which line.
 
@@ -51,6 +52,19 @@ pub enum WorldError {
         distance: f64,
         radius: f64,
     },
+    /// A robot to move is not one of this world's.
+    #[error("{agent} is not a robot of this world")]
+    UnknownAgent { agent: AgentId },
+    /// A handed-over robot would land too close to another.
+    #[error(
+        "{agent} would land {distance:.4} m from {other}, closer than {least:.4} m (2 × radius + the hand-over gap)"
+    )]
+    LandsTooClose {
+        agent: AgentId,
+        other: AgentId,
+        distance: f64,
+        least: f64,
+    },
     /// Two robots' discs overlap.
     #[error("{agent} and {other} overlap: centres {distance:.4} m apart < 2 × radius {radius} m")]
     RobotsOverlap {
@@ -82,7 +96,9 @@ impl WorldError {
             | WorldError::InsideBuilding { agent, .. }
             | WorldError::OverlapsObstacle { agent, .. }
             | WorldError::RobotsOverlap { agent, .. }
-            | WorldError::UnknownOverride { agent } => Some(*agent),
+            | WorldError::UnknownOverride { agent }
+            | WorldError::UnknownAgent { agent }
+            | WorldError::LandsTooClose { agent, .. } => Some(*agent),
         }
     }
 }

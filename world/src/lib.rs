@@ -52,6 +52,8 @@
 //!   subject sensing with the facts each teaches.
 //! - [`map_load`]: a [`mission_kit::Map`] and its seeded target choice made
 //!   into a [`WorldConfig`], a [`MissionSensor`], or a whole [`World`].
+//! - [`hand_over`]: a team moved at once between a building's small door
+//!   and its inset's ([`World::ask_hand_over`], [`World::relocate`]).
 //! - [`clock`]: [`LockstepClock`], [`RealtimeClock`] and [`LatestCommands`]:
 //!   when to step, decided from `Instant`s handed in.
 //! - `start`: the checks on starting poses behind [`World::new`]'s errors.
@@ -66,6 +68,7 @@ pub mod command;
 pub mod config;
 pub mod contacts;
 pub mod error;
+pub mod hand_over;
 pub mod links;
 pub mod map_load;
 pub mod mission_sensor;

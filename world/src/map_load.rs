@@ -8,9 +8,12 @@
 //!   its edges are walls, no robot may start inside; regions for
 //!   [`crate::StaticGeometry::building_containing`]);
 //! - each entrance is an [`Opening`] of its building (no wall there);
-//! - `walls` are the interior walls, building by building in map order
+//! - `walls` are the interior walls, then with an inset its building's
+//!   walls and its yard's edges, building by building in map order
 //!   ([`interior_wall_owners`] says whose each is);
-//! - occlusion is on (walls block the radio and the sensors).
+//! - occlusion is on (walls block the radio and the sensors);
+//! - each building with an inset has its hand-over
+//!   ([`mission_kit::Map::hand_over_in`]) under its index.
 //!
 //! Robot radius, dynamics, Δ, dt and contact tolerance come from the
 //! template config the caller passes (the scenario's numbers).
@@ -35,7 +38,8 @@ use crate::mission_sensor::MissionSensor;
 use crate::statics::Opening;
 use crate::subject::Subject;
 use crate::world::World;
-use mission_kit::{AgentId, Map, Pose, TargetChoice};
+use mission_kit::map::Building;
+use mission_kit::{AgentId, Map, Pose, Segment, TargetChoice, Vec2};
 
 /// The world config of `map` (module docs), other numbers from `template`.
 pub fn world_config(map: &Map, template: WorldConfig) -> WorldConfig {
@@ -53,14 +57,13 @@ pub fn world_config(map: &Map, template: WorldConfig) -> WorldConfig {
         .collect();
     WorldConfig {
         arena: Arena::new(map.arena.min, map.arena.max),
-        walls: map
-            .buildings
-            .iter()
-            .flat_map(|b| b.interior_walls.iter().copied())
-            .collect(),
+        walls: map.buildings.iter().flat_map(inner_walls).collect(),
         buildings: map.buildings.iter().map(|b| b.outline.clone()).collect(),
         openings,
         occlusion: true,
+        hand_overs: (0..map.buildings.len())
+            .filter_map(|b| Some((u16::try_from(b).ok()?, map.hand_over_in(b)?)))
+            .collect(),
         ..template
     }
 }
@@ -71,8 +74,18 @@ pub fn interior_wall_owners(map: &Map) -> Vec<usize> {
     map.buildings
         .iter()
         .enumerate()
-        .flat_map(|(i, b)| std::iter::repeat_n(i, b.interior_walls.len()))
+        .flat_map(|(i, b)| std::iter::repeat_n(i, inner_walls(b).count()))
         .collect()
+}
+
+/// The walls of `b` that are not its outline's: its interior walls, then
+/// its inset's walls and its yard's edges.
+fn inner_walls(b: &Building) -> impl Iterator<Item = Segment> + '_ {
+    let inset = b
+        .inset
+        .iter()
+        .flat_map(|i| i.walls().into_iter().chain(i.yard.edges()));
+    b.interior_walls.iter().copied().chain(inset)
 }
 
 /// The sensor of a run whose target is `choice`, in a world of `config`
@@ -83,13 +96,15 @@ pub fn mission_sensor(map: &Map, choice: &TargetChoice, config: &WorldConfig) ->
     MissionSensor {
         target: choice.name.clone(),
         target_building: choice.building,
-        markers: map.markers_of(choice.building).collect(),
+        markers: (map.markers_of(choice.building))
+            .map(|m| (m, building.facing(m).unwrap_or_else(Vec2::zeros)))
+            .collect(),
         entrance: building.entrance.map(|g| (g.a + g.b) / 2.0),
         subject: Subject::new(choice.subject, map.subject),
         radius: map.sensing_radius,
         robot_radius: config.robot_radius,
         dt: config.dt,
-        safe_zone: Some(map.safe_zone.polygon()),
+        safe_zone: map.safe_zone_of(choice.building).map(|z| z.polygon()),
     }
 }
 

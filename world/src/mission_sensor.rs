@@ -9,9 +9,10 @@
 //!    while the team leaves);
 //! 2. every robot (id order) senses, each within the sensing radius
 //!    (centre to thing) and with line of sight (the world's ray cast):
-//!    - a target marker, from outside the target building (sight checked
-//!      to a point 1 mm short of the marker, as [`crate::MarkerSensor`]
-//!      does, so the wall it is painted on does not hide it): kind
+//!    - a target marker, from outside the target building and in front
+//!      of the wall it is painted on (not through a door from inside;
+//!      sight checked to a point 1 mm short of the marker, as
+//!      [`crate::MarkerSensor`] does, so that wall does not hide it): kind
 //!      `"target"`, fact [`FACT_TARGET`] = `Name(building)`;
 //!    - the entrance (the middle of the gap): kind `"entrance"`, fact
 //!      [`FACT_TARGET_ENTRANCE`] = `Point`;
@@ -39,7 +40,9 @@ pub struct MissionSensor {
     pub target: String,
     /// Its index in the world's buildings.
     pub target_building: usize,
-    pub markers: Vec<Vec2>,
+    /// Each marker and the outward normal of the wall it is painted on:
+    /// it is seen only from in front of that wall.
+    pub markers: Vec<(Vec2, Vec2)>,
     /// The middle of its entrance.
     pub entrance: Option<Vec2>,
     pub subject: Subject,
@@ -95,11 +98,12 @@ impl Sensor for MissionSensor {
             let x = pose.position;
             let near = |p: Vec2| (p - x).norm() <= self.radius;
             let outside = view.geometry.building_containing(x) != Some(self.target_building);
-            for &m in &self.markers {
+            for &(m, facing) in &self.markers {
                 let to = m - x;
                 let d = to.norm();
                 let seen = outside
                     && near(m)
+                    && (x - m).dot(&facing) > 0.0
                     && (d <= Self::STANDOFF
                         || view.line_of_sight(x, m - to * (Self::STANDOFF / d)));
                 if seen {

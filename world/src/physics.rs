@@ -126,7 +126,7 @@ impl Physics {
 
     /// A zero-length step: registers new colliders with the broad phase so
     /// that queries work before the first real step.
-    fn refresh(&mut self) {
+    pub(crate) fn refresh(&mut self) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
         self.world.step();
@@ -136,6 +136,15 @@ impl Physics {
     pub(crate) fn set_velocity(&mut self, robot: usize, velocity: Vec2) {
         let (body, _) = self.robots[robot];
         self.world.bodies[body].set_linvel(to_rapier(velocity), true);
+    }
+
+    /// Puts robot `robot` at `p`, at rest (a hand-over; call
+    /// [`Physics::refresh`] after the last of them).
+    pub(crate) fn set_position(&mut self, robot: usize, p: Vec2) {
+        let (body, _) = self.robots[robot];
+        let body = &mut self.world.bodies[body];
+        body.set_translation(to_rapier(p), true);
+        body.set_linvel(RVec::ZERO, true);
     }
 
     /// One physics step of the configured dt.

@@ -38,8 +38,9 @@ pub(crate) fn check_robots(
     Ok(sorted)
 }
 
-/// One robot's starting pose against the config and the statics.
-fn check_start(
+/// One robot's starting pose against the config and the statics (also a
+/// hand-over's landing pose: [`crate::World::relocate`]).
+pub(crate) fn check_start(
     config: &WorldConfig,
     statics: &StaticGeometry,
     agent: AgentId,

@@ -20,11 +20,13 @@ use crate::command::{Command, CommandIssue, limit, unicycle_motion, wrap_angle};
 use crate::config::{Dynamics, WorldConfig};
 use crate::contacts::{Contact, ContactCounters};
 use crate::error::WorldError;
+use crate::hand_over::{HandOverStats, HandedOver, complete_groups};
 use crate::links::{LinkWork, link_graph_counted};
 use crate::physics::{Physics, Touched};
 use crate::sensor::{Detection, Sensor, WorldView};
-use crate::start::check_robots;
+use crate::start::{check_robots, check_start};
 use crate::statics::StaticGeometry;
+use mission_kit::map::HandOverAsk;
 use mission_kit::spatial::closest_pair;
 use mission_kit::{AgentId, Graph, Pose, Vec2};
 use serde::{Deserialize, Serialize};
@@ -75,6 +77,9 @@ pub struct TickReport {
     /// sensor simulates one ([`Sensor::subject`]).
     #[serde(default)]
     pub subject: Option<Vec2>,
+    /// Teams handed over at the start of this tick ([`crate::hand_over`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hand_overs: Vec<HandedOver>,
 }
 
 /// Totals since the world started.
@@ -86,6 +91,8 @@ pub struct WorldCounters {
     /// What the link graphs of the steps cost.
     #[serde(default)]
     pub work: WorldWork,
+    #[serde(default)]
+    pub hand_overs: HandOverStats,
 }
 
 /// The world's geometric work since it started, counted (not timed): what
@@ -117,6 +124,8 @@ pub struct World {
     counters: WorldCounters,
     touching: BTreeSet<Contact>,
     sensors: Vec<Box<dyn Sensor>>,
+    /// This tick's hand-over asks, taken by the next step.
+    asks: BTreeMap<AgentId, HandOverAsk>,
 }
 
 impl World {
@@ -150,6 +159,7 @@ impl World {
             counters: WorldCounters::default(),
             touching: BTreeSet::new(),
             sensors: Vec::new(),
+            asks: BTreeMap::new(),
         };
         let start = world.contacts();
         world.counters.contacts.record(&BTreeSet::new(), &start);
@@ -249,12 +259,85 @@ impl World {
             detections: Vec::new(),
             commands: CommandStats::default(),
             subject: self.subject(),
+            hand_overs: Vec::new(),
         }
+    }
+
+    /// Records `agent`'s hand-over ask for the next step (the module docs
+    /// of [`crate::hand_over`]); a later ask of the same agent replaces it.
+    pub fn ask_hand_over(&mut self, agent: AgentId, ask: HandOverAsk) {
+        self.asks.insert(agent, ask);
+    }
+
+    /// Moves robots to new poses at once, between ticks (what a hand-over
+    /// does). Refused with nothing moved if an id is unknown, a pose
+    /// breaks a rule of [`World::new`]'s starting poses (finite, inside
+    /// the arena, outside buildings, clear of walls), or lands closer than
+    /// 2 × radius + [`WorldConfig::hand_over_gap`] to another robot,
+    /// moving or not.
+    pub fn relocate(&mut self, moves: &[(AgentId, Pose)]) -> Result<(), WorldError> {
+        let mut after = self.poses();
+        for &(agent, pose) in moves {
+            if !self.index.contains_key(&agent) {
+                return Err(WorldError::UnknownAgent { agent });
+            }
+            check_start(&self.config, &self.statics, agent, pose)?;
+            after.insert(agent, pose);
+        }
+        let least = 2.0 * self.config.robot_radius + self.config.hand_over_gap;
+        for &(agent, pose) in moves {
+            let near = (after.iter())
+                .filter(|(other, _)| **other != agent)
+                .map(|(other, p)| (*other, (p.position - pose.position).norm()))
+                .find(|(_, d)| *d < least);
+            if let Some((other, distance)) = near {
+                return Err(WorldError::LandsTooClose {
+                    agent,
+                    other,
+                    distance,
+                    least,
+                });
+            }
+        }
+        for &(agent, pose) in moves {
+            let i = self.index[&agent];
+            self.physics.set_position(i, pose.position);
+            self.robots[i].heading = wrap_angle(pose.heading);
+        }
+        self.physics.refresh();
+        Ok(())
+    }
+
+    /// Carries out the complete hand-overs among this tick's asks.
+    fn hand_over(&mut self) -> (Vec<HandedOver>, HandOverStats) {
+        let asks = std::mem::take(&mut self.asks);
+        let mut stats = HandOverStats::default();
+        if asks.is_empty() {
+            return (Vec::new(), stats);
+        }
+        let (moves, unknown) = complete_groups(&asks, &self.config.hand_overs, &self.poses());
+        stats.unknown_door = unknown;
+        let mut done = Vec::new();
+        for m in moves {
+            match self.relocate(&m.landings) {
+                Ok(()) => {
+                    stats.done += 1;
+                    done.push(HandedOver {
+                        building: m.ask.building,
+                        inward: m.ask.inward,
+                        agents: m.landings.iter().map(|(id, _)| *id).collect(),
+                    });
+                }
+                Err(_) => stats.refused += 1,
+            }
+        }
+        (done, stats)
     }
 
     /// Advances one tick under `commands` (see the module docs).
     pub fn step(&mut self, commands: &BTreeMap<AgentId, Command>) -> TickReport {
         let dt = self.config.dt;
+        let (hand_overs, hand_over_stats) = self.hand_over();
         let mut stats = CommandStats {
             unknown_agent: commands
                 .keys()
@@ -294,6 +377,7 @@ impl World {
         let contacts = self.contacts();
         self.counters.ticks = self.tick;
         self.counters.commands.add(&stats);
+        self.counters.hand_overs.add(&hand_over_stats);
         self.counters.contacts.record(&self.touching, &contacts);
         let d = self.min_robot_distance(&poses);
         self.counters.contacts.record_distance(d);
@@ -311,6 +395,7 @@ impl World {
             detections,
             commands: stats,
             subject: self.subject(),
+            hand_overs,
         }
     }
 

@@ -60,7 +60,11 @@ pub fn scene_of(scenario: &Scenario) -> Scene {
         walls,
         buildings,
         base: map.map(|m| zone("base", &m.base)),
-        safe_zone: map.map(|m| zone("safe zone", &m.safe_zone)),
+        safe_zone: scenario
+            .map
+            .as_ref()
+            .and_then(|(m, choice)| m.safe_zone_of(choice.building))
+            .map(|z| zone("safe zone", z)),
         stages,
     }
 }

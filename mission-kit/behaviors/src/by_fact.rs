@@ -15,6 +15,7 @@ use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
+use mission_kit::map::HandOverAsk;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use thiserror::Error;
@@ -105,6 +106,10 @@ impl Behavior for ByFact {
 
     fn cell(&self, ctx: &BehaviorContext<'_>) -> Option<Vec<Vec<Vec2>>> {
         self.chosen(ctx).and_then(|b| b.cell(ctx))
+    }
+
+    fn hand_over(&self, ctx: &BehaviorContext<'_>) -> Option<HandOverAsk> {
+        self.chosen(ctx).and_then(|b| b.hand_over(ctx))
     }
 
     /// The known value's variant's test; not done while the fact is unknown.

@@ -47,6 +47,8 @@
 //!   inside a region.
 //! - [`PersistentCoverage`]: beacons go to spots and hold; the others run
 //!   a given behavior.
+//! - [`HandOver`]: the team holds at a door and asks the world to move it
+//!   between a building and its inset (a two-scale map's two scales).
 //!
 //! Shared pieces: [`saturate`] and [`go_to_point`] (the saturated laws
 //! every behavior ends with; each behavior takes its top speed as a
@@ -63,6 +65,7 @@ mod coverage;
 mod cyclic_pursuit;
 mod formation;
 mod go_to_goal;
+mod hand_over;
 mod hold;
 mod hull;
 mod leader_follower;
@@ -93,6 +96,7 @@ pub use coverage::Coverage;
 pub use cyclic_pursuit::{CyclicPursuit, CyclicPursuitError};
 pub use formation::{FormationError, FormationWithLeader};
 pub use go_to_goal::{GoToGoal, GoToGoalError};
+pub use hand_over::HandOver;
 pub use hold::Hold;
 pub use hull::{convex_hull, inside_convex_hull};
 pub use leader_follower::{LeaderFollower, LeaderFollowerError};

@@ -14,6 +14,7 @@ use mission_kit::behavior::{Behavior, BehaviorContext, Keep, Parameter, Without}
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
+use mission_kit::map::HandOverAsk;
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 use thiserror::Error;
@@ -166,6 +167,13 @@ impl Behavior for Stage {
             return None;
         }
         self.part_of(ctx.me).and_then(|p| p.behavior.cell(ctx))
+    }
+
+    fn hand_over(&self, ctx: &BehaviorContext<'_>) -> Option<HandOverAsk> {
+        if self.ended_by_fact(ctx) {
+            return None;
+        }
+        self.part_of(ctx.me).and_then(|p| p.behavior.hand_over(ctx))
     }
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {

@@ -4,12 +4,13 @@
 //! the file, line and column in front.
 
 use super::FrameworkSpec;
-use super::doc::{BehaviorDoc, GraphDoc};
+use super::doc::{BehaviorDoc, Direction, GraphDoc};
 use super::places::Places;
 use behaviors::voronoi::Domain;
 use behaviors::{
-    Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, Hold, LeaderFollower,
-    PerimeterPatrol, RelativeCyclicPursuit, Rendezvous, Scatter, cyclic_pursuit_around,
+    Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, HandOver, Hold,
+    LeaderFollower, PerimeterPatrol, RelativeCyclicPursuit, Rendezvous, Scatter,
+    cyclic_pursuit_around,
 };
 use mission_kit::behavior::Behavior;
 use mission_kit::geometry::{Polygon, Vec2};
@@ -141,6 +142,19 @@ pub(super) fn behavior_of(
             graph_by_name(graph.as_ref(), members, "none")?,
             *dwell,
         )),
+        BehaviorDoc::HandOver {
+            building,
+            direction,
+            graph,
+        } => {
+            let (index, inset) = places.inset(building, "`building`")?;
+            Arc::new(HandOver::new(
+                graph_by_name(graph.as_ref(), members, "complete")?,
+                index,
+                *direction == Direction::In,
+                inset.yard.clone(),
+            ))
+        }
         BehaviorDoc::Rendezvous {
             graph,
             gain,

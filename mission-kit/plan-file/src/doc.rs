@@ -171,6 +171,16 @@ pub enum AreaDoc {
 ///
 /// Fields here carry no spans: serde buffers an internally tagged enum,
 /// which loses them, so errors inside a behavior point at its table.
+/// Which way a hand-over goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Direction {
+    /// From the building's door into its inset.
+    In,
+    /// From the inset's door back out.
+    Out,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(tag = "behavior", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum BehaviorDoc {
@@ -180,6 +190,15 @@ pub enum BehaviorDoc {
         graph: Option<GraphDoc>,
         #[serde(default)]
         dwell: f64,
+    },
+    /// Wait at `building`'s door (a name or `$target`) to be moved into its
+    /// inset (`direction = "in"`) or out of it (`"out"`), the team's
+    /// `graph` (default: complete) kept.
+    HandOver {
+        building: String,
+        direction: Direction,
+        #[serde(default)]
+        graph: Option<GraphDoc>,
     },
     /// ûᵢ = k Σⱼ (xⱼ − xᵢ) over `graph` (default: complete), done within ε.
     Rendezvous {

@@ -10,7 +10,7 @@
 use super::doc::PointDoc;
 use behaviors::voronoi::Domain;
 use mission_kit::geometry::{Polygon, Segment, Vec2};
-use mission_kit::map::{Building, Map};
+use mission_kit::map::{Building, DoorFrame, Inset, Map};
 use std::cell::Cell;
 
 /// The word that stands for the target building.
@@ -127,7 +127,15 @@ impl<'a> Places<'a> {
         let map = self.map(what)?;
         match place {
             "base" => return Ok((map.base.center(), world)),
-            "safe-zone" => return Ok((map.safe_zone.center(), world)),
+            "safe-zone" => {
+                return match &map.safe_zone {
+                    Some(z) => Ok((z.center(), world)),
+                    None => Err(format!(
+                        "{what}: the map has no [safe_zone]: each of its insets has one, \
+                         `<building>.safe-zone` or `$target.safe-zone`"
+                    )),
+                };
+            }
             _ => {}
         }
         let (name, part) = match place.rsplit_once('.') {
@@ -141,10 +149,19 @@ impl<'a> Places<'a> {
                 let Some(door) = b.entrance else {
                     return Err(format!("{what}: building `{}` has no entrance", b.name));
                 };
-                Ok(((door.a + door.b) / 2.0, door_frame(b, &door)))
+                let f = DoorFrame::of(&b.outline, door);
+                Ok((f.origin, (f.along, f.out)))
             }
+            "safe-zone" => match map
+                .building_index(&b.name)
+                .and_then(|i| map.safe_zone_of(i))
+            {
+                Some(z) => Ok((z.center(), world)),
+                None => Err(format!("{what}: the map has no safe zone for `{}`", b.name)),
+            },
             other => Err(format!(
-                "{what}: `{place}`: `{other}` is not a part of a building; expected `center` or `entrance`"
+                "{what}: `{place}`: `{other}` is not a part of a building; expected `center`, \
+                 `entrance` or `safe-zone`"
             )),
         }
     }
@@ -164,13 +181,38 @@ impl<'a> Places<'a> {
         }
     }
 
-    /// The coverage domain of a building: its outline, each interior wall
+    /// Building `name`'s index and its inset, for a hand-over.
+    pub fn inset(&self, name: &str, what: &str) -> Result<(u16, &'a Inset), String> {
+        let map = self.map(what)?;
+        let b = self.building(name, what)?;
+        let Some(inset) = &b.inset else {
+            return Err(format!(
+                "{what}: building `{}` has no inset; a hand-over needs one ([buildings.inset] \
+                 in the map)",
+                b.name
+            ));
+        };
+        let index = map
+            .building_index(&b.name)
+            .and_then(|i| u16::try_from(i).ok());
+        Ok((
+            index.ok_or_else(|| format!("{what}: too many buildings"))?,
+            inset,
+        ))
+    }
+
+    /// The coverage domain of a building: its rooms' outline (its inset's,
+    /// if it has one), each interior wall
     /// a thin hole (the robots' wall rows keep them off the wall itself;
     /// the hole makes the cells respect the rooms).
     pub fn building_domain(&self, name: &str, what: &str) -> Result<Domain, String> {
         let b = self.building(name, what)?;
-        let holes = b.interior_walls.iter().map(wall_hole).collect();
-        Domain::new(b.outline.clone(), holes).map_err(|e| format!("{what}: {e}"))
+        let walls = b
+            .inset
+            .as_ref()
+            .map_or(&b.interior_walls, |i| &i.interior_walls);
+        let holes = walls.iter().map(wall_hole).collect();
+        Domain::new(b.rooms().clone(), holes).map_err(|e| format!("{what}: {e}"))
     }
 }
 
@@ -180,17 +222,6 @@ fn finite([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
     } else {
         Err(format!("{what} must be finite, got [{x}, {y}]"))
     }
-}
-
-/// The door's frame: y out of the building, x to the right walking out.
-fn door_frame(b: &Building, door: &Segment) -> (Vec2, Vec2) {
-    let along = (door.b - door.a).normalize();
-    let mut out = Vec2::new(along.y, -along.x);
-    let mid = (door.a + door.b) / 2.0;
-    if b.outline.contains(mid + out * 1e-3) {
-        out = -out;
-    }
-    (Vec2::new(out.y, -out.x), out)
 }
 
 /// A thin rectangle around a wall, its ends pulled in off the outline.

@@ -355,6 +355,26 @@ teams.all = { behavior = "go-to-goal", goals = { 1 = "south.entrance" } }
     )
     .unwrap_err();
     assert!(e.to_string().contains("has no entrance"), "{e}");
+    // A hand-over needs an inset; this map has none.
+    let e = on_map(
+        r#"[[stage]]
+name = "in"
+teams.all = { behavior = "hand-over", building = "north", direction = "in" }
+"#,
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("building `north` has no inset"),
+        "{e}"
+    );
+    let e = on_map(
+        r#"[[stage]]
+name = "in"
+teams.all = { behavior = "hand-over", building = "north", direction = "inside" }
+"#,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("unknown variant `inside`"), "{e}");
     // `$target` without a map, and a map that is not there.
     let (s, _) = error(
         r#"[mission]

@@ -8,7 +8,7 @@
 //! (spans empty), which is how maps round-trip.
 
 use super::{Building, Map, SubjectParams, Zone};
-use crate::geometry::{Segment, Vec2};
+use crate::geometry::{Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 use toml::Spanned;
 
@@ -26,7 +26,8 @@ pub(crate) struct MapFile {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub subject: Option<Spanned<SubjectFile>>,
     pub base: Spanned<ZoneFile>,
-    pub safe_zone: Spanned<ZoneFile>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub safe_zone: Option<Spanned<ZoneFile>>,
     pub buildings: Vec<Spanned<BuildingFile>>,
     #[serde(default)]
     pub markers: Vec<Spanned<PlacedFile>>,
@@ -79,6 +80,20 @@ pub(crate) struct BuildingFile {
     pub entrance: Option<Spanned<[Point; 2]>>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub interior_walls: Vec<Spanned<[Point; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inset: Option<Spanned<InsetFile>>,
+}
+
+/// `[buildings.inset]`: the building at robot scale ([`super::Inset`]).
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct InsetFile {
+    pub yard: Spanned<Vec<Point>>,
+    pub outline: Spanned<Vec<Point>>,
+    pub entrance: Spanned<[Point; 2]>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub interior_walls: Vec<Spanned<[Point; 2]>>,
+    pub safe_zone: Spanned<ZoneFile>,
 }
 
 /// A point that belongs to a building: a marker or a subject spot.
@@ -111,7 +126,7 @@ fn zone(z: &Zone) -> Spanned<ZoneFile> {
         Zone::Polygon(poly) => ZoneFile {
             center: None,
             radius: None,
-            polygon: Some(s(poly.vertices.iter().copied().map(p).collect())),
+            polygon: Some(polygon(poly)),
         },
     })
 }
@@ -147,7 +162,7 @@ impl MapFile {
                 escort_radius: Some(s(escort_radius)),
             })),
             base: zone(&map.base),
-            safe_zone: zone(&map.safe_zone),
+            safe_zone: map.safe_zone.as_ref().map(zone),
             buildings: map.buildings.iter().map(building).collect(),
             markers: map
                 .markers
@@ -166,8 +181,21 @@ impl MapFile {
 fn building(b: &Building) -> Spanned<BuildingFile> {
     s(BuildingFile {
         name: s(b.name.clone()),
-        outline: s(b.outline.vertices.iter().copied().map(p).collect()),
+        outline: polygon(&b.outline),
         entrance: b.entrance.as_ref().map(seg),
         interior_walls: b.interior_walls.iter().map(seg).collect(),
+        inset: b.inset.as_ref().map(|i| {
+            s(InsetFile {
+                yard: polygon(&i.yard),
+                outline: polygon(&i.outline),
+                entrance: seg(&i.entrance),
+                interior_walls: i.interior_walls.iter().map(seg).collect(),
+                safe_zone: zone(&i.safe_zone),
+            })
+        }),
     })
+}
+
+fn polygon(poly: &Polygon) -> Spanned<Vec<Point>> {
+    s(poly.vertices.iter().copied().map(p).collect())
 }

@@ -61,11 +61,33 @@
 //! position = [-0.25, 0.25]
 //! ```
 //!
+//! # Insets: a building at the robots' scale
+//!
+//! A building may be drawn a second time, large, as its inset ([`Inset`];
+//! the paper's zoomed-in map of the target building): then the building
+//! itself is the small shape teams search, patrol and ring, its entrance
+//! the door a team is handed over by, and its subject spots lie in the
+//! inset. The top-level `[safe_zone]` is then optional: each inset has its
+//! own. Added to a `[[buildings]]` table (this one of a map whose arena
+//! reaches y = 3.0):
+//!
+//! ```toml
+//! [buildings.inset]
+//! # Walled ground inside the arena, apart from every building and yard.
+//! yard = [[-1.5, 1.2], [1.5, 1.2], [1.5, 3.0], [-1.5, 3.0]]
+//! # The building at robot scale, strictly inside the yard, with its door.
+//! outline = [[-1.0, 1.8], [1.0, 1.8], [1.0, 2.9], [-1.0, 2.9]]
+//! entrance = [[-0.3, 1.8], [0.3, 1.8]]
+//! interior_walls = [[[0.0, 2.9], [0.0, 2.3]]]
+//! # In the yard, clear of the building.
+//! safe_zone = { polygon = [[1.0, 1.3], [1.4, 1.3], [1.4, 1.7], [1.0, 1.7]] }
+//! ```
+//!
 //! # Walls
 //!
 //! Each building's walls are its outline's edges minus the entrance gap,
-//! plus its interior walls ([`Map::walls`]); the arena's sides bound
-//! everything.
+//! plus its interior walls, then its inset's walls and its yard's edges
+//! ([`Map::walls`]); the arena's sides bound everything.
 //!
 //! # Layout
 //! - this file: [`Map`] and its parts, loading, queries, [`TargetChoice`].
@@ -75,6 +97,8 @@
 //!   this radius drive from here to there".
 
 mod file;
+#[cfg(test)]
+mod inset_tests;
 mod reach;
 #[cfg(test)]
 mod tests;
@@ -83,6 +107,7 @@ mod validate;
 use crate::geometry::{Polygon, Segment, Vec2};
 use crate::rng::SplitMix64;
 use crate::source::SourceError;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// The fact a robot learns on seeing the target's marker: the building's
@@ -164,44 +189,194 @@ pub struct Building {
     pub name: String,
     /// A simple polygon.
     pub outline: Polygon,
-    /// The gap in the outline robots enter by; both ends on one edge.
+    /// The gap in the outline robots enter by; both ends on one edge. With
+    /// an [`Inset`], the door a team is handed over by.
     pub entrance: Option<Segment>,
     /// Walls inside the outline.
     pub interior_walls: Vec<Segment>,
+    /// The building drawn again at the robots' scale (see [`Inset`]).
+    pub inset: Option<Inset>,
+}
+
+/// A building drawn again at the robots' scale: the paper's "zoomed-in
+/// map of the target building" (Pierpaoli et al., Section V, where FIND
+/// and ISOLATE run on a neighbourhood-scale map and RESCUE and
+/// FOLLOW-THROUGH on the target building's own map).
+///
+/// The inset lives in the same world, in a walled `yard` of the arena that
+/// no robot drives into: a team enters it only by being handed over from
+/// the small building's door to the inset's door ([`Map::hand_over_in`]),
+/// rigidly, so a formation arrives as it left. Inside are the building's
+/// rooms (outline, entrance, interior walls) and the subject's spots; the
+/// yard holds the safe zone the subject is brought to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inset {
+    /// The walled ground around the building (a simple polygon inside
+    /// the arena); its edges are walls.
+    pub yard: Polygon,
+    /// The building at robot scale, strictly inside the yard.
+    pub outline: Polygon,
+    /// The door, on one edge of `outline`.
+    pub entrance: Segment,
+    pub interior_walls: Vec<Segment>,
+    /// Where the subject is safe: in the yard, outside the building.
+    pub safe_zone: Zone,
+}
+
+impl Inset {
+    /// The building's walls (outline minus the door, then the interior
+    /// walls), as [`Building::walls`] gives them for a building.
+    pub fn walls(&self) -> Vec<Segment> {
+        walls_of(&self.outline, Some(self.entrance), &self.interior_walls)
+    }
+}
+
+/// A door's frame: the origin at the middle of the gap, `out` the unit
+/// normal pointing out of the building, `along` the unit vector along the
+/// gap to the right of someone walking out (so (along, out) is right-handed
+/// like (x, y)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DoorFrame {
+    pub origin: Vec2,
+    pub along: Vec2,
+    pub out: Vec2,
+}
+
+impl DoorFrame {
+    /// The frame of `gap` in `outline` (the gap lies on one of its edges).
+    pub fn of(outline: &Polygon, gap: Segment) -> DoorFrame {
+        let origin = (gap.a + gap.b) / 2.0;
+        let d = (gap.b - gap.a).normalize();
+        let normal = Vec2::new(-d.y, d.x);
+        // A point 1 mm off the middle of the gap: inside or out?
+        let probe = origin + normal * 1e-3;
+        let out = if outline.contains(probe) {
+            -normal
+        } else {
+            normal
+        };
+        // (along, out) right-handed: along = out rotated by −90°.
+        let along = Vec2::new(out.y, -out.x);
+        DoorFrame { origin, along, out }
+    }
+
+    /// `p` in this frame's coordinates.
+    pub fn local(&self, p: Vec2) -> Vec2 {
+        let d = p - self.origin;
+        Vec2::new(d.dot(&self.along), d.dot(&self.out))
+    }
+
+    /// The point whose coordinates in this frame are `q`.
+    pub fn global(&self, q: Vec2) -> Vec2 {
+        self.origin + self.along * q.x + self.out * q.y
+    }
+}
+
+/// A robot's request to be handed over, carried in its command each tick
+/// it waits (the world's side: crate `world`, module `hand_over`).
+///
+/// The world moves a team once every one of its members asks for the same
+/// move on the same tick: as many robots asking for (`building`,
+/// `inward`) with the same `team_size` as that size. A robot that is not
+/// a member (a lost one, left out of the live team by its teammates) is
+/// not counted and not moved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct HandOverAsk {
+    /// Index into [`Map::buildings`].
+    pub building: u16,
+    /// Into the inset (from the building's door) or out of it.
+    pub inward: bool,
+    /// How many robots move together.
+    pub team_size: u16,
+}
+
+/// The hand-over of a team between a building's door and its inset's
+/// ([`Map::hand_over_in`]): the rigid motion of the plane that takes the
+/// one door's frame onto the other's, so a point 0.3 m out from the first
+/// door and 0.1 m to its right lands 0.3 m out from the second and 0.1 m
+/// to its right, and a formation keeps its shape and its bearing to the
+/// door.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HandOver {
+    pub from: DoorFrame,
+    pub to: DoorFrame,
+}
+
+impl HandOver {
+    /// Where `p` goes.
+    pub fn point(&self, p: Vec2) -> Vec2 {
+        self.to.global(self.from.local(p))
+    }
+
+    /// What a heading turns by (rad, in (−π, π]).
+    pub fn turn(&self) -> f64 {
+        crate::geometry::cross(self.from.out, self.to.out).atan2(self.from.out.dot(&self.to.out))
+    }
+
+    /// The way back.
+    pub fn inverse(&self) -> HandOver {
+        HandOver {
+            from: self.to,
+            to: self.from,
+        }
+    }
 }
 
 impl Building {
     /// The outline's edges with the entrance cut out, then the interior
-    /// walls.
+    /// walls (the inset's walls are [`Inset::walls`]).
     pub fn walls(&self) -> Vec<Segment> {
-        let mut out = Vec::new();
-        for e in self.outline.edges() {
-            match self
-                .entrance
-                .filter(|g| on_segment(&e, g.a) && on_segment(&e, g.b))
-            {
-                Some(gap) => {
-                    let d = e.b - e.a;
-                    let t = |p: Vec2| (p - e.a).dot(&d) / d.norm_squared();
-                    let (ta, tb) = (t(gap.a).min(t(gap.b)), t(gap.a).max(t(gap.b)));
-                    if ta > 0.0 {
-                        out.push(Segment::new(e.a, e.a + d * ta));
-                    }
-                    if tb < 1.0 {
-                        out.push(Segment::new(e.a + d * tb, e.b));
-                    }
-                }
-                None => out.push(e),
-            }
-        }
-        out.extend(self.interior_walls.iter().copied());
-        out
+        walls_of(&self.outline, self.entrance, &self.interior_walls)
     }
 
     /// The entrance's width (m), 0 without one.
     pub fn entrance_width(&self) -> f64 {
         self.entrance.map_or(0.0, |g| (g.b - g.a).norm())
     }
+
+    /// Where the building's rooms are: the inset's outline if it has one,
+    /// else its own (the subject waits in there).
+    pub fn rooms(&self) -> &Polygon {
+        self.inset.as_ref().map_or(&self.outline, |i| &i.outline)
+    }
+
+    /// The outward unit normal of the outline's edge that `p` lies on
+    /// (the first such edge), e.g. the way a marker painted there faces.
+    pub fn facing(&self, p: Vec2) -> Option<Vec2> {
+        let edge = self.outline.edges().find(|e| on_segment(e, p))?;
+        Some(DoorFrame::of(&self.outline, edge).out)
+    }
+
+    /// The walls of [`Building::rooms`].
+    pub fn room_walls(&self) -> Vec<Segment> {
+        self.inset
+            .as_ref()
+            .map_or_else(|| self.walls(), Inset::walls)
+    }
+}
+
+/// `outline`'s edges with `gap` cut out of the edge it lies on, then
+/// `interior`.
+fn walls_of(outline: &Polygon, gap: Option<Segment>, interior: &[Segment]) -> Vec<Segment> {
+    let mut out = Vec::new();
+    for e in outline.edges() {
+        match gap.filter(|g| on_segment(&e, g.a) && on_segment(&e, g.b)) {
+            Some(gap) => {
+                let d = e.b - e.a;
+                let t = |p: Vec2| (p - e.a).dot(&d) / d.norm_squared();
+                let (ta, tb) = (t(gap.a).min(t(gap.b)), t(gap.a).max(t(gap.b)));
+                if ta > 0.0 {
+                    out.push(Segment::new(e.a, e.a + d * ta));
+                }
+                if tb < 1.0 {
+                    out.push(Segment::new(e.a + d * tb, e.b));
+                }
+            }
+            None => out.push(e),
+        }
+    }
+    out.extend(interior.iter().copied());
+    out
 }
 
 /// Whether `p` is on segment `s` (within [`ON_OUTLINE_TOLERANCE`]).
@@ -248,7 +423,10 @@ pub struct Map {
     /// file order.
     pub target_candidates: Vec<usize>,
     pub base: Zone,
-    pub safe_zone: Zone,
+    /// Where the subject is safe, for target candidates without an inset
+    /// (each inset has its own: [`Map::safe_zone_of`]). `None` when every
+    /// candidate has an inset.
+    pub safe_zone: Option<Zone>,
     /// Target markers; only the chosen target's are seen.
     pub markers: Vec<Placed>,
     /// Where the subject may wait.
@@ -307,13 +485,46 @@ impl Map {
     }
 
     /// Every wall with its building: outlines minus entrances, interior
-    /// walls (not the arena's sides).
+    /// walls, then each inset's walls and its yard's edges, building by
+    /// building (not the arena's sides).
     pub fn walls(&self) -> Vec<(usize, Segment)> {
         self.buildings
             .iter()
             .enumerate()
-            .flat_map(|(i, b)| b.walls().into_iter().map(move |w| (i, w)))
+            .flat_map(|(i, b)| {
+                let inset = b.inset.iter().flat_map(|inset| {
+                    let yard = inset.yard.edges().collect::<Vec<_>>();
+                    inset.walls().into_iter().chain(yard)
+                });
+                b.walls().into_iter().chain(inset).map(move |w| (i, w))
+            })
             .collect()
+    }
+
+    /// The building whose inset's yard holds `p`.
+    pub fn yard_containing(&self, p: Vec2) -> Option<usize> {
+        (self.buildings.iter()).position(|b| b.inset.as_ref().is_some_and(|i| i.yard.contains(p)))
+    }
+
+    /// The hand-over from building `b`'s door to its inset's door, if it
+    /// has an inset ([`HandOver`]; its [`HandOver::inverse`] is the way
+    /// out).
+    pub fn hand_over_in(&self, b: usize) -> Option<HandOver> {
+        let building = self.buildings.get(b)?;
+        let (inset, door) = (building.inset.as_ref()?, building.entrance?);
+        Some(HandOver {
+            from: DoorFrame::of(&building.outline, door),
+            to: DoorFrame::of(&inset.outline, inset.entrance),
+        })
+    }
+
+    /// Where the subject is safe when building `b` is the target: its
+    /// inset's safe zone, else the map's.
+    pub fn safe_zone_of(&self, b: usize) -> Option<&Zone> {
+        match self.buildings.get(b).and_then(|b| b.inset.as_ref()) {
+            Some(inset) => Some(&inset.safe_zone),
+            None => self.safe_zone.as_ref(),
+        }
     }
 
     /// The subject spots in building `b`, as indices into

@@ -90,7 +90,12 @@ fn the_example_loads_with_its_walls() {
     assert_eq!(map.building_containing(Vec2::new(1.0, 0.8)), Some(1));
     assert_eq!(map.building_containing(Vec2::new(-1.5, 0.0)), None);
     assert!(map.base.contains(Vec2::new(-1.4, 0.1)));
-    assert!(map.safe_zone.contains(Vec2::new(1.7, 0.0)));
+    assert!(
+        map.safe_zone
+            .as_ref()
+            .unwrap()
+            .contains(Vec2::new(1.7, 0.0))
+    );
     assert_eq!(map.walls().len(), 6 + 4);
 }
 
@@ -294,7 +299,7 @@ fn the_shipped_map_is_the_benchmark_and_every_target_is_reachable() {
     // Robot radius 0.085 m (Dₐ = 0.17 m) plus a margin.
     let robot = 0.1;
     let base = map.base.center();
-    let safe = map.safe_zone.center();
+    let safe = map.safe_zone.as_ref().unwrap().center();
     for &b in &map.target_candidates {
         let building = &map.buildings[b];
         assert!(building.entrance_width() >= 0.4, "{}", building.name);

@@ -3,6 +3,7 @@
 use super::codec::{WireMessage, first_bad, first_out_of_range, vec2_finite};
 use mission_kit::geometry::Vec2;
 use mission_kit::ids::AgentId;
+use mission_kit::map::HandOverAsk;
 use serde::{Deserialize, Serialize};
 
 /// One agent's command for one tick, on `baton/S/agent/<id>/cmd`
@@ -18,6 +19,8 @@ use serde::{Deserialize, Serialize};
 ///   "seq": 121,         # per-agent command counter
 ///   "control": {"type": "velocity", "u": [ux, uy]}            # m/s
 ///           or {"type": "unicycle", "v": 0.2, "omega": -0.5}  # m/s, rad/s
+///   # only while waiting to be handed over (docs/design.md §6):
+///   "hand_over": {"building": 1, "inward": True, "team_size": 4}
 /// }
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -27,6 +30,10 @@ pub struct Command {
     pub tick: u64,
     pub seq: u64,
     pub control: Control,
+    /// Asks the world to hand this robot's team over between a building's
+    /// door and its inset's (absent from the encoding when `None`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hand_over: Option<HandOverAsk>,
 }
 
 /// The control input, for single-integrator or unicycle robots (the
@@ -54,6 +61,7 @@ impl Default for Command {
             tick: 0,
             seq: 0,
             control: Control::default(),
+            hand_over: None,
         }
     }
 }
@@ -116,6 +124,39 @@ mod tests {
             };
             assert_eq!(Command::decode(&c.encode()), Ok(c));
         }
+    }
+
+    #[test]
+    fn a_hand_over_ask_rides_along_and_is_absent_otherwise() {
+        let ask = HandOverAsk {
+            building: 2,
+            inward: true,
+            team_size: 4,
+        };
+        let c = Command {
+            id: AgentId(3),
+            hand_over: Some(ask),
+            ..Command::default()
+        };
+        assert_eq!(Command::decode(&c.encode()), Ok(c));
+        // As a Python client writes it.
+        let mut bytes = Vec::new();
+        let v = cbor!({
+            "version" => 1, "id" => 3, "tick" => 0, "seq" => 0,
+            "control" => {"type" => "velocity", "u" => [0.0, 0.0]},
+            "hand_over" => {"building" => 2, "inward" => true, "team_size" => 4}
+        })
+        .unwrap();
+        ciborium::into_writer(&v, &mut bytes).unwrap();
+        assert_eq!(Command::decode(&bytes).unwrap().hand_over, Some(ask));
+        // Without one, the encoding has no `hand_over` key: the bytes of a
+        // command are what they were before asks existed.
+        let plain = Command::default().encode();
+        let value: ciborium::Value = ciborium::from_reader(&plain[..]).unwrap();
+        let keys: Vec<String> = (value.as_map().unwrap().iter())
+            .map(|(k, _)| k.as_text().unwrap().to_string())
+            .collect();
+        assert_eq!(keys, ["version", "id", "tick", "seq", "control"]);
     }
 
     #[test]

@@ -11,6 +11,7 @@
 use crate::clock::Answer;
 use crate::command::Command;
 use mission_kit::AgentId;
+use mission_kit::map::HandOverAsk;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use wire::{self, Control, DecodeCounters, Keys, Role, Topic, WireMessage};
@@ -69,6 +70,8 @@ pub struct Received {
     /// The tick it answers.
     pub tick: u64,
     pub command: Command,
+    /// Its hand-over ask, if it waits to be handed over.
+    pub hand_over: Option<HandOverAsk>,
 }
 
 /// A change of an agent's liveliness token.
@@ -133,6 +136,7 @@ impl Inbox {
             agent,
             tick: cmd.tick,
             command: world_command(&cmd.control),
+            hand_over: cmd.hand_over,
         })
     }
 

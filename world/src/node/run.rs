@@ -347,6 +347,9 @@ impl Runner {
                             && self.inbox.commands.count(clock.answer(r.agent, r.tick))
                         {
                             commands.insert(r.agent, r.command);
+                            if let Some(ask) = r.hand_over {
+                                self.world.ask_hand_over(r.agent, ask);
+                            }
                             let notice = self.answers.accepted(r.agent, Instant::now());
                             self.say(notice);
                         }
@@ -398,6 +401,10 @@ impl Runner {
                     };
                     if self.inbox.commands.count(answer) {
                         latest.update(r.agent, r.command, Instant::now());
+                        // Taken by the next step, like the command.
+                        if let Some(ask) = r.hand_over {
+                            self.world.ask_hand_over(r.agent, ask);
+                        }
                         let notice = self.answers.accepted(r.agent, Instant::now());
                         self.say(notice);
                     }

@@ -5,6 +5,8 @@
 //! - `map`: the world built from the shipped securing-a-building map.
 //! - `node`: the world node on loopback Zenoh, driven by fake agents.
 //! - `physics`: walls and robots stop robots; dynamics.
+//! - `two_scales`: the world of the two-scale map: teams handed over
+//!   between a small door and its inset's, markers seen only from behind.
 //! - `validation_and_sensors`: bad input is refused by name; sensors.
 
 mod clock;
@@ -12,4 +14,5 @@ mod links;
 mod map;
 mod node;
 mod physics;
+mod two_scales;
 mod validation_and_sensors;

@@ -147,7 +147,11 @@ fn the_sensor_needs_range_and_sight() {
     let config = map_load::world_config(&map, template());
     let mut sensor = map_load::mission_sensor(&map, &choice, &config);
     let world = World::new(config, &robots).unwrap();
-    assert_eq!(sensor.markers, vec![Vec2::new(0.7, 0.4)]);
+    // On the south wall, facing the corridor (−y).
+    assert_eq!(
+        sensor.markers,
+        vec![(Vec2::new(0.7, 0.4), Vec2::new(0.0, -1.0))]
+    );
     assert_eq!(sensor.entrance, Some(Vec2::new(0.2, 0.4)));
 
     // Marker (0.36 m) and entrance (0.42 m) in the open yes; the marker

@@ -180,6 +180,7 @@ impl Collector {
             }
         }
         c.clipped_commands += report.commands.clipped;
+        c.hand_overs += report.hand_overs.len() as u64;
         self.touching = report.contacts.iter().copied().collect();
     }
 
@@ -274,6 +275,12 @@ impl Collector {
                 .values()
                 .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
             tracker.observe_filter(relaxed, braked);
+            for h in &after.hand_overs {
+                for id in &h.agents {
+                    let landed = after.poses.get(id).map(|p| p.position);
+                    tracker.carried(*id, landed.unwrap_or_else(Vec2::zeros));
+                }
+            }
             tracker.observe_positions(after.time, &x_after, Some(&after.links));
             let done = tracker.all_finished();
             self.count_contacts(&after);
@@ -360,6 +367,7 @@ mod tests {
             detections: Vec::new(),
             commands: Default::default(),
             subject: None,
+            hand_overs: Vec::new(),
         }
     }
 
@@ -475,6 +483,7 @@ mod tests {
             robot_robot_ticks: 3,
             robot_wall_ticks: 2,
             clipped_commands: 5,
+            hand_overs: 0,
         };
         assert_eq!(r.world, Some(expected));
     }

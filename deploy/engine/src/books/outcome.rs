@@ -62,7 +62,8 @@ pub fn outcome(
             }
         })
         .collect();
-    let target = &map.buildings[choice.building].outline;
+    // Inside the target: in its rooms (its inset's, if it has one).
+    let target = map.buildings[choice.building].rooms();
     let (mut inside, mut base, mut elsewhere) = (Vec::new(), Vec::new(), Vec::new());
     if let Some(r) = last {
         for (id, pose) in &r.poses {
@@ -86,7 +87,10 @@ pub fn outcome(
         first_sighting,
         phases,
         subject_final: subject.map(|s| [s.x, s.y]),
-        subject_in_safe_zone: subject.is_some_and(|s| map.safe_zone.contains(s)),
+        subject_in_safe_zone: subject.is_some_and(|s| {
+            map.safe_zone_of(choice.building)
+                .is_some_and(|z| z.contains(s))
+        }),
         robots_in_target: inside,
         robots_at_base: base,
         robots_elsewhere: elsewhere,
@@ -144,7 +148,8 @@ mod tests {
             contacts: Vec::new(),
             detections: Vec::new(),
             commands: Default::default(),
-            subject: Some(map.safe_zone.center()),
+            subject: map.safe_zone.as_ref().map(|z| z.center()),
+            hand_overs: Vec::new(),
         };
         let phases = phases_of(&s);
         let find_last = *phases[0].1.last().unwrap();
@@ -170,6 +175,7 @@ mod tests {
         // A subject outside the safe zone, and no map: said so.
         let outside = TickReport {
             subject: Some(far),
+            hand_overs: Vec::new(),
             ..last
         };
         assert!(
@@ -193,6 +199,7 @@ mod tests {
             detections: vec![world::Detection::new(AgentId(2), "target", Vec2::zeros())],
             commands: Default::default(),
             subject: None,
+            hand_overs: Vec::new(),
         };
         note_sightings(&mut first, &r);
         r.time = 0.7;

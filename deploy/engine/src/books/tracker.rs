@@ -361,6 +361,17 @@ impl Tracker {
         }
     }
 
+    /// Agent `id` was carried to `position` by a hand-over (docs/design.md
+    /// §6) in the interval the next [`Tracker::observe_positions`] books:
+    /// the jump is not motion the robot drove, so the interval counts only
+    /// what it moved from `position` (the robots of a hand-over hold:
+    /// nothing) in its control effort and speeds.
+    pub fn carried(&mut self, id: AgentId, position: Vec2) {
+        if let Some(i) = self.ids.iter().position(|&a| a == id) {
+            self.last_positions[i] = position;
+        }
+    }
+
     /// Books the positions reached at `time`; `links` is the world's link
     /// graph there (range and line of sight), `None` where there is no
     /// world (the kinematic transport: range only, no walls).

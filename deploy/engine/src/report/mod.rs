@@ -260,7 +260,8 @@ pub struct OccludedEdge {
     pub distance: f64,
 }
 
-/// Contacts the rapier world saw up to the run's last tick (Zenoh runs).
+/// Contacts the rapier world saw up to the run's last tick, and its
+/// hand-overs (runs with a world).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct WorldContacts {
     /// Robot–robot / robot–wall pairs that started touching.
@@ -271,6 +272,14 @@ pub struct WorldContacts {
     pub robot_wall_ticks: u64,
     /// Commands the world clipped to the speed limit.
     pub clipped_commands: u64,
+    /// Teams the world handed over between a building and its inset
+    /// (two-scale maps, docs/design.md §6; not written when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub hand_overs: u64,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 /// What went over Zenoh in a run, and how it was timed. These numbers

@@ -217,6 +217,11 @@ pub fn run(
         let commands: BTreeMap<AgentId, world::Command> = (outs.iter())
             .map(|(id, out)| (*id, world_command(&out.command.control)))
             .collect();
+        for (id, out) in &outs {
+            if let Some(ask) = out.command.hand_over {
+                world.ask_hand_over(*id, ask);
+            }
+        }
         if let Some(r) = &recorder {
             for (_, out) in &outs {
                 r.agent(&out.state, &out.telemetry, out.event.as_ref());

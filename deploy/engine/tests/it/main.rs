@@ -17,6 +17,7 @@
 //!   missions and equals the local run.
 //! - `bounds`: a finite-time bound the input bound cannot meet is reported.
 //! - `occlusion`: a required edge cut by a wall is counted broken.
+//! - `two_scales`: a team handed over into a building's inset and out.
 //! - `scale`: the work per robot and tick (pairs, ray casts, states,
 //!   rows) does not grow from N = 64 to 1024; the parallel loop is
 //!   deterministic.
@@ -36,4 +37,5 @@ mod scale;
 mod secure;
 mod swarm_n;
 mod swarm_run;
+mod two_scales;
 mod unicycle;
