@@ -38,8 +38,9 @@ use crate::mission_sensor::MissionSensor;
 use crate::statics::Opening;
 use crate::subject::Subject;
 use crate::world::World;
-use mission_kit::map::Building;
+use mission_kit::map::{Building, HandOver};
 use mission_kit::{AgentId, Map, Pose, Segment, TargetChoice, Vec2};
+use std::collections::BTreeMap;
 
 /// The world config of `map` (module docs), other numbers from `template`.
 pub fn world_config(map: &Map, template: WorldConfig) -> WorldConfig {
@@ -61,11 +62,17 @@ pub fn world_config(map: &Map, template: WorldConfig) -> WorldConfig {
         buildings: map.buildings.iter().map(|b| b.outline.clone()).collect(),
         openings,
         occlusion: true,
-        hand_overs: (0..map.buildings.len())
-            .filter_map(|b| Some((u16::try_from(b).ok()?, map.hand_over_in(b)?)))
-            .collect(),
+        hand_overs: hand_over_doors(map),
         ..template
     }
+}
+
+/// The hand-over of each building with an inset, by building index
+/// ([`mission_kit::Map::hand_over_in`]).
+pub fn hand_over_doors(map: &Map) -> BTreeMap<u16, HandOver> {
+    (0..map.buildings.len())
+        .filter_map(|b| Some((u16::try_from(b).ok()?, map.hand_over_in(b)?)))
+        .collect()
 }
 
 /// The building (index into `map.buildings`) of each of

@@ -167,6 +167,15 @@ impl Collector {
             .collect()
     }
 
+    /// The robots `report`'s hand-overs moved, as (index into the books'
+    /// ids, id).
+    fn carried(&self, report: &TickReport) -> Vec<(usize, AgentId)> {
+        (report.hand_overs.iter())
+            .flat_map(|h| h.agents.iter())
+            .filter_map(|id| self.ids.iter().position(|a| a == id).map(|i| (i, *id)))
+            .collect()
+    }
+
     fn count_contacts(&mut self, report: &TickReport) {
         let c = &mut self.contacts;
         for contact in &report.contacts {
@@ -260,13 +269,20 @@ impl Collector {
                 }
             }
             let (x_now, x_after) = (self.positions(&now), self.positions(&after));
+            // A hand-over's jump is not motion a robot drove: its tick's
+            // speed and effort count from where it landed (it holds).
+            let carried = self.carried(&after);
+            let mut x_from = x_now.clone();
+            for &(i, _) in &carried {
+                x_from[i] = x_after[i];
+            }
             if let Some(series) = &mut self.series {
                 let values: Vec<_> = (self.ids.iter())
                     .map(|id| heard.get(id).and_then(|h| h.phase.zip(h.consensus)))
                     .collect();
                 let dt = after.time - now.time;
                 let at = (t, now.time, dt);
-                series.push(at, &x_now, &x_after, &values, self.scenario.plan.len());
+                series.push(at, &x_from, &x_after, &values, self.scenario.plan.len());
             }
             let tracker = self.tracker.as_mut().expect("made above");
             events.extend(tracker.observe_phases(t, now.time, &x_now, &phases));
@@ -275,11 +291,8 @@ impl Collector {
                 .values()
                 .fold((0, 0), |(r, b), &(fr, fb)| (r + fr, b + fb));
             tracker.observe_filter(relaxed, braked);
-            for h in &after.hand_overs {
-                for id in &h.agents {
-                    let landed = after.poses.get(id).map(|p| p.position);
-                    tracker.carried(*id, landed.unwrap_or_else(Vec2::zeros));
-                }
+            for &(i, id) in &carried {
+                tracker.carried(id, x_after[i]);
             }
             tracker.observe_positions(after.time, &x_after, Some(&after.links));
             let done = tracker.all_finished();
@@ -546,6 +559,63 @@ mod tests {
             );
             assert!(row.speed[1..].iter().all(|&v| v == 0.0), "{:?}", row.speed);
         }
+    }
+
+    #[test]
+    fn a_hand_over_s_jump_is_not_driven_speed_or_effort() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s).keep_series(true);
+        // Robot 2 drives 0.02 m along y a tick (0.2 m/s) and is carried
+        // 3 m along x by a hand-over reported at tick 2; robot 3 jumps as
+        // far at tick 3 with no hand-over reported (counted as driven).
+        let reports = (0..5)
+            .map(|t| {
+                let mut r = report(&s, t);
+                let p = r.poses.get_mut(&AgentId(2)).unwrap();
+                p.position.y += 0.02 * t as f64;
+                if t >= 2 {
+                    p.position.x += 3.0;
+                }
+                if t >= 3 {
+                    r.poses.get_mut(&AgentId(3)).unwrap().position.x += 3.0;
+                }
+                if t == 2 {
+                    r.hand_overs = vec![world::hand_over::HandedOver {
+                        building: 0,
+                        inward: true,
+                        agents: vec![AgentId(2)],
+                    }];
+                }
+                r
+            })
+            .collect();
+        feed(&mut c, &s, reports, Phase::new(0, Mode::Assemble));
+        let r = c.finish(0.1, 0.0, &BTreeMap::new(), "test");
+        let series = r.series.as_ref().unwrap();
+        let speeds: Vec<(f64, f64)> = (series.rows.iter())
+            .map(|row| (row.speed[1], row.speed[2]))
+            .collect();
+        // Tick 1 → 2 carried robot 2: its speed that tick is what it drove
+        // from where it landed (0 here: it landed at its tick-2 pose).
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-9;
+        assert!(
+            close(speeds[0].0, 0.2) && close(speeds[1].0, 0.0),
+            "{speeds:?}"
+        );
+        assert!(
+            close(speeds[2].0, 0.2) && close(speeds[2].1, 30.0),
+            "{speeds:?}"
+        );
+        // Effort: robot 2's three driven ticks at 0.2 m/s; robot 3's jump in full.
+        let effort = |id: u32| {
+            (r.timelines.iter())
+                .find(|t| t.id == id)
+                .unwrap()
+                .control_effort
+        };
+        assert!(close(effort(2), 3.0 * 0.2 * 0.2 * 0.1), "{}", effort(2));
+        assert!(close(effort(3), 30.0 * 30.0 * 0.1), "{}", effort(3));
+        assert_eq!(r.world.unwrap().hand_overs, 1);
     }
 
     #[test]

@@ -361,11 +361,12 @@ impl Tracker {
         }
     }
 
-    /// Agent `id` was carried to `position` by a hand-over (docs/design.md
-    /// §6) in the interval the next [`Tracker::observe_positions`] books:
-    /// the jump is not motion the robot drove, so the interval counts only
-    /// what it moved from `position` (the robots of a hand-over hold:
-    /// nothing) in its control effort and speeds.
+    /// Agent `id` was carried by a hand-over (docs/design.md §6) in the
+    /// interval the next [`Tracker::observe_positions`] books, and drove
+    /// from `position` on: the jump is not motion the robot drove, so the
+    /// interval counts only what it moved from there in its control effort
+    /// and speeds (the Collector passes where it ended: a team handed over
+    /// holds).
     pub fn carried(&mut self, id: AgentId, position: Vec2) {
         if let Some(i) = self.ids.iter().position(|&a| a == id) {
             self.last_positions[i] = position;

@@ -18,15 +18,23 @@
 //! position as it was h − 1 ticks ago (one tick per relay hop) as a
 //! [`PositionEstimate`], which the brain uses for connectivity rows only.
 //! Nothing is invented: an unreachable neighbour stays unknown.
+//!
+//! # Hand-overs
+//! A team asking to be handed over between a building and its inset
+//! (docs/design.md §6) is moved as the world moves it, by the same rule
+//! ([`world::hand_over::complete_groups`]) at the start of the next step;
+//! with no walls or bodies here, no landing is refused.
 
 use crate::books::{Tracker, brain_counters};
 use crate::options::{RunError, RunOptions};
 use crate::report::{RunEvent, RunReport, Series, Stopped};
 use crate::scenario::Scenario;
 use agent::{AgentBrain, NeighborReport, Percept, PositionEstimate};
+use mission_kit::map::{HandOver, HandOverAsk};
 use mission_kit::{AgentId, Phase, Pose, Vec2};
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::time::Instant;
+use world::map_load::hand_over_doors;
 
 /// The radio of one tick: who is in range of whom, and hop counts.
 struct Links {
@@ -62,6 +70,28 @@ impl Links {
         }
         dist
     }
+}
+
+/// The robots this tick's hand-over asks move (taking the asks) and
+/// where they land.
+fn hand_over(
+    asks: &mut BTreeMap<AgentId, HandOverAsk>,
+    doors: &BTreeMap<u16, HandOver>,
+    ids: &[AgentId],
+    x: &[Vec2],
+) -> Vec<(AgentId, Vec2)> {
+    let asks = std::mem::take(asks);
+    if asks.is_empty() {
+        return Vec::new();
+    }
+    let poses = (ids.iter().zip(x))
+        .map(|(&id, p)| (id, Pose::new(p.x, p.y, 0.0)))
+        .collect();
+    let (moves, _) = world::hand_over::complete_groups(&asks, doors, &poses);
+    (moves.into_iter())
+        .flat_map(|m| m.landings)
+        .map(|(id, pose)| (id, pose.position))
+        .collect()
 }
 
 /// Runs `scenario` to the end of its plan or `options.max_time`, calling
@@ -104,6 +134,8 @@ pub fn run(
     let mut heard: Vec<NeighborReport> = Vec::with_capacity(n);
     let mut relayed: Vec<PositionEstimate> = Vec::with_capacity(n);
     let mut commands = vec![Vec2::zeros(); n];
+    let doors = (scenario.map.as_ref()).map_or_else(BTreeMap::new, |(m, _)| hand_over_doors(m));
+    let mut asks: BTreeMap<AgentId, HandOverAsk> = BTreeMap::new();
     let mut series = (options.series).then(|| Series::new(ids.iter().map(|id| id.0).collect()));
     while tick < max_ticks {
         let time = tick as f64 * dt;
@@ -155,6 +187,9 @@ pub fn run(
                 silent: &[],
             });
             commands[i] = out.command;
+            if let Some(ask) = out.hand_over {
+                asks.insert(ids[i], ask);
+            }
             all_finished &= out.finished;
         }
         let phases: Vec<(AgentId, Phase)> = brains.iter().map(|b| (b.id(), b.phase())).collect();
@@ -165,6 +200,11 @@ pub fn run(
             (r + brain.counters().relaxed, b + brain.counters().braked)
         });
         tracker.observe_filter(relaxed, braked);
+        for (id, landed) in hand_over(&mut asks, &doors, &ids, &x) {
+            let i = ids.iter().position(|&a| a == id).expect("one of the ids");
+            x[i] = landed;
+            tracker.carried(id, landed);
+        }
         let before = series.as_ref().map(|_| x.clone());
         for (xi, ui) in x.iter_mut().zip(&commands) {
             *xi += dt * ui;

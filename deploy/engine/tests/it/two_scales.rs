@@ -2,7 +2,8 @@
 //! (docs/design.md §6): four robots at the `north` building's small door
 //! are handed over into its inset, walk into the hall and back to the
 //! door, and are handed over out again, landing where they started; on
-//! the local transport and over Zenoh in lockstep, which must agree.
+//! the local transport and over Zenoh in lockstep, which must agree, and
+//! on the kinematic one.
 
 use engine::scenario::{self, PlanSource, Scenario};
 use engine::{RunOptions, RunReport, Transport};
@@ -114,4 +115,14 @@ fn a_team_is_handed_over_into_an_inset_and_out_again() {
     }
     assert_eq!(local.sim_time, zenoh.sim_time);
     assert_eq!(local.mission, zenoh.mission);
+}
+
+#[test]
+fn the_kinematic_transport_hands_over_by_the_same_rule() {
+    let r = run(Transport::Kinematic);
+    assert!(r.finished, "{}", r.summary());
+    for t in &r.timelines {
+        assert!(t.control_effort < 1.0, "{t:?}");
+    }
+    assert_eq!(r.collision_ticks, 0, "{}", r.summary());
 }
