@@ -2,7 +2,9 @@
 //!
 //! [`World::new`] validates the config and the starting poses and builds
 //! the rapier bodies (see the `physics` module for how). [`World::step`]
-//! takes each agent's latest command and:
+//! first moves the teams whose hand-over asks are complete
+//! ([`World::ask_hand_over`], [`crate::hand_over`]), then takes each
+//! agent's latest command and:
 //! 1. limits it for the robot's dynamics ([`crate::command::limit`]),
 //!    counting clipped, non-finite and mismatched commands; a robot with no
 //!    command this tick stops (and is counted as missing);

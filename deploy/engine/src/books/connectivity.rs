@@ -90,4 +90,16 @@ mod tests {
         assert!(cut.behavior.starts_with("1 ("), "{}", cut.behavior);
         assert_eq!(books.max_edge, 0.61);
     }
+
+    #[test]
+    fn an_edge_exactly_at_the_tolerance_is_kept_and_just_past_it_broken() {
+        let (a, b) = (AgentId(1), AgentId(2));
+        let plan = plan();
+        let mut books = Connectivity::default();
+        let at = 0.6 + CONNECTIVITY_TOLERANCE;
+        books.observe(0.1, 0.6, &[(a, b, 0, at)], None, &plan);
+        assert_eq!(books.violations, 0, "Δ + tolerance itself is within it");
+        books.observe(0.2, 0.6, &[(a, b, 0, at + 1e-12)], None, &plan);
+        assert_eq!(books.violations, 1);
+    }
 }
