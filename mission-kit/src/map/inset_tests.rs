@@ -2,6 +2,7 @@
 //! shipped two-scale map's claims (missions/maps/two-scales.toml's
 //! header).
 
+use super::tests::assert_error;
 use super::*;
 
 /// The module docs' example with the hut drawn again as an inset (the
@@ -54,14 +55,6 @@ fn two_scales() -> Map {
 fn edited(from: &str, to: &str) -> String {
     assert!(INSET_EXAMPLE.contains(from), "the example has no {from:?}");
     INSET_EXAMPLE.replacen(from, to, 1)
-}
-
-/// `text` fails on the line holding `line_with` with `message` in it.
-fn assert_error(text: &str, line_with: &str, message: &str) {
-    let err = Map::from_toml_str("m.toml", text).unwrap_err();
-    let line = text.lines().position(|l| l.contains(line_with)).unwrap() + 1;
-    assert_eq!(err.location.line, line, "wrong line for: {err}");
-    assert!(err.message.contains(message), "unexpected message: {err}");
 }
 
 fn close(a: Vec2, b: Vec2) -> bool {
@@ -295,6 +288,11 @@ fn spots_and_safe_zones_follow_the_inset() {
 const DELTA: f64 = 0.5;
 const ROBOT: f64 = 0.1;
 
+/// How far `p` is from the nearest wall of `map` (m).
+fn clearance(map: &Map, p: Vec2) -> f64 {
+    (map.walls().iter().map(|(_, w)| w.distance(p))).fold(f64::INFINITY, f64::min)
+}
+
 /// Whether the segment from `a` to `b` crosses no wall of `map`.
 fn in_sight(map: &Map, a: Vec2, b: Vec2) -> bool {
     let s = Segment::new(a, b);
@@ -339,8 +337,7 @@ fn four_robots_ring_each_small_building_in_radio_range() {
                 let (p, q) = (ring[k], ring[(k + 1) % 4]);
                 assert!((p - q).norm() < DELTA, "{}", b.name);
                 assert!(in_sight(&map, p, q), "{}: {p:?} to {q:?}", b.name);
-                let clear =
-                    (map.walls().iter().map(|(_, w)| w.distance(p))).fold(f64::INFINITY, f64::min);
+                let clear = clearance(&map, p);
                 assert!(clear > ROBOT, "{}: {p:?} is {clear} m from a wall", b.name);
             }
         }
@@ -387,8 +384,7 @@ fn a_marker_is_seen_only_from_behind_its_building() {
         assert!(sees(marker + out * 0.25), "{}", map.buildings[b].name);
         // And a robot there clears the yard's wall behind it.
         let behind = marker + out * 0.25;
-        let clear =
-            (map.walls().iter().map(|(_, w)| w.distance(behind))).fold(f64::INFINITY, f64::min);
+        let clear = clearance(&map, behind);
         assert!(clear > ROBOT, "{}: {clear}", map.buildings[b].name);
         assert!(map.reachable(map.base.center(), behind, ROBOT));
     }
@@ -441,8 +437,7 @@ fn four_robots_ring_the_subject_at_each_spot() {
         for k in 0..8 {
             let t = k as f64 * std::f64::consts::TAU / 8.0;
             let p = c + 0.25 * Vec2::new(t.cos(), t.sin());
-            let clear =
-                (map.walls().iter().map(|(_, w)| w.distance(p))).fold(f64::INFINITY, f64::min);
+            let clear = clearance(&map, p);
             assert!(clear > ROBOT, "{c:?}: {p:?} is {clear} m from a wall");
             let next = t + std::f64::consts::FRAC_PI_2;
             let q = c + 0.25 * Vec2::new(next.cos(), next.sin());

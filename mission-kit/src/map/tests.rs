@@ -55,7 +55,7 @@ fn edited(from: &str, to: &str) -> String {
 
 /// Asserts that `text` fails on the line holding `line_with` (its first
 /// occurrence) with a message containing `message`.
-fn assert_error(text: &str, line_with: &str, message: &str) {
+pub(super) fn assert_error(text: &str, line_with: &str, message: &str) {
     let err = Map::from_toml_str("m.toml", text).unwrap_err();
     let line = text
         .lines()
