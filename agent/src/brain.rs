@@ -230,6 +230,12 @@ pub struct AgentBrain {
     rows: Vec<Row>,
     /// What this agent knows of the world (its sensors and gossip).
     facts: Facts,
+    /// What its plan decided from them for the live team
+    /// (mission_kit::decision; never gossiped).
+    derived: Facts,
+    /// `facts` with `derived` over them, what behaviors read; `None` while
+    /// nothing is derived.
+    view: Option<Facts>,
     /// The rows' barrier ([`BrainConfig::point_barrier`]).
     barrier: BarrierParams,
 }
@@ -251,8 +257,17 @@ impl AgentBrain {
             behavior_started: 0.0,
             rows: Vec::new(),
             facts: Facts::new(),
+            derived: Facts::new(),
+            view: None,
             barrier,
         }
+        .decided()
+    }
+
+    /// The brain with its plan's decisions taken for what it knows now.
+    fn decided(mut self) -> Self {
+        let _ = self.decide(&self.dropped.clone());
+        self
     }
 
     /// The configuration it runs with.
@@ -267,8 +282,50 @@ impl AgentBrain {
 
     /// Merges facts (a detection, or a neighbour's table) by the
     /// deterministic rule of `mission_kit::facts`; true if anything changed.
+    /// The plan's decisions are taken again when something did.
     pub fn learn(&mut self, facts: &Facts) -> bool {
-        self.facts.merge(facts)
+        let changed = self.facts.merge(facts);
+        if changed && !self.written.decisions().is_empty() {
+            // A plan that could be built without these agents before can
+            // be again: a decision changes branches, never who is in them.
+            let _ = self.decide(&self.dropped.clone());
+        }
+        changed
+    }
+
+    /// What its plan decided (mission_kit::decision): derived facts, which
+    /// behaviors read beside [`AgentBrain::facts`] and nobody gossips.
+    pub fn derived(&self) -> &Facts {
+        &self.derived
+    }
+
+    /// Takes the plan's decisions for the team without `dropped` and what
+    /// the brain knows, and rebuilds the plan run when they changed or the
+    /// dropped agents did ([`Plan::derive`], [`Plan::resolved`],
+    /// [`Plan::without`]). On an error nothing changes.
+    fn decide(&mut self, dropped: &BTreeSet<AgentId>) -> Result<(), PlanError> {
+        let undecided = self.written.decisions().is_empty();
+        if undecided && *dropped == self.dropped {
+            return Ok(());
+        }
+        let derived = if undecided {
+            Facts::new()
+        } else {
+            self.written.without(dropped)?.derive(self.id, &self.facts)
+        };
+        if derived != self.derived || *dropped != self.dropped {
+            self.plan = Arc::new(self.written.as_run(self.id, &self.facts, dropped)?.0);
+            self.derived = derived;
+            self.dropped = dropped.clone();
+        }
+        self.view = (!self.derived.is_empty()).then(|| {
+            let mut view = self.facts.clone();
+            for (name, fact) in self.derived.iter() {
+                view.set(name, fact.clone());
+            }
+            view
+        });
+        Ok(())
     }
 
     pub fn id(&self) -> AgentId {
@@ -308,8 +365,7 @@ impl AgentBrain {
         }
         let mut dropped = self.dropped.clone();
         dropped.insert(lost);
-        self.plan = Arc::new(self.written.without(&dropped)?);
-        self.dropped = dropped;
+        self.decide(&dropped)?;
         Ok(true)
     }
 
@@ -385,7 +441,7 @@ impl AgentBrain {
             heading: percept.pose.heading,
             elapsed,
             neighbors: &states,
-            facts: &self.facts,
+            facts: self.view.as_ref().unwrap_or(&self.facts),
         };
 
         // 1. Consensus (Algorithm 1) on this tick's local flag.

@@ -183,6 +183,16 @@ pub trait Behavior: Send + Sync + fmt::Debug {
         let _ = ctx;
         None
     }
+
+    /// This behavior with every branch on a decided fact taken for the
+    /// values in `view` ([`crate::decision`], [`crate::Plan::resolved`]):
+    /// a branch's variants may need different graphs, and once the value
+    /// is decided the variant's graph is the one to assemble. `None` (the
+    /// default) when nothing in it branches on a decided fact.
+    fn resolve(&self, view: &Facts) -> Option<Arc<dyn Behavior>> {
+        let _ = view;
+        None
+    }
 }
 
 /// The answer of [`Behavior::without`].

@@ -119,6 +119,13 @@ impl Facts {
         }
     }
 
+    /// Records `fact` under `name` whatever was there: for facts that are
+    /// not learned but decided ([`crate::decision`]), which the merge rule
+    /// does not apply to.
+    pub fn set(&mut self, name: impl Into<String>, fact: Fact) {
+        self.entries.insert(name.into(), fact);
+    }
+
     /// Merges a neighbour's table into this one. Returns whether anything
     /// changed.
     pub fn merge(&mut self, other: &Facts) -> bool {

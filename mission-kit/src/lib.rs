@@ -30,6 +30,8 @@
 //! - [`map`]: [`Map`], map files (arena, buildings with entrances and
 //!   rooms, base, safe zone, target candidates, subject spots) checked with
 //!   located errors, and the seeded [`TargetChoice`].
+//! - [`decision`]: [`Decision`], what a plan decides at run time (task
+//!   allocation, roles), each agent for itself, as derived facts.
 //! - [`plan`]: [`Plan`], an ordered list of behaviors over a team, checked
 //!   before anything runs, and what runs in each phase.
 //! - [`source`]: [`SourceError`], `file:line:column: message` for plan
@@ -38,6 +40,7 @@
 //!   vocabulary (start jitter, map choices).
 
 pub mod behavior;
+pub mod decision;
 pub mod facts;
 pub mod geometry;
 pub mod graph;
@@ -51,6 +54,7 @@ pub mod source;
 pub mod spatial;
 
 pub use behavior::{Behavior, BehaviorContext, Keep, NeighborState, Parameter};
+pub use decision::Decision;
 pub use facts::{Fact, FactValue, Facts};
 pub use geometry::{Ellipse, Polygon, Segment, Vec2};
 pub use graph::{Edge, Graph};

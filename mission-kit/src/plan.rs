@@ -6,6 +6,8 @@
 //! made, so nothing runs with an edge to a robot that is not in the team.
 
 use crate::behavior::{Behavior, Keep};
+use crate::decision::Decision;
+use crate::facts::{Fact, Facts};
 use crate::graph::Graph;
 use crate::ids::AgentId;
 use crate::phase::{Mode, Phase};
@@ -87,6 +89,8 @@ pub struct Plan {
     /// 𝒢ₖ₋₁ ∪ 𝒢ₖ for k = 1..len (index k − 1), the assembly graphs,
     /// built once: every agent asks for its phase's graph every tick.
     assembly: Vec<Graph>,
+    /// What the plan decides at run time, in order ([`crate::decision`]).
+    decisions: Vec<Arc<dyn Decision>>,
 }
 
 impl Plan {
@@ -125,7 +129,77 @@ impl Plan {
             team,
             behaviors,
             assembly,
+            decisions: Vec::new(),
         }
+    }
+
+    /// The plan that decides `decisions` at run time, in this order (each
+    /// sees the answers of those before it).
+    pub fn with_decisions(mut self, decisions: Vec<Arc<dyn Decision>>) -> Plan {
+        self.decisions = decisions;
+        self
+    }
+
+    /// What the plan decides at run time.
+    pub fn decisions(&self) -> &[Arc<dyn Decision>] {
+        &self.decisions
+    }
+
+    /// The derived facts of agent `me` ([`crate::decision`]): every
+    /// decision of the plan taken, in order, for the live team (this
+    /// plan's team: a plan without lost agents has them out), knowing
+    /// `facts` and the answers of the decisions before it. Derived facts
+    /// carry no time (`learned_at` 0) and `me` as who learned them; in an
+    /// agent's view of the facts they replace sensed ones of the same name.
+    pub fn derive(&self, me: AgentId, facts: &Facts) -> Facts {
+        let mut derived = Facts::new();
+        if self.decisions.is_empty() {
+            return derived;
+        }
+        let mut view = facts.clone();
+        for d in &self.decisions {
+            for (name, value) in d.decide(&self.team, &view) {
+                let fact = Fact {
+                    value,
+                    learned_at: 0.0,
+                    by: me,
+                    tracking: false,
+                };
+                view.set(name.clone(), fact.clone());
+                derived.set(name, fact);
+            }
+        }
+        derived
+    }
+
+    /// The plan agent `me` runs, and its derived facts: the plan's
+    /// decisions taken for the team without `dropped` knowing `facts`
+    /// ([`Plan::derive`]), their branches taken ([`Plan::resolved`]) and
+    /// the dropped agents out ([`Plan::without`]). The one rule an agent's
+    /// brain and a run's books rebuild the plan by, so both run the same.
+    pub fn as_run(
+        &self,
+        me: AgentId,
+        facts: &Facts,
+        dropped: &BTreeSet<AgentId>,
+    ) -> Result<(Plan, Facts), PlanError> {
+        if self.decisions.is_empty() {
+            return Ok((self.without(dropped)?, Facts::new()));
+        }
+        let derived = self.without(dropped)?.derive(me, facts);
+        Ok((self.resolved(&derived).without(dropped)?, derived))
+    }
+
+    /// The plan with every branch on a decided fact taken
+    /// ([`Behavior::resolve`]) for the `derived` facts ([`Plan::derive`]).
+    /// Same length, same decisions; a branch whose value is not decided
+    /// yet stays a branch. Resolve the plan as written, then take the lost
+    /// agents out ([`Plan::without`]).
+    pub fn resolved(&self, derived: &Facts) -> Plan {
+        let behaviors = (self.behaviors.iter())
+            .map(|b| b.resolve(derived).unwrap_or_else(|| b.clone()))
+            .collect();
+        Plan::of(self.team.clone(), behaviors).with_decisions(self.decisions.clone())
     }
 
     pub fn team(&self) -> impl Iterator<Item = AgentId> + '_ {
@@ -170,10 +244,10 @@ impl Plan {
                 })
             })
             .collect::<Result<Vec<_>, _>>()?;
-        Ok(Plan::of(
-            self.team.difference(lost).copied().collect(),
-            behaviors,
-        ))
+        Ok(
+            Plan::of(self.team.difference(lost).copied().collect(), behaviors)
+                .with_decisions(self.decisions.clone()),
+        )
     }
 
     /// 𝒢ₖ, or the empty graph past the end of the plan.

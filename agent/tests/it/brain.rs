@@ -182,3 +182,75 @@ fn a_joining_brain_takes_up_its_teams_phase_and_only_forward() {
     b.join_at(agent::consensus::Phase::new(0, Mode::Execute), 13.0);
     assert_eq!(b.phase(), execute_1);
 }
+
+/// A plan that decides at run time (mission_kit::decision): the brain
+/// takes its decision from what it learns, rebuilds its plan with the
+/// branch taken (the graph follows) and never shares the derived fact.
+#[test]
+fn a_brain_decides_from_what_it_learns_and_keeps_the_decision_to_itself() {
+    use behaviors::{Absent, ByFact, DecidingTeam, Roles};
+    use mission_kit::{Fact, FactValue, Facts};
+    use std::collections::BTreeMap;
+    let team: Vec<AgentId> = (1..=3).map(AgentId).collect();
+    let hold = |pairs: &[(u32, u32)]| -> Arc<dyn Behavior> {
+        Arc::new(Hold::new(Graph::from_pairs(pairs.iter().copied()), 0.5))
+    };
+    let branch = ByFact::decided(
+        "roles",
+        BTreeMap::from([
+            ("t1 t2".to_string(), hold(&[(1, 2)])),
+            ("t2 t1".to_string(), hold(&[(2, 3)])),
+        ]),
+        Absent::Wait,
+    )
+    .unwrap();
+    let teams = vec![
+        DecidingTeam {
+            name: "t1".into(),
+            members: [AgentId(1)].into(),
+        },
+        DecidingTeam {
+            name: "t2".into(),
+            members: [AgentId(2), AgentId(3)].into(),
+        },
+    ];
+    let roles = Roles::new(
+        "roles",
+        "target",
+        teams,
+        vec!["lead".into(), "guard".into()],
+    );
+    let plan = Plan::new(team.clone(), vec![Arc::new(branch)])
+        .unwrap()
+        .with_decisions(vec![Arc::new(roles)]);
+    let mut config = BrainConfig::new(BarrierParams::default(), ConsensusRule::MinPlus { n: 3 });
+    config.on_agent_lost = mission_kit::OnAgentLost::Drop;
+    let mut brain = AgentBrain::new(AgentId(2), Arc::new(plan), config);
+    let undecided = Graph::from_pairs([(1, 2), (2, 3)]);
+    assert_eq!(brain.plan().required_graph(0), &undecided);
+    assert!(brain.derived().is_empty());
+    let mut seen = Facts::new();
+    seen.learn(
+        "target",
+        Fact {
+            value: FactValue::Name("north".into()),
+            learned_at: 4.0,
+            by: AgentId(3),
+            tracking: false,
+        },
+    );
+    assert!(brain.learn(&seen));
+    assert_eq!(brain.derived().name("roles"), Some("t2 t1"));
+    assert_eq!(brain.derived().name("roles.guard"), Some("t1"));
+    assert_eq!(brain.plan().required_graph(0), &Graph::from_pairs([(2, 3)]));
+    assert!(
+        !brain.facts().is_known("roles"),
+        "derived facts are not gossiped"
+    );
+    // Team t1 gone: two roles, one team; undecided again, the branch's
+    // union without agent 1.
+    assert!(brain.drop_agent(AgentId(1)).unwrap());
+    assert!(!brain.derived().is_known("roles"));
+    assert_eq!(brain.plan().required_graph(0), &Graph::from_pairs([(2, 3)]));
+    assert!(!brain.plan().required_graph(0).contains_node(AgentId(1)));
+}

@@ -450,7 +450,7 @@ pub fn from_plan(
     let (w, h) = plan.arena.unwrap_or((10.0, 10.0));
     let mut arena = Arena::centered(w, h);
     let map = plan.map.clone().map(|m| {
-        let choice = m.choose_target(seed);
+        let choice = m.choose_target_in(seed, plan.target);
         (m, choice)
     });
     if let Some((m, _)) = &map {

@@ -82,6 +82,13 @@ pub struct CyclicPursuit {
     pub angle_tolerance: f64,
     /// Seconds an agent must have run the behavior before it is done.
     pub min_time: f64,
+    /// A point fact to circle instead of `center` once it is known (the
+    /// paper's RESCUE closes round the subject where it was sensed:
+    /// `subject.position`, tracked); `center` until then.
+    pub center_fact: Option<String>,
+    /// Whether the required graph leaves the ring's closing edge out
+    /// ([`CyclicPursuit::open`]).
+    open: bool,
 }
 
 impl CyclicPursuit {
@@ -111,7 +118,30 @@ impl CyclicPursuit {
             radius_tolerance: 0.02,
             angle_tolerance: 0.05,
             min_time: 10.0,
+            center_fact: None,
+            open: false,
         })
+    }
+
+    /// The same pursuit over the ring without its closing edge (last to
+    /// first) as the required graph: a line in `order`. The law still
+    /// closes the ring (the last chases the first when it hears it); what
+    /// the framework keeps is the line. For robots that come to the ring
+    /// bunched on one side (a team arriving in file): until they have
+    /// spread round it, the closing edge spans most of the circle and
+    /// the building or the subject in the middle cuts it
+    /// (docs/design.md, "Where the code differs").
+    pub fn open(mut self) -> Self {
+        self.graph = Graph::line(&self.order);
+        self.open = true;
+        self
+    }
+
+    /// The point circled now: the fact's, if it names a known point.
+    fn center_at(&self, ctx: &BehaviorContext<'_>) -> Vec2 {
+        (self.center_fact.as_deref())
+            .and_then(|f| ctx.facts.point(f))
+            .unwrap_or(self.center)
     }
 
     /// The cycle order.
@@ -181,7 +211,8 @@ impl Behavior for CyclicPursuit {
         let Some(next) = self.next_of(ctx.me) else {
             return Vec2::zeros();
         };
-        let p = ctx.position - self.center;
+        let center = self.center_at(ctx);
+        let p = ctx.position - center;
         let r = p.norm();
         // At the centre any direction is radial; the pursuit term moves the
         // agent off it.
@@ -189,7 +220,7 @@ impl Behavior for CyclicPursuit {
         let mut u = self.radial_gain * (self.radius - r) * radial_dir
             + self.angular_speed * Vec2::new(-p.y, p.x);
         if let Some(n) = ctx.neighbor(next) {
-            let pn = n.position - self.center;
+            let pn = n.position - center;
             u += self.pursuit_gain * (rotate(pn, -self.spacing()) - p);
         }
         u
@@ -203,8 +234,13 @@ impl Behavior for CyclicPursuit {
             Ok(None) => return Without::SameLaw,
             Err(why) => return Without::Cannot(why),
         };
+        let graph = if self.open {
+            Graph::line(&left)
+        } else {
+            Graph::cycle(&left)
+        };
         Without::Replaced(Arc::new(CyclicPursuit {
-            graph: Graph::cycle(&left),
+            graph,
             order: left,
             ..self.clone()
         }))
@@ -217,8 +253,9 @@ impl Behavior for CyclicPursuit {
         let Some(n) = ctx.neighbor(next) else {
             return false;
         };
-        let p = ctx.position - self.center;
-        let pn = n.position - self.center;
+        let center = self.center_at(ctx);
+        let p = ctx.position - center;
+        let pn = n.position - center;
         let gap = Self::angle_between(p, pn);
         ctx.elapsed >= self.min_time
             && (p.norm() - self.radius).abs() <= self.radius_tolerance
@@ -400,5 +437,49 @@ mod tests {
             .collect();
         let t = euler(&cp, &team, &mut x, 0.0, 0.01, 6000);
         assert!(all_complete(&cp, &team, &x, t), "{x:?}");
+    }
+
+    #[test]
+    fn around_a_fact_circles_it_once_known_and_an_open_ring_keeps_a_line() {
+        use mission_kit::facts::{Fact, FactValue, Facts};
+        let team = ids(4);
+        let mut b = CyclicPursuit::new(&team, Vec2::zeros(), 0.3).unwrap();
+        b.center_fact = Some("subject.position".into());
+        let at = Vec2::new(2.0, 0.0);
+        let ctx = |facts: &Facts| -> Vec2 {
+            b.nominal_control(&BehaviorContext {
+                me: AgentId(1),
+                position: at,
+                heading: 0.0,
+                elapsed: 0.0,
+                neighbors: &[],
+                facts,
+            })
+        };
+        // Unknown: the centre as given, 2 m west; the radial term pulls west.
+        assert!(ctx(Facts::none()).x < 0.0);
+        let mut facts = Facts::new();
+        facts.learn(
+            "subject.position",
+            Fact {
+                value: FactValue::Point([3.0, 0.0]),
+                learned_at: 1.0,
+                by: AgentId(2),
+                tracking: true,
+            },
+        );
+        // Known: the subject 1 m east is the centre; pulled east.
+        assert!(ctx(&facts).x > 0.0);
+        let open = b.clone().open();
+        assert_eq!(open.required_graph(), &Graph::line(&team));
+        let w = mission_kit::behavior::without(
+            &(Arc::new(open) as Arc<dyn Behavior>),
+            &[AgentId(2)].into(),
+        )
+        .unwrap();
+        assert_eq!(
+            w.required_graph(),
+            &Graph::line(&[AgentId(1), AgentId(3), AgentId(4)])
+        );
     }
 }

@@ -25,7 +25,14 @@
 //!   ûᵢ = k Σⱼ (‖xᵢ−xⱼ‖² − dᵢⱼ²)(xⱼ − xᵢ) on a rigid graph, one robot
 //!   pulled to a goal.
 //! - [`ByFact`]: a branch: one variant per value of a fact (e.g. the
-//!   target building), chosen by what the agent has learned.
+//!   target building), chosen by what the agent has learned, or by what
+//!   its plan decided ([`ByFact::decided`]).
+//! - [`BuildingRound`], [`Roles`]: decisions taken at run time by every
+//!   brain alike (FIND's task allocation of buildings to teams, ISOLATE's
+//!   maneuvering and security teams), and [`TeamAllocation`], the stage
+//!   behavior that holds while they are taken.
+//! - [`Until`]: a team's behavior that is done once the team knows a
+//!   fact (and not before).
 //! - [`Stage`]: a plan step in which each team runs its own behavior over
 //!   the union of their graphs, optionally ended early by a fact.
 //! - [`Coverage`]: Voronoi area coverage, ûᵢ = sat(k (Cᵢ − xᵢ)) (Lloyd/Cortés).
@@ -57,6 +64,7 @@
 
 pub mod voronoi;
 
+mod allocation;
 mod building_pursuit;
 mod by_fact;
 mod containment;
@@ -83,13 +91,15 @@ mod task_allocation;
 pub(crate) mod testkit;
 #[cfg(test)]
 mod testsim;
+mod until;
 #[cfg(test)]
 mod without_tests;
 
+pub use allocation::{BuildingRound, DecidingTeam, Roles, TeamAllocation};
 pub use building_pursuit::{
     AroundBuildingError, ClearingCircle, cyclic_pursuit_around, ring_order,
 };
-pub use by_fact::{ByFact, ByFactError};
+pub use by_fact::{Absent, ByFact, ByFactError};
 pub use containment::{Containment, ContainmentError};
 pub use control::{NotPositive, go_to_point, saturate};
 pub use coverage::Coverage;
@@ -110,3 +120,4 @@ pub use stage::{Stage, StageError, TeamPart};
 pub use task_allocation::{
     ASSIGNMENT_RESOLUTION, AllocationError, Assignment, TaskAllocation, assign,
 };
+pub use until::Until;

@@ -194,6 +194,36 @@ impl Behavior for Stage {
         &self.keeps
     }
 
+    /// Each team's behavior with its decided branches taken (the graph
+    /// follows); `None` if no part has one.
+    fn resolve(&self, view: &mission_kit::facts::Facts) -> Option<Arc<dyn Behavior>> {
+        let resolved: Vec<_> = self
+            .parts
+            .iter()
+            .map(|p| p.behavior.resolve(view))
+            .collect();
+        if resolved.iter().all(Option::is_none) {
+            return None;
+        }
+        let parts: Vec<TeamPart> = (self.parts.iter().zip(resolved))
+            .map(|(p, r)| TeamPart {
+                behavior: r.unwrap_or_else(|| p.behavior.clone()),
+                ..p.clone()
+            })
+            .collect();
+        let graph = parts.iter().fold(Graph::default(), |g, p| {
+            g.union(p.behavior.required_graph())
+        });
+        Some(Arc::new(Stage {
+            name: self.name.clone(),
+            owner: self.owner.clone(),
+            parts,
+            graph,
+            until: self.until.clone(),
+            keeps: self.keeps.clone(),
+        }))
+    }
+
     /// Each team's behavior without its lost members; a team with nobody
     /// left leaves the stage (a stage with no team left holds everyone).
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {

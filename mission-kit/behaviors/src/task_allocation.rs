@@ -125,36 +125,8 @@ pub fn assign(
         }
         Ok(scaled as i64)
     };
-    // kuhn_munkres needs rows ≤ columns: rows are whichever side is smaller.
-    let agents_are_rows = ids.len() <= slots.len();
-    let (rows, cols) = if agents_are_rows {
-        (ids.len(), slots.len())
-    } else {
-        (slots.len(), ids.len())
-    };
-    let mut data = Vec::with_capacity(rows * cols);
-    for r in 0..rows {
-        for c in 0..cols {
-            data.push(if agents_are_rows {
-                cost(r, c)?
-            } else {
-                cost(c, r)?
-            });
-        }
-    }
-    let matrix = Matrix::from_vec(rows, cols, data).expect("rows × cols entries");
-    let (_, row_to_col) = kuhn_munkres_min(&matrix);
-    let slot_of: BTreeMap<AgentId, usize> = row_to_col
-        .iter()
-        .enumerate()
-        .map(|(r, &c)| {
-            if agents_are_rows {
-                (ids[r], c)
-            } else {
-                (ids[c], r)
-            }
-        })
-        .collect();
+    let pairs = matching(ids.len(), slots.len(), cost)?;
+    let slot_of: BTreeMap<AgentId, usize> = pairs.into_iter().map(|(i, k)| (ids[i], k)).collect();
     let total_distance = slot_of
         .iter()
         .map(|(id, &k)| (agents[id] - slots[k]).norm())
@@ -163,6 +135,34 @@ pub fn assign(
         slot_of,
         total_distance,
     })
+}
+
+/// The minimum-total-cost one-to-one matching of `a` things to `b` things
+/// (Kuhn–Munkres, module docs) with integer costs `cost(i, k)`: the pairs
+/// (i, k), one for each of the smaller side. Deterministic: the same costs
+/// give the same pairs, ties included.
+pub(crate) fn matching<E>(
+    a: usize,
+    b: usize,
+    cost: impl Fn(usize, usize) -> Result<i64, E>,
+) -> Result<Vec<(usize, usize)>, E> {
+    if a == 0 || b == 0 {
+        return Ok(Vec::new());
+    }
+    // kuhn_munkres needs rows ≤ columns: rows are whichever side is smaller.
+    let a_rows = a <= b;
+    let (rows, cols) = if a_rows { (a, b) } else { (b, a) };
+    let mut data = Vec::with_capacity(rows * cols);
+    for r in 0..rows {
+        for c in 0..cols {
+            data.push(if a_rows { cost(r, c)? } else { cost(c, r)? });
+        }
+    }
+    let matrix = Matrix::from_vec(rows, cols, data).expect("rows × cols entries");
+    let (_, row_to_col) = kuhn_munkres_min(&matrix);
+    Ok((row_to_col.iter().enumerate())
+        .map(|(r, &c)| if a_rows { (r, c) } else { (c, r) })
+        .collect())
 }
 
 /// Agents to slots by [`assign`], then go-to-goal (module docs).

@@ -4,13 +4,13 @@
 //! the file, line and column in front.
 
 use super::FrameworkSpec;
-use super::doc::{BehaviorDoc, Direction, GraphDoc};
+use super::doc::{BehaviorDoc, Direction, GoalsDoc, GraphDoc, OrderDoc, Ring, ShapeDoc};
 use super::places::Places;
 use behaviors::voronoi::Domain;
 use behaviors::{
     Containment, Coverage, CyclicPursuit, FormationWithLeader, GoToGoal, HandOver, Hold,
-    LeaderFollower, PerimeterPatrol, RelativeCyclicPursuit, Rendezvous, Scatter,
-    cyclic_pursuit_around,
+    LeaderFollower, PerimeterPatrol, PersistentCoverage, RelativeCyclicPursuit, Rendezvous,
+    Scatter, cyclic_pursuit_around,
 };
 use mission_kit::behavior::Behavior;
 use mission_kit::geometry::{Polygon, Vec2};
@@ -121,9 +121,48 @@ fn id_keyed(
     Ok(out)
 }
 
-fn order_of(order: &Option<Vec<u32>>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
+/// A team's points: by id, or a list for the members in the team's order
+/// (all
+/// of them with `tail = false`, the last ones with `tail = true`).
+fn goals_of(
+    doc: &GoalsDoc,
+    members: &[AgentId],
+    places: &Places<'_>,
+    what: &str,
+    tail: bool,
+) -> Result<BTreeMap<AgentId, Vec2>, String> {
+    match doc {
+        GoalsDoc::ById(table) => id_keyed(table, members, places, what),
+        GoalsDoc::InOrder(list) => {
+            let fits = if tail {
+                list.len() <= members.len()
+            } else {
+                list.len() == members.len()
+            };
+            if !fits {
+                return Err(format!(
+                    "{what} lists {} points for a team of {}",
+                    list.len(),
+                    members.len()
+                ));
+            }
+            let ids = &members[members.len() - list.len()..];
+            (ids.iter().zip(list))
+                .map(|(&id, p)| Ok((id, places.point(p, what)?)))
+                .collect()
+        }
+    }
+}
+
+fn order_of(order: &Option<OrderDoc>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
     match order {
-        Some(o) => o.iter().map(|&i| member(i, members)).collect(),
+        Some(OrderDoc::Ids(o)) => o.iter().map(|&i| member(i, members)).collect(),
+        Some(OrderDoc::Named(word)) if word == "reverse" => {
+            Ok(members.iter().rev().copied().collect())
+        }
+        Some(OrderDoc::Named(word)) => Err(format!(
+            "`order = \"{word}\"` is not known; give ids or \"reverse\""
+        )),
         None => Ok(members.to_vec()),
     }
 }
@@ -138,6 +177,9 @@ pub(super) fn behavior_of(
     let speed = |s: &Option<f64>| s.unwrap_or(framework.u_max);
     let e = |e: &dyn std::fmt::Display| e.to_string();
     Ok(match doc {
+        BehaviorDoc::TaskAllocation { .. } => {
+            return Err("a task allocation is a decision of the plan, built with its stage".into());
+        }
         BehaviorDoc::Hold { graph, dwell } => Arc::new(Hold::new(
             graph_by_name(graph.as_ref(), members, "none")?,
             *dwell,
@@ -166,6 +208,8 @@ pub(super) fn behavior_of(
         )),
         BehaviorDoc::CyclicPursuit {
             center,
+            around,
+            ring,
             radius,
             order,
             angular_speed,
@@ -180,7 +224,31 @@ pub(super) fn behavior_of(
             if let Some(t) = min_time {
                 b.min_time = *t;
             }
-            Arc::new(b)
+            b.center_fact = around.clone();
+            Arc::new(if *ring == Ring::Open { b.open() } else { b })
+        }
+        BehaviorDoc::PersistentCoverage {
+            beacons,
+            others,
+            max_speed,
+            epsilon,
+        } => {
+            let spots = goals_of(beacons, members, places, "beacons", true)?;
+            let rest: Vec<AgentId> = (members.iter())
+                .filter(|a| !spots.contains_key(a))
+                .copied()
+                .collect();
+            if rest.is_empty() {
+                return Err(
+                    "every robot of the team is a beacon: `others` would run on nobody".into(),
+                );
+            }
+            let others = behavior_of(others, &rest, framework, places)
+                .map_err(|m| format!("`others`: {m}"))?;
+            Arc::new(
+                PersistentCoverage::new(spots, others, speed(max_speed), *epsilon)
+                    .map_err(|x| e(&x))?,
+            )
         }
         BehaviorDoc::RelativeCyclicPursuit {
             order,
@@ -207,25 +275,37 @@ pub(super) fn behavior_of(
             edges,
             shape,
         } => {
-            let mut g = Graph::empty(members.iter().copied());
-            for &[a, b] in edges {
-                g.add_pair(member(a, members)?, member(b, members)?);
-            }
+            let g = graph_by_name(Some(edges), members, "complete")?;
             let mut at = BTreeMap::new();
-            for (key, p) in shape {
-                let id: u32 = key
-                    .parse()
-                    .map_err(|_| format!("shape key `{key}` is not an agent id"))?;
-                at.insert(member(id, members)?, point(*p, "a shape position")?);
+            match shape {
+                ShapeDoc::ById(table) => {
+                    for (key, p) in table {
+                        let id: u32 = key
+                            .parse()
+                            .map_err(|_| format!("shape key `{key}` is not an agent id"))?;
+                        at.insert(member(id, members)?, point(*p, "a shape position")?);
+                    }
+                }
+                ShapeDoc::InOrder(list) if list.len() == members.len() => {
+                    for (&id, p) in members.iter().zip(list) {
+                        at.insert(id, point(*p, "a shape position")?);
+                    }
+                }
+                ShapeDoc::InOrder(list) => {
+                    return Err(format!(
+                        "`shape` lists {} positions for a team of {}",
+                        list.len(),
+                        members.len()
+                    ));
+                }
             }
+            let leader = match leader {
+                Some(id) => member(*id, members)?,
+                None => members[0],
+            };
             Arc::new(
-                FormationWithLeader::from_shape(
-                    g,
-                    &at,
-                    member(*leader, members)?,
-                    places.point(goal, "goal")?,
-                )
-                .map_err(|e| e.to_string())?,
+                FormationWithLeader::from_shape(g, &at, leader, places.point(goal, "goal")?)
+                    .map_err(|e| e.to_string())?,
             )
         }
         BehaviorDoc::GoToGoal {
@@ -236,7 +316,7 @@ pub(super) fn behavior_of(
         } => Arc::new(
             GoToGoal::new(
                 graph_by_name(graph.as_ref(), members, "none")?,
-                id_keyed(goals, members, places, "goals")?,
+                goals_of(goals, members, places, "goals", false)?,
                 speed(max_speed),
                 *epsilon,
             )
@@ -280,30 +360,41 @@ pub(super) fn behavior_of(
             .map_err(|x| e(&x))?,
         ),
         BehaviorDoc::PursuitAroundBuilding {
+            ring,
             outline,
             building,
             clearance,
             order,
-        } => Arc::new(
-            cyclic_pursuit_around(
+        } => {
+            let b = cyclic_pursuit_around(
                 &order_of(order, members)?,
                 &places.outline(outline, building, "`outline`")?,
                 *clearance,
                 framework.delta,
             )
-            .map_err(|x| e(&x))?,
-        ),
+            .map_err(|x| e(&x))?;
+            Arc::new(if *ring == Ring::Open { b.open() } else { b })
+        }
         BehaviorDoc::Scatter {
             graph,
             distance,
             region,
             building,
+            yard,
             max_speed,
         } => Arc::new(
             Scatter::new(
                 graph_by_name(graph.as_ref(), members, "none")?,
                 *distance,
-                places.outline(region, building, "`region`")?,
+                match (region, building, yard) {
+                    // A building's region is where robots can spread: its rooms.
+                    (None, Some(name), None) => places.rooms(name, "`building`")?,
+                    (None, None, Some(name)) => places.yard(name, "`yard`")?,
+                    (_, _, Some(_)) => {
+                        return Err("give `region`, `building` or `yard`, one of them".into());
+                    }
+                    _ => places.outline(region, building, "`region`")?,
+                },
                 speed(max_speed),
             )
             .map_err(|x| e(&x))?,

@@ -2,17 +2,19 @@
 //! than the TOML types (ids that exist, teams that exist, sensible numbers,
 //! graphs inside their teams), each failing with the place in the file.
 
-use super::behavior::{behavior_of, point};
-use super::doc::{FrameworkDoc, PlanDoc, StageDoc};
-use super::places::Places;
+use super::behavior::point;
+use super::decisions::{Decided, ROLES, RoundContext, fact_variants};
+use super::doc::{BehaviorDoc, FrameworkDoc, PlanDoc, StageDoc};
+use super::places::{BuildingFacts, Places};
 use super::{
     ConsensusSpec, FrameworkSpec, MapLoader, MissionPlan, StageTeam, StartSpec, TransitionSpec,
 };
 use crate::entry::{BehaviorArgs, Entries, Resolved};
-use behaviors::{ByFact, Stage, TeamPart};
+use behaviors::{Absent, ByFact, Stage, TeamPart, Until};
 use mission_kit::behavior::{Behavior, Keep};
+use mission_kit::geometry::Vec2;
 use mission_kit::ids::AgentId;
-use mission_kit::map::{FACT_TARGET, Map};
+use mission_kit::map::Map;
 use mission_kit::plan::Plan;
 use mission_kit::source::SourceError;
 use std::collections::{BTreeMap, BTreeSet};
@@ -63,19 +65,29 @@ pub(super) fn build(
             "the plan has no stages: add at least one [[stage]] with a `teams` table",
         ));
     }
+    let start = start(src, &doc, &agents, map.as_deref())?;
+    let start_at: BTreeMap<AgentId, Vec2> =
+        agents.iter().copied().zip(start.written(&agents)).collect();
+    let mut decided = Decided::new(
+        map.as_deref(),
+        doc.roles.as_ref().map(|r| r.get_ref()),
+        &teams,
+    )
+    .map_err(|(span, m)| src.err(span, m))?;
+    let builder = StageBuilder {
+        src,
+        teams: &teams,
+        framework: &framework,
+        map: map.as_deref(),
+        compiler,
+        start: &start_at,
+    };
     let mut behaviors: Vec<Arc<dyn Behavior>> = Vec::new();
     let mut stage_teams = Vec::new();
     for stage in &doc.stages {
-        let stage = stage_of(src, stage, &teams, &framework, map.as_deref(), compiler)?;
-        stage_teams.push(
-            (stage.parts().iter())
-                .map(|p| StageTeam {
-                    name: p.team.clone(),
-                    members: p.members.iter().copied().collect(),
-                })
-                .collect(),
-        );
-        behaviors.push(Arc::new(stage));
+        let (stage, parts) = builder.stage(stage, &mut decided)?;
+        stage_teams.push(parts);
+        behaviors.push(stage);
     }
     let phases = doc
         .stages
@@ -83,8 +95,8 @@ pub(super) fn build(
         .map(|s| s.get_ref().phase.as_ref().map(|p| p.get_ref().clone()))
         .collect();
     let plan = Plan::new(agents.iter().copied(), behaviors)
-        .map_err(|e| src.err(doc.mission.name.span(), e.to_string()))?;
-    let start = start(src, &doc, &agents, map.as_deref())?;
+        .map_err(|e| src.err(doc.mission.name.span(), e.to_string()))?
+        .with_decisions(decided.decisions);
     let arena = match &doc.mission.arena {
         Some(a) => {
             let [w, h] = *a.get_ref();
@@ -109,7 +121,33 @@ pub(super) fn build(
             ))
         }
     };
+    let target = match (&doc.mission.target, map.as_deref()) {
+        (None, _) => None,
+        (Some(t), None) => {
+            return Err(src.err(t.span(), "mission.target needs a map (`mission.map`)"));
+        }
+        (Some(t), Some(m)) => {
+            let i = m
+                .building_index(t.get_ref())
+                .filter(|i| m.target_candidates.contains(i));
+            let candidates: Vec<&str> = (m.target_candidates.iter())
+                .map(|&i| m.buildings[i].name.as_str())
+                .collect();
+            Some(i.ok_or_else(|| {
+                src.err(
+                    t.span(),
+                    format!(
+                        "mission.target `{}` is not a target candidate of map `{}`; candidates: {}",
+                        t.get_ref(),
+                        m.name,
+                        candidates.join(", ")
+                    ),
+                )
+            })?)
+        }
+    };
     Ok(MissionPlan {
+        target,
         name: doc.mission.name.get_ref().clone(),
         description: doc.mission.description.clone(),
         dt: positive(&doc.mission.dt, "dt")?,
@@ -265,91 +303,209 @@ fn framework(
     })
 }
 
-fn stage_of(
-    src: &Source<'_>,
-    stage: &Spanned<StageDoc>,
-    teams: &Teams,
-    framework: &FrameworkSpec,
-    map: Option<&Map>,
-    compiler: &dyn Entries,
-) -> Result<Stage, SourceError> {
-    let doc = stage.get_ref();
-    let name = doc.name.get_ref();
-    if doc.teams.is_empty() {
-        return Err(src.err(
-            stage.span(),
-            format!("stage `{name}` gives no team a behavior"),
-        ));
-    }
-    let mut parts = Vec::new();
-    for (team, behavior) in &doc.teams {
-        let Some(members) = teams.get(team.get_ref()) else {
-            let known: Vec<&str> = teams.keys().map(String::as_str).collect();
-            return Err(src.err(
-                team.span(),
-                format!(
-                    "stage `{name}` names team `{}`, which is not defined; teams: {}",
-                    team.get_ref(),
-                    known.join(", ")
-                ),
-            ));
-        };
-        let here = |msg: String| {
-            src.err(
-                behavior.span(),
-                format!("stage `{name}`, team `{}`: {msg}", team.get_ref()),
-            )
-        };
-        let b = match compiler.resolve(behavior.get_ref()).map_err(here)? {
-            Resolved::Shipped(shipped) => {
-                let places = Places::new(map, None);
-                match behavior_of(&shipped, members, framework, &places) {
-                    Ok(b) => b,
-                    Err(_) if places.wanted_target() => {
-                        target_variants(&shipped, members, framework, map).map_err(here)?
-                    }
-                    Err(m) => return Err(here(m)),
-                }
-            }
-            Resolved::Custom {
-                name,
-                builder,
-                params,
-            } => builder(&BehaviorArgs {
-                name: &name,
-                params: &params,
-                members,
-                framework,
-            })
-            .map_err(here)?,
-        };
-        parts.push(TeamPart {
-            team: team.get_ref().clone(),
-            members: members.iter().copied().collect(),
-            behavior: b,
-        });
-    }
-    let until = doc.until.as_ref().map(|u| u.get_ref().clone());
-    let members: Vec<AgentId> = parts
-        .iter()
-        .flat_map(|p| p.members.iter().copied())
-        .collect();
-    let mut keeps = Vec::new();
-    for k in &doc.keep {
-        let here = |m: String| src.err(k.span(), format!("stage `{name}`, keep: {m}"));
-        keeps.push(keep_of(k.get_ref(), &members, teams, map).map_err(here)?);
-    }
-    Ok(Stage::new(name.clone(), parts, until)
-        .map_err(|e| src.err(stage.span(), e.to_string()))?
-        .with_keeps(keeps))
+/// What every stage is built with.
+struct StageBuilder<'a> {
+    src: &'a Source<'a>,
+    teams: &'a Teams,
+    framework: &'a FrameworkSpec,
+    map: Option<&'a Map>,
+    compiler: &'a dyn Entries,
+    /// Each agent's start as written (for a round's travel costs).
+    start: &'a BTreeMap<AgentId, Vec2>,
 }
 
-/// `r`, unless it failed for naming `$target`: keeps are fixed at build time.
+impl StageBuilder<'_> {
+    /// A `[[stage]]` and its teams (for the books): one [`Stage`], or for
+    /// a stage that names roles one per way the teams may take them,
+    /// branched on the roles decision.
+    fn stage(
+        &self,
+        stage: &Spanned<StageDoc>,
+        decided: &mut Decided,
+    ) -> Result<(Arc<dyn Behavior>, Vec<StageTeam>), SourceError> {
+        let doc = stage.get_ref();
+        let name = doc.name.get_ref();
+        if doc.teams.is_empty() {
+            return Err(self.src.err(
+                stage.span(),
+                format!("stage `{name}` gives no team a behavior"),
+            ));
+        }
+        let roles = decided.roles.clone();
+        let roles = roles.as_ref();
+        let is_role = |t: &str| roles.is_some_and(|r| r.names(t));
+        if !doc.teams.keys().any(|t| is_role(t.get_ref())) {
+            let lookup = |t: &str| self.teams.get(t).cloned();
+            let stage = self.parts(stage, &lookup, decided)?;
+            let teams = (stage.parts().iter())
+                .map(|p| stage_team(&p.team, &p.members))
+                .collect();
+            return Ok((Arc::new(stage), teams));
+        }
+        let spec = roles.expect("a role was named");
+        let allocates = (doc.teams.values()).any(|e| {
+            e.get_ref().get("behavior").and_then(|b| b.as_str()) == Some("task-allocation")
+        });
+        if allocates {
+            return Err(self.src.err(
+                stage.span(),
+                format!("stage `{name}`: a task allocation cannot run in a stage that names roles"),
+            ));
+        }
+        let bindings = spec.bindings();
+        let mut variants = BTreeMap::new();
+        for (value, table) in &bindings {
+            // A role's robots in its team's order, as written.
+            let lookup = |t: &str| {
+                (spec.members(t, table, self.teams))
+                    .filter(|m| !m.is_empty())
+                    .or_else(|| self.teams.get(t).cloned())
+            };
+            let built = self
+                .parts(stage, &lookup, decided)
+                .map_err(|e| SourceError {
+                    message: format!("with roles `{value}`: {}", e.message),
+                    ..e
+                })?;
+            variants.insert(value.clone(), Arc::new(built) as Arc<dyn Behavior>);
+        }
+        let branch = ByFact::decided(ROLES, variants, Absent::Wait)
+            .map_err(|e| self.src.err(stage.span(), e.to_string()))?;
+        // The books time each plan team: the roles' teams as the plan names them.
+        let teams = (doc.teams.keys())
+            .flat_map(|t| match is_role(t.get_ref()) {
+                true => spec
+                    .teams
+                    .iter()
+                    .map(|d| (d.name.clone(), d.members.clone()))
+                    .collect(),
+                false => (self.teams.get(t.get_ref()).into_iter())
+                    .map(|m| (t.get_ref().clone(), m.iter().copied().collect()))
+                    .collect::<Vec<_>>(),
+            })
+            .collect::<BTreeMap<_, _>>();
+        let teams = teams.iter().map(|(n, m)| stage_team(n, m)).collect();
+        Ok((Arc::new(branch), teams))
+    }
+
+    /// The stage with each team (or role, through `lookup`) given its
+    /// behavior.
+    fn parts(
+        &self,
+        stage: &Spanned<StageDoc>,
+        lookup: &dyn Fn(&str) -> Option<Vec<AgentId>>,
+        decided: &mut Decided,
+    ) -> Result<Stage, SourceError> {
+        let src = self.src;
+        let doc = stage.get_ref();
+        let name = doc.name.get_ref();
+        let mut parts = Vec::new();
+        for (team, behavior) in &doc.teams {
+            let Some(members) = lookup(team.get_ref()) else {
+                let known: Vec<&str> = self.teams.keys().map(String::as_str).collect();
+                let roles = decided.roles.as_ref().map_or(String::new(), |r| {
+                    format!("; roles: {}", r.roles.join(", "))
+                });
+                return Err(src.err(
+                    team.span(),
+                    format!(
+                        "stage `{name}` names team `{}`, which is not defined; teams: {}{roles}",
+                        team.get_ref(),
+                        known.join(", ")
+                    ),
+                ));
+            };
+            let members = &members[..];
+            let here = |msg: String| {
+                src.err(
+                    behavior.span(),
+                    format!("stage `{name}`, team `{}`: {msg}", team.get_ref()),
+                )
+            };
+            // A team's own `until`: done once it knows the fact ([`Until`]).
+            let mut entry = behavior.get_ref().clone();
+            let until = match entry.remove("until") {
+                None => None,
+                Some(toml::Value::String(f)) => Some(f),
+                Some(other) => {
+                    return Err(here(format!("`until` must be a fact's name, got {other}")));
+                }
+            };
+            let b = match self.compiler.resolve(&entry).map_err(here)? {
+                Resolved::Shipped(shipped @ BehaviorDoc::TaskAllocation { .. }) => {
+                    let context = RoundContext {
+                        map: self.map,
+                        teams: self.teams,
+                        start: self.start,
+                        clearance: self.framework.safety_distance / 2.0,
+                    };
+                    decided.round(&shipped, members, &context).map_err(here)?
+                }
+                Resolved::Shipped(shipped) => fact_variants(
+                    &shipped,
+                    members,
+                    self.framework,
+                    self.map,
+                    &decided.facts,
+                    &BTreeMap::new(),
+                )
+                .map_err(here)?,
+                Resolved::Custom {
+                    name,
+                    builder,
+                    params,
+                } => builder(&BehaviorArgs {
+                    name: &name,
+                    params: &params,
+                    members,
+                    framework: self.framework,
+                })
+                .map_err(here)?,
+            };
+            let b = match until {
+                Some(fact) => Arc::new(Until::new(b, fact)),
+                None => b,
+            };
+            parts.push(TeamPart {
+                team: team.get_ref().clone(),
+                members: members.iter().copied().collect(),
+                behavior: b,
+            });
+        }
+        let until = doc.until.as_ref().map(|u| u.get_ref().clone());
+        let members: Vec<AgentId> = parts
+            .iter()
+            .flat_map(|p| p.members.iter().copied())
+            .collect();
+        let mut keeps = Vec::new();
+        for k in &doc.keep {
+            let here = |m: String| src.err(k.span(), format!("stage `{name}`, keep: {m}"));
+            keeps.push(
+                keep_of(k.get_ref(), &members, self.teams, self.map, &decided.facts)
+                    .map_err(here)?,
+            );
+        }
+        Ok(Stage::new(name.clone(), parts, until)
+            .map_err(|e| src.err(stage.span(), e.to_string()))?
+            .with_keeps(keeps))
+    }
+}
+
+fn stage_team(name: &str, members: &BTreeSet<AgentId>) -> StageTeam {
+    StageTeam {
+        name: name.to_string(),
+        members: members.iter().copied().collect(),
+    }
+}
+
+/// `r`, unless it failed for naming a `$<fact>`: keeps are fixed at
+/// build time.
 fn no_target<T>(places: &Places<'_>, r: Result<T, String>) -> Result<T, String> {
-    if places.wanted_target() {
-        Err("a keep cannot depend on `$target` (it is built before anyone knows it)".into())
-    } else {
-        r
+    match places.wanted() {
+        Some(fact) => Err(format!(
+            "a keep cannot depend on `${fact}` (it is built before anyone knows it)"
+        )),
+        None => r,
     }
 }
 
@@ -359,9 +515,10 @@ fn keep_of(
     members: &[AgentId],
     teams: &Teams,
     map: Option<&Map>,
+    facts: &BuildingFacts,
 ) -> Result<Keep, String> {
     use super::doc::AreaDoc;
-    let places = Places::new(map, None);
+    let places = Places::with_facts(map, facts, BTreeMap::new());
     let every: Vec<AgentId> = teams.values().flatten().copied().collect();
     let agent = |id: u32| -> Result<AgentId, String> {
         let id = AgentId(id);
@@ -420,30 +577,6 @@ fn keep_of(
                 .into(),
         ),
     }
-}
-
-/// A behavior that names `$target`, once per target candidate of the map,
-/// chosen at run time by the `target` fact.
-fn target_variants(
-    doc: &super::doc::BehaviorDoc,
-    members: &[AgentId],
-    framework: &FrameworkSpec,
-    map: Option<&Map>,
-) -> Result<Arc<dyn Behavior>, String> {
-    let Some(map) = map.filter(|m| !m.target_candidates.is_empty()) else {
-        return Err("`$target` needs a map with target candidates (`mission.map`)".into());
-    };
-    let mut variants = BTreeMap::new();
-    for &i in &map.target_candidates {
-        let name = map.buildings[i].name.as_str();
-        let places = Places::new(Some(map), Some(name));
-        let b = behavior_of(doc, members, framework, &places)
-            .map_err(|m| format!("with the target in `{name}`: {m}"))?;
-        variants.insert(name.to_string(), b);
-    }
-    Ok(Arc::new(
-        ByFact::new(FACT_TARGET, variants).map_err(|e| e.to_string())?,
-    ))
 }
 
 fn start(

@@ -18,6 +18,9 @@ pub struct PlanDoc {
     #[serde(default)]
     pub teams: BTreeMap<Spanned<String>, Spanned<Vec<Spanned<u32>>>>,
     pub start: Option<Spanned<StartDoc>>,
+    /// Roles taken at run time (`[roles]`): stages may name a role where
+    /// they name a team.
+    pub roles: Option<Spanned<RolesDoc>>,
     /// `[[stage]]` tables, run in order.
     #[serde(default, rename = "stage")]
     pub stages: Vec<Spanned<StageDoc>>,
@@ -41,6 +44,9 @@ pub struct MissionDoc {
     /// A map file (path relative to the plan file) whose buildings, base
     /// and safe zone the stages may name (see [`PointDoc`]).
     pub map: Option<Spanned<String>>,
+    /// The target building, one of the map's candidates; without it the
+    /// seed chooses (`--set mission.target=NAME`).
+    pub target: Option<Spanned<String>>,
     /// `continue` (the default), `drop` or `abort`: what the swarm does when an
     /// agent is lost mid-run ([`mission_kit::OnAgentLost`]).
     #[serde(default)]
@@ -96,6 +102,41 @@ impl Default for FrameworkDoc {
             transition: Spanned::new(0..0, "fcbf".to_string()),
         }
     }
+}
+
+/// `[roles]`: teams that take roles at run time (behaviors::Roles). The
+/// team whose robot first saw `finder` (default: the target) takes the
+/// role `first`; the other live teams take `others` in the order of
+/// `teams`. A stage that names a role is built once per way the teams may
+/// take the roles, and each robot runs the one its plan decided.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RolesDoc {
+    pub teams: Vec<Spanned<String>>,
+    pub first: Spanned<String>,
+    pub others: Vec<Spanned<String>>,
+    #[serde(default = "target_fact")]
+    pub finder: String,
+    /// Groups of the robots that take roles, by name: `{ of = ["security",
+    /// "returners"] }` (every robot of those roles and groups, in order),
+    /// `{ of = ["maneuvering"], last = 2 }` (its last two robots in the
+    /// team's order; or `first = n`). Stages may name a group where they
+    /// name a team.
+    #[serde(default)]
+    pub groups: BTreeMap<String, GroupDoc>,
+}
+
+/// One `[roles.groups]` entry.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupDoc {
+    pub of: Vec<String>,
+    pub first: Option<usize>,
+    pub last: Option<usize>,
+}
+
+fn target_fact() -> String {
+    mission_kit::map::FACT_TARGET.to_string()
 }
 
 /// Where the robots start.
@@ -171,6 +212,16 @@ pub enum AreaDoc {
 ///
 /// Fields here carry no spans: serde buffers an internally tagged enum,
 /// which loses them, so errors inside a behavior point at its table.
+/// The graph a pursuit ring keeps: the whole cycle, or the ring without
+/// its closing edge (`"open"`: a line in ring order).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Ring {
+    #[default]
+    Closed,
+    Open,
+}
+
 /// Which way a hand-over goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -184,6 +235,30 @@ pub enum Direction {
 #[derive(Debug, Deserialize)]
 #[serde(tag = "behavior", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum BehaviorDoc {
+    /// FIND's task allocation round `fact` (behaviors::BuildingRound):
+    /// the map's target candidates that no earlier round gave out, one to
+    /// each of the teams `among`, least total travel from where each team
+    /// starts (the path round the walls to the building's door). Team t's
+    /// building is then `$<fact>.<t>`. The stage's team holds over `graph`
+    /// (default: complete) until it has decided.
+    TaskAllocation {
+        fact: String,
+        among: Vec<String>,
+        #[serde(default)]
+        graph: Option<GraphDoc>,
+    },
+    /// Persistent coverage: the `beacons` (agent id → spot) go to their
+    /// spots and stay; the team's other robots run `others` (a behavior
+    /// entry of its own).
+    /// `beacons` as a list: the team's last members in id order, one
+    /// spot each.
+    PersistentCoverage {
+        beacons: GoalsDoc,
+        others: Box<BehaviorDoc>,
+        max_speed: Option<f64>,
+        #[serde(default = "goal_epsilon")]
+        epsilon: f64,
+    },
     /// Stay put for `dwell` seconds.
     Hold {
         #[serde(default)]
@@ -209,12 +284,20 @@ pub enum BehaviorDoc {
         #[serde(default = "rendezvous_epsilon")]
         epsilon: f64,
     },
-    /// Circle `center` at `radius` on a cycle graph in team order (or `order`).
+    /// Circle `center` at `radius` on a cycle graph in team order (or `order`);
+    /// with `around`, circle that point fact once it is known (e.g.
+    /// `"subject.position"`), `center` until then.
+    /// `ring = "open"` keeps a line, not the cycle (its closing edge left
+    /// to form as the robots spread round).
     CyclicPursuit {
         center: PointDoc,
+        #[serde(default)]
+        around: Option<String>,
+        #[serde(default)]
+        ring: Ring,
         radius: f64,
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
         angular_speed: Option<f64>,
         min_time: Option<f64>,
     },
@@ -223,24 +306,30 @@ pub enum BehaviorDoc {
     /// xᵢ), φ = −π/n unless given (ids counter-clockwise); no centre.
     RelativeCyclicPursuit {
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
         gain: Option<f64>,
         phi: Option<f64>,
         min_time: Option<f64>,
     },
     /// The paper's distance-based formation on `edges`, with `shape`
     /// (agent id → [x, y]) giving the distances and `leader` pulled to `goal`.
+    ///
+    /// `leader` defaults to the team's first member; `edges` may be a
+    /// graph family (`"complete"`) and `shape` a list, one position per
+    /// member in id order: a stage that names a role does not know its ids.
     FormationWithLeader {
-        leader: u32,
+        #[serde(default)]
+        leader: Option<u32>,
         goal: PointDoc,
-        edges: Vec<[u32; 2]>,
-        shape: BTreeMap<String, [f64; 2]>,
+        edges: GraphDoc,
+        shape: ShapeDoc,
     },
-    /// Each agent to its own goal (`goals`: agent id → [x, y]).
+    /// Each agent to its own goal (`goals`: agent id → point, or a list,
+    /// one point per member in id order).
     GoToGoal {
         #[serde(default)]
         graph: Option<GraphDoc>,
-        goals: BTreeMap<String, PointDoc>,
+        goals: GoalsDoc,
         max_speed: Option<f64>,
         #[serde(default = "goal_epsilon")]
         epsilon: f64,
@@ -249,7 +338,7 @@ pub enum BehaviorDoc {
     /// `goal`, followers `spacing` behind their parent.
     LeaderFollower {
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
         goal: PointDoc,
         spacing: f64,
         leader_speed: f64,
@@ -267,7 +356,7 @@ pub enum BehaviorDoc {
         /// Members in patrol order (default: team order); the first starts
         /// at `start`, the others trail it by `spacing` each.
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
         spacing: f64,
         speed: f64,
         max_speed: Option<f64>,
@@ -276,23 +365,28 @@ pub enum BehaviorDoc {
     /// by `clearance`, in team order (give the ids counter-clockwise).
     PursuitAroundBuilding {
         #[serde(default)]
+        ring: Ring,
+        #[serde(default)]
         outline: Option<Vec<[f64; 2]>>,
         #[serde(default)]
         building: Option<String>,
         clearance: f64,
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
     },
     /// Spread to at least `distance` apart inside `region`.
     Scatter {
         #[serde(default)]
         graph: Option<GraphDoc>,
         distance: f64,
-        /// A polygon, or `building` (its outline).
+        /// A polygon, or `building` (its rooms: its inset's outline, if it
+        /// has one), or `yard` (a building's inset's yard).
         #[serde(default)]
         region: Option<Vec<[f64; 2]>>,
         #[serde(default)]
         building: Option<String>,
+        #[serde(default)]
+        yard: Option<String>,
         max_speed: Option<f64>,
     },
     /// A ring of radius `radius` escorts the subject at fact `subject` to `goal`.
@@ -302,7 +396,7 @@ pub enum BehaviorDoc {
         radius: f64,
         escort_speed: f64,
         #[serde(default)]
-        order: Option<Vec<u32>>,
+        order: Option<OrderDoc>,
     },
     /// Lloyd coverage of `domain` (outer polygon) minus `holes`, or of the
     /// map's `building` (its outline minus its interior walls).
@@ -321,6 +415,9 @@ pub enum BehaviorDoc {
 impl BehaviorDoc {
     /// The names of the shipped behaviors, as plan files write them.
     pub const SHIPPED: &'static [&'static str] = &[
+        "task-allocation",
+        "persistent-coverage",
+        "hand-over",
         "hold",
         "rendezvous",
         "cyclic-pursuit",
@@ -353,6 +450,34 @@ fn rendezvous_epsilon() -> f64 {
     0.05
 }
 
+/// The order of a team's robots in a chain, a patrol or a ring: ids, or
+/// `"reverse"` (the team's order backwards; a stage naming a role does not
+/// know the ids).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum OrderDoc {
+    Ids(Vec<u32>),
+    Named(String),
+}
+
+/// Points for some of a team's robots: agent id → point, or a list given
+/// to the members in id order.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum GoalsDoc {
+    ById(BTreeMap<String, PointDoc>),
+    InOrder(Vec<PointDoc>),
+}
+
+/// A formation's shape: agent id → position, or a list, one per member in
+/// id order.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum ShapeDoc {
+    ById(BTreeMap<String, [f64; 2]>),
+    InOrder(Vec<[f64; 2]>),
+}
+
 /// A required graph over a team: a named family in the team's id order, or
 /// explicit edges.
 #[derive(Debug, Deserialize)]
@@ -373,8 +498,12 @@ pub enum GraphDoc {
 ///   middle of its entrance;
 /// - `{ at = "<place>", offset = [dx, dy] }`: a place moved by an offset.
 ///   At an entrance the offset is in the door's frame (y points out of
-///   the building, x to the right of someone walking out); elsewhere in
-///   the map's frame.
+///   the building, x to the right of someone walking out); at
+///   `"<building>.front"` (the entrance again) y points out and x along
+///   the world's +x (so one offset means the same side in both rows of a
+///   street); `inset-entrance` and `inset-front` are the same at its
+///   inset's door, `inset` the inset's centroid; elsewhere the offset is
+///   in the map's frame.
 ///
 /// - `{ north = …, south-west = … }`: a point per target candidate (each
 ///   written as any of the above), for where the right place depends on

@@ -71,12 +71,18 @@
 //! - `entry`: a team's entry once its behavior is looked up, and what a
 //!   registered builder is given ([`BehaviorArgs`]).
 //! - `build`: the checks, and the [`MissionPlan`] they produce.
+//! - `decisions`: what a plan decides at run time (`[roles]` and its
+//!   groups, `task-allocation` rounds) and the variants a `$<fact>` makes.
+//! - `places`: places on the map, and `$<fact>` buildings.
 
 pub mod doc;
 pub mod registry;
 
 mod behavior;
 mod build;
+#[cfg(test)]
+mod decision_tests;
+mod decisions;
 mod entry;
 mod places;
 #[cfg(test)]
@@ -163,25 +169,10 @@ impl StartSpec {
     /// heading. The same seed gives the same start.
     pub fn poses(&self, agents: &[AgentId], seed: u64) -> Vec<(AgentId, Pose)> {
         let mut rng = SplitMix64::new(seed ^ 0x5EED_0FBA_7000);
-        let (jitter, base): (f64, Vec<Vec2>) = match self {
-            StartSpec::Positions { at, jitter } => {
-                (*jitter, agents.iter().map(|a| at[a]).collect())
-            }
-            StartSpec::Arc {
-                center,
-                radius,
-                step_deg,
-                jitter,
-            } => (
-                *jitter,
-                (0..agents.len())
-                    .map(|k| {
-                        let t = (k as f64 * step_deg).to_radians();
-                        center + *radius * Vec2::new(t.cos(), t.sin())
-                    })
-                    .collect(),
-            ),
+        let jitter = match self {
+            StartSpec::Positions { jitter, .. } | StartSpec::Arc { jitter, .. } => *jitter,
         };
+        let base = self.written(agents);
         agents
             .iter()
             .zip(base)
@@ -193,6 +184,27 @@ impl StartSpec {
                 (id, Pose::new(p.x, p.y, heading))
             })
             .collect()
+    }
+}
+
+impl StartSpec {
+    /// Every agent's start position as written (no jitter), in the order
+    /// of `agents` (the mission's, for an arc).
+    pub fn written(&self, agents: &[AgentId]) -> Vec<Vec2> {
+        match self {
+            StartSpec::Positions { at, .. } => agents.iter().map(|a| at[a]).collect(),
+            StartSpec::Arc {
+                center,
+                radius,
+                step_deg,
+                ..
+            } => (0..agents.len())
+                .map(|k| {
+                    let t = (k as f64 * step_deg).to_radians();
+                    center + *radius * Vec2::new(t.cos(), t.sin())
+                })
+                .collect(),
+        }
     }
 }
 
@@ -225,6 +237,9 @@ pub struct MissionPlan {
     pub robots: RobotsSpec,
     /// The map the plan names (`mission.map`), if any.
     pub map: Option<Arc<Map>>,
+    /// The target building's index in the map (`mission.target`); `None`:
+    /// the seed chooses.
+    pub target: Option<usize>,
     /// Each stage's mission phase (`phase = "FIND"`), in stage order.
     pub phases: Vec<Option<String>>,
     /// Each stage's teams, in stage order (within a stage, by team name):

@@ -1,17 +1,22 @@
 //! Places on the map a plan may name instead of coordinates ([`PointDoc`],
-//! `building = "…"`), and `$target`, the building the team is looking for.
+//! `building = "…"`), and `$<fact>`, a building known only at run time:
+//! `$target`, the building the team is looking for, or a decided fact
+//! such as `$search-1.team-1`, the building FIND's first round gave
+//! team-1 ([`behaviors::BuildingRound`]).
 //!
-//! A [`Places`] answers for one value of `$target` (or none yet). Asked
-//! for `$target` when it has none, it fails and remembers that it was
-//! asked ([`Places::wanted_target`]): the stage builder then builds the
-//! behavior once per target candidate of the map and wraps the variants in
-//! a [`behaviors::ByFact`] on the `target` fact.
+//! A [`Places`] answers for given values of such facts (or none yet).
+//! Asked for a fact it has no value for, it fails and remembers which
+//! ([`Places::wanted`]): the stage builder then builds the behavior once
+//! per value the fact may take and wraps the variants in a
+//! [`behaviors::ByFact`] on it.
 
 use super::doc::PointDoc;
+use behaviors::Absent;
 use behaviors::voronoi::Domain;
 use mission_kit::geometry::{Polygon, Segment, Vec2};
 use mission_kit::map::{Building, DoorFrame, Inset, Map};
-use std::cell::Cell;
+use std::cell::RefCell;
+use std::collections::BTreeMap;
 
 /// The word that stands for the target building.
 pub const TARGET: &str = "$target";
@@ -22,25 +27,107 @@ pub const TARGET: &str = "$target";
 const WALL_HOLE_HALF_WIDTH: f64 = 0.01;
 const WALL_HOLE_END_GAP: f64 = 0.005;
 
-/// The map a plan names (if any) and the value `$target` has.
+/// A fact that names a building, which a plan may write `$<fact>` for.
+#[derive(Clone, Debug)]
+pub(super) struct BuildingFact {
+    /// The buildings it may name.
+    pub values: Vec<String>,
+    /// `None` for a sensed fact (`target`); for a decided one, what its
+    /// branch does without a value ([`behaviors::ByFact::decided`]).
+    pub decided: Option<Absent>,
+}
+
+/// Fact name (without the `$`) → what it may be.
+pub(super) type BuildingFacts = BTreeMap<String, BuildingFact>;
+
+/// The map a plan names (if any) and the values its facts have.
 pub(super) struct Places<'a> {
     map: Option<&'a Map>,
-    target: Option<&'a str>,
-    wanted_target: Cell<bool>,
+    facts: Option<&'a BuildingFacts>,
+    bound: BTreeMap<String, String>,
+    wanted: RefCell<Option<String>>,
 }
 
 impl<'a> Places<'a> {
-    pub fn new(map: Option<&'a Map>, target: Option<&'a str>) -> Self {
+    /// Places on `map`, naming no fact.
+    pub fn new(map: Option<&'a Map>) -> Self {
         Places {
             map,
-            target,
-            wanted_target: Cell::new(false),
+            facts: None,
+            bound: BTreeMap::new(),
+            wanted: RefCell::new(None),
         }
     }
 
-    /// Whether a lookup asked for `$target` while it had no value.
-    pub fn wanted_target(&self) -> bool {
-        self.wanted_target.get()
+    /// Places on `map` that may name `facts`, those in `bound` with the
+    /// value given.
+    pub fn with_facts(
+        map: Option<&'a Map>,
+        facts: &'a BuildingFacts,
+        bound: BTreeMap<String, String>,
+    ) -> Self {
+        Places {
+            facts: Some(facts),
+            bound,
+            ..Places::new(map)
+        }
+    }
+
+    /// The first fact a lookup asked for while it had no value.
+    pub fn wanted(&self) -> Option<String> {
+        self.wanted.borrow().clone()
+    }
+
+    /// The building `$<fact>` names, for `reference` = `<fact>`.
+    fn fact(&self, reference: &str, what: &str) -> Result<&str, String> {
+        let known = || {
+            let names: Vec<String> = (self.facts.into_iter().flat_map(|f| f.keys()))
+                .map(|k| format!("${k}"))
+                .collect();
+            if names.is_empty() {
+                "none here".to_string()
+            } else {
+                names.join(", ")
+            }
+        };
+        if !self.facts.is_some_and(|f| f.contains_key(reference)) {
+            return Err(format!(
+                "{what} names `${reference}`, which is not a fact of the plan naming a building \
+                 (known: {})",
+                known()
+            ));
+        }
+        match self.bound.get(reference) {
+            Some(v) => Ok(v),
+            None => {
+                self.wanted
+                    .borrow_mut()
+                    .get_or_insert(reference.to_string());
+                Err(format!(
+                    "{what} names `${reference}`, which is only known at run time"
+                ))
+            }
+        }
+    }
+
+    /// `$<fact>.<part>` split at the longest fact name the plan knows
+    /// (fact names may hold dots): `(fact, part)`, the part `None` for a
+    /// bare `$<fact>`.
+    fn split_fact<'p>(&self, reference: &'p str) -> (&'p str, Option<&'p str>) {
+        let known = |f: &str| self.facts.is_some_and(|t| t.contains_key(f));
+        let mut at = reference.len();
+        loop {
+            if known(&reference[..at]) {
+                return match at == reference.len() {
+                    true => (reference, None),
+                    false => (&reference[..at], Some(&reference[at + 1..])),
+                };
+            }
+            match reference[..at].rfind('.') {
+                Some(i) => at = i,
+                None => return (reference, None),
+            }
+        }
     }
 
     fn map(&self, what: &str) -> Result<&'a Map, String> {
@@ -49,21 +136,12 @@ impl<'a> Places<'a> {
         })
     }
 
-    /// The building called `name` (or `$target`'s).
+    /// The building called `name` (or the one a `$<fact>` names).
     pub fn building(&self, name: &str, what: &str) -> Result<&'a Building, String> {
         let map = self.map(what)?;
-        let name = if name == TARGET {
-            match self.target {
-                Some(t) => t,
-                None => {
-                    self.wanted_target.set(true);
-                    return Err(format!(
-                        "{what} names `{TARGET}`, which is only known at run time"
-                    ));
-                }
-            }
-        } else {
-            name
+        let name = match name.strip_prefix('$') {
+            Some(reference) => self.fact(reference, what)?,
+            None => name,
         };
         map.building_index(name)
             .map(|i| &map.buildings[i])
@@ -88,12 +166,7 @@ impl<'a> Places<'a> {
             }
             PointDoc::PerTarget(table) => {
                 let map = self.map(what)?;
-                let Some(target) = self.target else {
-                    self.wanted_target.set(true);
-                    return Err(format!(
-                        "{what} depends on the target, known only at run time"
-                    ));
-                };
+                let target = self.fact(&TARGET[1..], what)?;
                 let candidates = || {
                     (map.target_candidates.iter())
                         .map(|&i| map.buildings[i].name.as_str())
@@ -138,20 +211,38 @@ impl<'a> Places<'a> {
             }
             _ => {}
         }
-        let (name, part) = match place.rsplit_once('.') {
-            Some((b, p)) => (b, p),
-            None => (place, "center"),
+        let (b, part) = match place.strip_prefix('$') {
+            Some(reference) => {
+                let (fact, part) = self.split_fact(reference);
+                (
+                    self.building(&place[..fact.len() + 1], what)?,
+                    part.unwrap_or("center"),
+                )
+            }
+            None => match place.rsplit_once('.') {
+                Some((b, p)) => (self.building(b, what)?, p),
+                None => (self.building(place, what)?, "center"),
+            },
         };
-        let b = self.building(name, what)?;
         match part {
             "center" => Ok((b.outline.centroid(), world)),
-            "entrance" => {
+            "entrance" | "front" => {
                 let Some(door) = b.entrance else {
                     return Err(format!("{what}: building `{}` has no entrance", b.name));
                 };
-                let f = DoorFrame::of(&b.outline, door);
-                Ok((f.origin, (f.along, f.out)))
+                Ok(door_axes(DoorFrame::of(&b.outline, door), part == "front"))
             }
+            "inset-entrance" | "inset-front" => {
+                let Some(inset) = &b.inset else {
+                    return Err(format!("{what}: building `{}` has no inset", b.name));
+                };
+                let f = DoorFrame::of(&inset.outline, inset.entrance);
+                Ok(door_axes(f, part == "inset-front"))
+            }
+            "inset" => match &b.inset {
+                Some(inset) => Ok((inset.outline.centroid(), world)),
+                None => Err(format!("{what}: building `{}` has no inset", b.name)),
+            },
             "safe-zone" => match map
                 .building_index(&b.name)
                 .and_then(|i| map.safe_zone_of(i))
@@ -161,7 +252,24 @@ impl<'a> Places<'a> {
             },
             other => Err(format!(
                 "{what}: `{place}`: `{other}` is not a part of a building; expected `center`, \
-                 `entrance` or `safe-zone`"
+                 `entrance`, `front`, `safe-zone`, `inset`, `inset-entrance` or `inset-front`"
+            )),
+        }
+    }
+
+    /// A building's rooms: its inset's outline if it has one, else its own.
+    pub fn rooms(&self, name: &str, what: &str) -> Result<Polygon, String> {
+        Ok(self.building(name, what)?.rooms().clone())
+    }
+
+    /// The yard of a building's inset.
+    pub fn yard(&self, name: &str, what: &str) -> Result<Polygon, String> {
+        let b = self.building(name, what)?;
+        match &b.inset {
+            Some(inset) => Ok(inset.yard.clone()),
+            None => Err(format!(
+                "{what}: building `{}` has no inset, so no yard",
+                b.name
             )),
         }
     }
@@ -216,6 +324,20 @@ impl<'a> Places<'a> {
     }
 }
 
+/// A door's origin and offset axes: the door's frame (x to the right of
+/// someone walking out, y out), or with `front` its x axis turned to the
+/// world's +x where the door's own points −x: the same offsets then
+/// mean the same side of the door in a row of buildings facing one
+/// street and in the mirrored row across it.
+fn door_axes(f: DoorFrame, front: bool) -> (Vec2, (Vec2, Vec2)) {
+    let along = if front && f.along.x < 0.0 {
+        -f.along
+    } else {
+        f.along
+    };
+    (f.origin, (along, f.out))
+}
+
 fn finite([x, y]: [f64; 2], what: &str) -> Result<Vec2, String> {
     if x.is_finite() && y.is_finite() {
         Ok(Vec2::new(x, y))
@@ -241,10 +363,32 @@ mod tests {
         Map::load(path).unwrap()
     }
 
+    /// `target` and a decided `search-1.team-1`, over every building.
+    fn facts(m: &Map) -> BuildingFacts {
+        let all: Vec<String> = m.buildings.iter().map(|b| b.name.clone()).collect();
+        BuildingFacts::from([
+            (
+                "target".to_string(),
+                BuildingFact {
+                    values: all.clone(),
+                    decided: None,
+                },
+            ),
+            (
+                "search-1.team-1".to_string(),
+                BuildingFact {
+                    values: all,
+                    decided: Some(Absent::Done),
+                },
+            ),
+        ])
+    }
+
     #[test]
     fn places_resolve_on_the_shipped_map() {
         let m = map();
-        let p = Places::new(Some(&m), None);
+        let known = facts(&m);
+        let p = Places::with_facts(Some(&m), &known, BTreeMap::new());
         assert_eq!(
             p.point(&PointDoc::Place("base".into()), "goal").unwrap(),
             m.base.center()
@@ -260,17 +404,38 @@ mod tests {
             (v - Vec2::new(0.2 - 0.1, 0.4 - 0.3)).norm() < 1e-12,
             "{v:?}"
         );
-        assert!(!p.wanted_target());
+        assert_eq!(p.wanted(), None);
         assert!(
             p.point(&PointDoc::Place("$target.entrance".into()), "goal")
                 .is_err()
         );
-        assert!(p.wanted_target());
-        let t = Places::new(Some(&m), Some("south-east"));
+        assert_eq!(p.wanted().as_deref(), Some("target"));
+        let bound = |fact: &str, v: &str| BTreeMap::from([(fact.to_string(), v.to_string())]);
+        let t = Places::with_facts(Some(&m), &known, bound("target", "south-east"));
         let v = t
             .point(&PointDoc::Place("$target.entrance".into()), "goal")
             .unwrap();
         assert!((v - Vec2::new(2.2, -0.4)).norm() < 1e-12);
+        // A fact name with dots, bare and with a part.
+        let d = Places::with_facts(Some(&m), &known, bound("search-1.team-1", "south-east"));
+        let door = d.point(&PointDoc::Place("$search-1.team-1.entrance".into()), "goal");
+        assert_eq!(door.unwrap(), v);
+        let centre = d.point(&PointDoc::Place("$search-1.team-1".into()), "goal");
+        let se = &m.buildings[m.building_index("south-east").unwrap()];
+        assert_eq!(centre.unwrap(), se.outline.centroid());
+        let q = Places::with_facts(Some(&m), &known, BTreeMap::new());
+        assert!(
+            q.point(&PointDoc::Place("$search-1.team-1.entrance".into()), "goal")
+                .is_err()
+        );
+        assert_eq!(q.wanted().as_deref(), Some("search-1.team-1"));
+        let err = q
+            .point(&PointDoc::Place("$search-2.team-1".into()), "goal")
+            .unwrap_err();
+        assert!(
+            err.contains("`$search-2.team-1`, which is not a fact") && err.contains("$target"),
+            "{err}"
+        );
         let err = p
             .point(&PointDoc::Place("nowhere.entrance".into()), "goal")
             .unwrap_err();
@@ -279,7 +444,7 @@ mod tests {
             .point(&PointDoc::Place("south.entrance".into()), "goal")
             .unwrap_err();
         assert!(err.contains("has no entrance"), "{err}");
-        let none = Places::new(None, None);
+        let none = Places::new(None);
         assert!(
             none.point(&PointDoc::Place("base".into()), "goal")
                 .unwrap_err()
@@ -290,7 +455,7 @@ mod tests {
     #[test]
     fn a_building_domain_has_its_rooms() {
         let m = map();
-        let p = Places::new(Some(&m), None);
+        let p = Places::new(Some(&m));
         let d = p.building_domain("north", "domain").unwrap();
         let outline = m.buildings[m.building_index("north").unwrap()]
             .outline

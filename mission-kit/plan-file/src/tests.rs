@@ -147,9 +147,9 @@ fn missing_required_fields_are_named() {
     let text = SMALL.replace("name = \"meet\"\n", "");
     let (msg, _) = error(&text);
     assert!(msg.contains("missing field `name`"), "{msg}");
-    let text = ROBOTARIUM_5.replace("leader = 1\n", "");
+    let text = ROBOTARIUM_5.replace("goal = [0.9, 0.0]\n", "");
     let (msg, line) = error(&text);
-    assert!(msg.contains("missing field `leader`"), "{msg}");
+    assert!(msg.contains("missing field `goal`"), "{msg}");
     // The formation's table (serde buffers the behavior, so not the exact key).
     assert!(
         line > line_of(&text, "name = \"formation-with-leader\""),

@@ -581,9 +581,17 @@ impl Map {
     /// and every spot of it comes up (splitmix64 of the seed picks the
     /// building, of the next state the spot).
     pub fn choose_target(&self, seed: u64) -> TargetChoice {
+        self.choose_target_in(seed, None)
+    }
+
+    /// As [`Map::choose_target`], with the building given (an index into
+    /// [`Map::buildings`], a target candidate: `mission.target`): the seed
+    /// then picks only the subject's spot, from the same state as when it
+    /// picks both.
+    pub fn choose_target_in(&self, seed: u64, building: Option<usize>) -> TargetChoice {
         let mut rng = SplitMix64::new(seed);
         let pick = rng.next_u64() % self.target_candidates.len() as u64;
-        let building = self.target_candidates[pick as usize];
+        let building = building.unwrap_or(self.target_candidates[pick as usize]);
         let spots = self.spots_in(building);
         let spot = spots[(rng.next_u64() % spots.len() as u64) as usize];
         TargetChoice {

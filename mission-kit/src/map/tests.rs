@@ -332,6 +332,39 @@ fn the_shipped_map_is_the_benchmark_and_every_target_is_reachable() {
 }
 
 #[test]
+fn a_path_is_as_long_as_the_way_round_the_walls() {
+    let map = Map::from_toml_str("example.toml", EXAMPLE).unwrap();
+    let r = 0.1;
+    // Open ground: the straight line, to within the octile metric's 8 %
+    // and a step at each end.
+    let (a, b) = (Vec2::new(-1.5, -1.2), Vec2::new(1.5, -1.0));
+    let straight = (b - a).norm();
+    let open = map.path_length(a, b, r).unwrap();
+    assert!(
+        open >= straight - 0.05 && open <= straight * 1.09,
+        "{open} vs {straight}"
+    );
+    // The hut (1 m square about the origin) stands between these two: the
+    // way round it is longer than the straight line by at least what going
+    // out to its corner (0.5 + r off the axis) costs.
+    let (a, b) = (Vec2::new(-1.2, 0.0), Vec2::new(1.2, 0.0));
+    let round = map.path_length(a, b, r).unwrap();
+    let corner = Vec2::new(-0.5 - r, 0.5 + r);
+    let least = 2.0 * ((corner - a).norm() + 0.5 + r);
+    assert!(round > least - 0.05, "{round} vs at least {least}");
+    assert!(round < least * 1.2, "{round} vs {least}");
+    // Into the hut through its 0.4 m door, and not at all through a slit.
+    let inside = Vec2::new(-0.25, 0.25);
+    assert!(map.path_length(Vec2::new(0.0, -1.2), inside, r).is_some());
+    assert!(
+        map.path_length(Vec2::new(0.0, -1.2), inside, 0.25)
+            .is_none()
+    );
+    // An end in a wall has no path.
+    assert!(map.path_length(Vec2::new(0.5, 0.0), b, r).is_none());
+}
+
+#[test]
 fn an_unreadable_file_is_an_error_naming_it() {
     let err = Map::load("/nonexistent/map.toml").unwrap_err();
     assert!(

@@ -61,6 +61,8 @@ pub struct Collector {
     filter: BTreeMap<AgentId, (u64, u64)>,
     /// First sighting of each kind of detection (s), for the mission outcome.
     first_sighting: BTreeMap<String, f64>,
+    /// And the robot that made it (the lowest id among a tick's sightings).
+    first_sighted_by: BTreeMap<String, u32>,
     /// Tick by tick, if asked for ([`Collector::keep_series`]).
     series: Option<Series>,
     /// When each tick report arrived (the report's `tick_wall`).
@@ -85,6 +87,7 @@ impl Collector {
             touching: BTreeSet::new(),
             filter: BTreeMap::new(),
             first_sighting: BTreeMap::new(),
+            first_sighted_by: BTreeMap::new(),
             series: None,
             clock: TickClock::default(),
         }
@@ -124,6 +127,15 @@ impl Collector {
         self.clock.tick_at(at);
         if self.end.is_none() {
             outcome::note_sightings(&mut self.first_sighting, &report);
+            for d in &report.detections {
+                let by = self
+                    .first_sighted_by
+                    .entry(d.kind.clone())
+                    .or_insert(d.agent.0);
+                if self.first_sighting.get(&d.kind) == Some(&report.time) {
+                    *by = (*by).min(d.agent.0);
+                }
+            }
         }
         if report.tick >= self.next {
             self.reports.insert(report.tick, report);
@@ -285,6 +297,7 @@ impl Collector {
                 series.push(at, &x_from, &x_after, &values, self.scenario.plan.len());
             }
             let tracker = self.tracker.as_mut().expect("made above");
+            tracker.learn(outcome::sensed_facts(&now));
             events.extend(tracker.observe_phases(t, now.time, &x_now, &phases));
             let (relaxed, braked) = self
                 .filter
@@ -343,6 +356,12 @@ impl Collector {
                 &x,
             )
         });
+        let decided: BTreeMap<String, String> = (tracker.derived().iter())
+            .filter_map(|(name, f)| match &f.value {
+                mission_kit::FactValue::Name(v) => Some((name.to_string(), v.clone())),
+                _ => None,
+            })
+            .collect();
         let mut report = tracker.finish(
             &self.scenario,
             (dt, ticks),
@@ -360,6 +379,10 @@ impl Collector {
             &report.events,
             self.first_sighting,
         );
+        if let Some(m) = &mut report.mission {
+            m.first_sighted_by = self.first_sighted_by;
+            m.decided = decided;
+        }
         report
     }
 }

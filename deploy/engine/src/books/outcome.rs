@@ -8,6 +8,7 @@
 
 use crate::report::{MissionOutcome, PhaseSpan, TeamEvent};
 use crate::scenario::Scenario;
+use mission_kit::Fact;
 use std::collections::BTreeMap;
 use world::TickReport;
 
@@ -22,6 +23,22 @@ pub fn phases_of(scenario: &Scenario) -> Vec<(String, Vec<u32>)> {
         }
     }
     out
+}
+
+/// The facts `report`'s detections teach their robots, learned at its
+/// time by the robot that sensed each (as `WorldTick::facts_for` gives
+/// them to the agents).
+pub fn sensed_facts(report: &TickReport) -> impl Iterator<Item = (String, Fact)> + '_ {
+    (report.detections.iter()).filter_map(|d| {
+        let f = d.fact.as_ref()?;
+        let fact = Fact {
+            value: f.value.clone(),
+            learned_at: report.time,
+            by: d.agent,
+            tracking: f.tracking,
+        };
+        Some((f.name.clone(), fact))
+    })
 }
 
 /// Notes every kind's first sighting in `report`.
@@ -95,6 +112,8 @@ pub fn outcome(
         robots_at_base: base,
         robots_elsewhere: elsewhere,
         final_positions,
+        first_sighted_by: BTreeMap::new(),
+        decided: BTreeMap::new(),
     })
 }
 

@@ -11,7 +11,7 @@ use crate::report::{
 use crate::scenario::Scenario;
 use agent::{AgentBrain, BarrierParams};
 use mission_kit::spatial::closest_pair;
-use mission_kit::{AgentId, Graph, Mode, Phase, Plan, Vec2};
+use mission_kit::{AgentId, Fact, Facts, Graph, Mode, Phase, Plan, Vec2};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Distances this far below Dₐ count as a collision (m): the Euler step
@@ -31,6 +31,11 @@ pub struct Tracker {
     /// phases no longer count (for team events and for the end), nor
     /// their edges.
     dropped: BTreeSet<AgentId>,
+    /// Every fact any robot sensed (the union the team's gossip tends
+    /// to), and what the plan decided from it ([`Plan::as_run`]): the
+    /// books run the plan the agents run.
+    facts: Facts,
+    derived: Facts,
     ids: Vec<AgentId>,
     index: BTreeMap<AgentId, usize>,
     barrier: BarrierParams,
@@ -75,6 +80,8 @@ impl Tracker {
             written: plan.clone(),
             plan,
             dropped: BTreeSet::new(),
+            facts: Facts::new(),
+            derived: Facts::new(),
             ids,
             index,
             barrier,
@@ -132,15 +139,39 @@ impl Tracker {
         if !self.index.contains_key(&id) || !self.dropped.insert(id) {
             return;
         }
-        if let Ok(plan) = self.written.without(&self.dropped) {
-            self.plan = std::sync::Arc::new(plan);
-        }
+        self.rebuild();
         for t in self
             .transitions
             .iter_mut()
             .filter(|t| t.assembled_at.is_none())
         {
             t.new_edges.retain(|e| e.a != id.0 && e.b != id.0);
+        }
+    }
+
+    /// Facts sensed this tick: the plan's decisions are taken again if
+    /// anything is new.
+    pub fn learn(&mut self, sensed: impl IntoIterator<Item = (String, Fact)>) {
+        let mut changed = false;
+        for (name, fact) in sensed {
+            changed |= self.facts.learn(name, fact);
+        }
+        if changed && !self.written.decisions().is_empty() {
+            self.rebuild();
+        }
+    }
+
+    /// What the plan decided, as the books see it.
+    pub fn derived(&self) -> &Facts {
+        &self.derived
+    }
+
+    /// The plan without the dropped agents and with the decisions taken
+    /// from what is known; the plan as it was if it cannot go on.
+    fn rebuild(&mut self) {
+        if let Ok((plan, derived)) = self.written.as_run(AgentId(0), &self.facts, &self.dropped) {
+            self.plan = std::sync::Arc::new(plan);
+            self.derived = derived;
         }
     }
 

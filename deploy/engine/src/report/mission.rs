@@ -38,6 +38,16 @@ pub struct MissionOutcome {
     pub robots_elsewhere: Vec<u32>,
     /// Every robot's position at the end (id → [x, y]).
     pub final_positions: BTreeMap<u32, [f64; 2]>,
+    /// Which robot made each first sighting (kind → id).
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub first_sighted_by: BTreeMap<String, u32>,
+    /// What the plan decided at run time, as the books took the decisions
+    /// from every robot's sightings (mission_kit::decision): e.g. `roles`
+    /// = `"team-2 team-1"` (the teams in the roles' order), `search-1` =
+    /// `"team-1=north-west team-2=south-west"`, `search-1.team-1` =
+    /// `"north-west"`.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    pub decided: BTreeMap<String, String>,
 }
 
 impl MissionOutcome {
@@ -59,6 +69,13 @@ impl MissionOutcome {
                     .join(", ")
             }
         );
+        for (kind, by) in &self.first_sighted_by {
+            let _ = writeln!(s, "first {kind} sighting by robot {by}");
+        }
+        // The decisions' summaries (a round, the roles), not each team's part.
+        for (name, value) in self.decided.iter().filter(|(n, _)| !n.contains('.')) {
+            let _ = writeln!(s, "decided {name}: {value}");
+        }
         for p in &self.phases {
             let _ = writeln!(s, "phase {:<15} {} to {}", p.name, t(p.start), t(p.end));
         }

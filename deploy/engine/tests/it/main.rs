@@ -18,6 +18,8 @@
 //! - `bounds`: a finite-time bound the input bound cannot meet is reported.
 //! - `occlusion`: a required edge cut by a wall is counted broken.
 //! - `two_scales`: a team handed over into a building's inset and out.
+//! - `decided`: FIND's rounds and ISOLATE's roles decided at run time by
+//!   every robot alike (and by the books), local equal to Zenoh.
 //! - `scale`: the work per robot and tick (pairs, ray casts, states,
 //!   rows) does not grow from N = 64 to 1024; the parallel loop is
 //!   deterministic.
@@ -25,6 +27,7 @@
 //!   securing-a-building's reports equals the recorded one.
 
 mod bounds;
+mod decided;
 mod glue;
 mod golden;
 mod keeps;
