@@ -692,6 +692,65 @@ mod tests {
         t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
     }
 
+    /// Dropping agent 5 of robotarium-5 while (2,5) and (3,5) are being
+    /// assembled: the open transition stops waiting for them, the plan
+    /// goes on without 5 and the end no longer waits for it; an agent not
+    /// in the team, or dropped twice, changes nothing; a transition
+    /// already assembled keeps its edges.
+    #[test]
+    fn a_dropped_agent_leaves_the_books_plan_and_open_transitions() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
+        let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
+        let at = |k: u32, mode: Mode, who: &[u32]| -> Vec<(AgentId, Phase)> {
+            who.iter()
+                .map(|&i| (AgentId(i), Phase { k, mode }))
+                .collect()
+        };
+        let opened = || {
+            let mut t = Tracker::new(s.plan.clone(), ids.clone(), s.config.barrier, &x);
+            t.observe_phases(1, 0.02, &x, &at(0, Mode::Execute, &[1, 2, 3, 4, 5]));
+            t.observe_phases(2, 0.04, &x, &at(1, Mode::Assemble, &[1, 2, 3, 4, 5]));
+            t
+        };
+        let edges = |t: &Tracker, k: u32| -> Vec<(u32, u32)> {
+            let tr = t.transitions.iter().find(|tr| tr.k == k).unwrap();
+            tr.new_edges.iter().map(|e| (e.a, e.b)).collect()
+        };
+        let mut t = opened();
+        assert_eq!(edges(&t, 1), [(2, 5), (3, 5)]);
+        t.drop_agent(AgentId(99));
+        assert_eq!(
+            edges(&t, 1),
+            [(2, 5), (3, 5)],
+            "not in the team: nothing changes"
+        );
+        assert!(t.dropped.is_empty());
+        assert!(t.plan.required_graph(1).contains_node(AgentId(5)));
+        t.observe_phases(3, 0.06, &x, &at(2, Mode::Assemble, &[1, 2, 3, 4]));
+        assert!(!t.all_finished(), "5 is still waited for");
+        t.drop_agent(AgentId(5));
+        assert!(edges(&t, 1).is_empty(), "{:?}", edges(&t, 1));
+        assert!(!t.plan.required_graph(1).contains_node(AgentId(5)));
+        assert!(t.all_finished(), "the four left are past the plan");
+        t.drop_agent(AgentId(5));
+        assert!(t.all_finished() && edges(&t, 1).is_empty());
+        // Assembled before the loss (every new edge within Δ: the five on
+        // a 0.2 m pentagon): its edges are history and stay.
+        let mut t = opened();
+        let close: Vec<Vec2> = (0..5)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 5.0;
+                Vec2::new(0.2 * a.cos(), 0.2 * a.sin())
+            })
+            .collect();
+        t.observe_positions(0.06, &close, None);
+        let tr = t.transitions.iter().find(|tr| tr.k == 1).unwrap();
+        assert!(tr.assembled_at.is_some());
+        t.drop_agent(AgentId(5));
+        assert_eq!(edges(&t, 1), [(2, 5), (3, 5)]);
+    }
+
     /// Three robots on a line plan (1–2–3), Δ = 0.6, Dₐ = 0.17, and a
     /// keep: robot 3 within 1 m of the origin, all executing stage 0.
     fn line_books() -> (Tracker, Vec<Vec2>) {

@@ -27,8 +27,9 @@ fn scenario() -> Scenario {
     let source = PlanSource {
         file: "decided.toml".into(),
         text: plan,
+        // As `mission.map` names it, from this folder.
         maps: vec![PlanMap {
-            name: "two-scales.toml".into(),
+            name: "../../../../missions/maps/two-scales.toml".into(),
             text: map,
         }],
     };
