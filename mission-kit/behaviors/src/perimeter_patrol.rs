@@ -156,6 +156,24 @@ impl PerimeterPatrol {
         })
     }
 
+    /// The same patrol walked clockwise: its path reversed, the members
+    /// still trailing the first by σ. The paper leaves the direction open;
+    /// a row of buildings across a street from another is walked in mirror
+    /// image, so that both teams lead away from the base and come back the
+    /// way their last robots stand.
+    pub fn clockwise(self) -> Self {
+        let start = self.path.point_at(self.start_s);
+        let mut points = self.path.points().to_vec();
+        points.reverse();
+        let path = ClosedPath::new(points).expect("a path reversed is a path");
+        let start_s = path.project(start).s;
+        PerimeterPatrol {
+            path,
+            start_s,
+            ..self
+        }
+    }
+
     /// The same patrol with capture width `w` (m), 0 < w < δ (default δ/2).
     pub fn with_capture_width(mut self, w: f64) -> Result<Self, PatrolError> {
         let w = positive("capture_width", w)?;
@@ -345,6 +363,25 @@ mod tests {
         poly.edges()
             .map(|e| e.distance(p))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// Clockwise, the first robot's reference leaves the start the other
+    /// way round: on the bottom side of the L (its start) it moves −x,
+    /// where counter-clockwise it moves +x; the lap length is the same.
+    #[test]
+    fn a_clockwise_patrol_walks_the_same_path_the_other_way() {
+        let b = l_building();
+        let start = Vec2::new(0.6, -0.25);
+        let ccw = PerimeterPatrol::new(&ids(3), &b, 0.25, start, 0.3, 0.1, 0.2).unwrap();
+        let cw = ccw.clone().clockwise();
+        assert!((cw.path.length() - ccw.path.length()).abs() < 1e-9);
+        let u = |p: &PerimeterPatrol| {
+            p.nominal_control(&lone_context(AgentId(1), start, 1.0, &[], Facts::none()))
+        };
+        assert!(u(&ccw).x > 0.05, "{:?}", u(&ccw));
+        assert!(u(&cw).x < -0.05, "{:?}", u(&cw));
+        // It starts where it did.
+        assert!((cw.path.point_at(cw.start_s) - ccw.path.point_at(ccw.start_s)).norm() < 1e-9);
     }
 
     #[test]

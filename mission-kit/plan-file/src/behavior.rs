@@ -347,8 +347,9 @@ pub(super) fn behavior_of(
             spacing,
             speed: v,
             max_speed,
-        } => Arc::new(
-            PerimeterPatrol::new(
+            clockwise,
+        } => {
+            let b = PerimeterPatrol::new(
                 &order_of(order, members)?,
                 &places.outline(outline, building, "`outline`")?,
                 *offset,
@@ -357,8 +358,9 @@ pub(super) fn behavior_of(
                 *v,
                 speed(max_speed),
             )
-            .map_err(|x| e(&x))?,
-        ),
+            .map_err(|x| e(&x))?;
+            Arc::new(if *clockwise { b.clockwise() } else { b })
+        }
         BehaviorDoc::PursuitAroundBuilding {
             ring,
             outline,

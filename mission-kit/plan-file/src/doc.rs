@@ -360,6 +360,9 @@ pub enum BehaviorDoc {
         spacing: f64,
         speed: f64,
         max_speed: Option<f64>,
+        /// Walk the lap clockwise (default: counter-clockwise).
+        #[serde(default)]
+        clockwise: bool,
     },
     /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
     /// by `clearance`, in team order (give the ids counter-clockwise).

@@ -9,7 +9,9 @@
 //!
 //! Not asserted: connectivity. The maneuvering team's ring closing round
 //! the subject still loses line of sight across the rooms' dividing wall
-//! (the report counts those ticks); the plan's issue has it open.
+//! (the report counts those ticks), and with the target in the south row
+//! the security ring jams at ISOLATE's gathering; the plan's issue has
+//! both open.
 
 use engine::scenario::{self, PlanSource, Scenario};
 use engine::{RunOptions, RunReport, Transport};
@@ -17,12 +19,12 @@ use plan_file::Compiler;
 use std::collections::BTreeSet;
 use wire::PlanMap;
 
-fn scenario() -> Scenario {
+fn scenario(target: &str) -> Scenario {
     let map =
         std::fs::read_to_string(test_support::repo::path("missions/maps/two-scales.toml")).unwrap();
     let plan = include_str!("decided.toml").replace(
         "max_time = 600.0",
-        "max_time = 600.0\ntarget = \"north-west\"",
+        &format!("max_time = 600.0\ntarget = \"{target}\""),
     );
     let source = PlanSource {
         file: "decided.toml".into(),
@@ -36,15 +38,15 @@ fn scenario() -> Scenario {
     scenario::from_source(source, 0, &Compiler::new()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn run(transport: Transport) -> RunReport {
-    let scenario = scenario();
+fn run(target: &str, transport: Transport) -> RunReport {
+    let scenario = scenario(target);
     let options = RunOptions::for_scenario(&scenario).with_transport(transport);
     engine::run(&scenario, &options, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
 }
 
 const TEAMS: [(&str, [u32; 4]); 2] = [("team-1", [1, 2, 3, 4]), ("team-2", [5, 6, 7, 8])];
 
-fn assert_decided_by_the_rules(r: &RunReport) {
+fn assert_decided_by_the_rules(r: &RunReport, target: &str) {
     assert!(r.finished, "{}", r.summary());
     assert_eq!(r.collision_ticks, 0, "{}", r.summary());
     let world = r.world.as_ref().unwrap();
@@ -54,7 +56,7 @@ fn assert_decided_by_the_rules(r: &RunReport) {
         "{world:?}"
     );
     let m = r.mission.as_ref().unwrap();
-    assert_eq!(m.target, "north-west");
+    assert_eq!(m.target, target);
     // The finder's team maneuvers, the other secures.
     let finder = m.first_sighted_by["target"];
     let (maneuvering, team) = TEAMS.iter().find(|(_, t)| t.contains(&finder)).unwrap();
@@ -85,10 +87,19 @@ fn assert_decided_by_the_rules(r: &RunReport) {
 
 #[test]
 fn rounds_and_roles_are_decided_by_every_robot_alike_on_local_and_zenoh() {
-    let local = run(Transport::Local);
-    assert_decided_by_the_rules(&local);
-    let zenoh = run(Transport::Zenoh);
-    assert_decided_by_the_rules(&zenoh);
+    let local = run("north-west", Transport::Local);
+    assert_decided_by_the_rules(&local, "north-west");
+    let zenoh = run("north-west", Transport::Zenoh);
+    assert_decided_by_the_rules(&zenoh, "north-west");
     assert_eq!(local.sim_time, zenoh.sim_time);
     assert_eq!(local.mission, zenoh.mission);
+}
+
+/// The other buildings of the north row: found in later rounds, by the
+/// same rules (the south row's targets still stall, module docs).
+#[test]
+fn a_target_found_in_a_later_round_is_decided_alike() {
+    for target in ["north", "north-east"] {
+        assert_decided_by_the_rules(&run(target, Transport::Local), target);
+    }
 }
