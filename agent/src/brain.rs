@@ -301,20 +301,15 @@ impl AgentBrain {
 
     /// Takes the plan's decisions for the team without `dropped` and what
     /// the brain knows, and rebuilds the plan run when they changed or the
-    /// dropped agents did ([`Plan::derive`], [`Plan::resolved`],
-    /// [`Plan::without`]). On an error nothing changes.
+    /// dropped agents did ([`Plan::derive`], [`Plan::run_with`]). On an
+    /// error nothing changes.
     fn decide(&mut self, dropped: &BTreeSet<AgentId>) -> Result<(), PlanError> {
-        let undecided = self.written.decisions().is_empty();
-        if undecided && *dropped == self.dropped {
+        if self.written.decisions().is_empty() && *dropped == self.dropped {
             return Ok(());
         }
-        let derived = if undecided {
-            Facts::new()
-        } else {
-            self.written.without(dropped)?.derive(self.id, &self.facts)
-        };
+        let derived = self.written.derive(self.id, &self.facts, dropped);
         if derived != self.derived || *dropped != self.dropped {
-            self.plan = Arc::new(self.written.as_run(self.id, &self.facts, dropped)?.0);
+            self.plan = Arc::new(self.written.run_with(&derived, dropped)?);
             self.derived = derived;
             self.dropped = dropped.clone();
         }

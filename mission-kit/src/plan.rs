@@ -146,19 +146,20 @@ impl Plan {
     }
 
     /// The derived facts of agent `me` ([`crate::decision`]): every
-    /// decision of the plan taken, in order, for the live team (this
-    /// plan's team: a plan without lost agents has them out), knowing
-    /// `facts` and the answers of the decisions before it. Derived facts
-    /// carry no time (`learned_at` 0) and `me` as who learned them; in an
-    /// agent's view of the facts they replace sensed ones of the same name.
-    pub fn derive(&self, me: AgentId, facts: &Facts) -> Facts {
+    /// decision of the plan taken, in order, for the live team (the plan's
+    /// team without `dropped`), knowing `facts` and the answers of the
+    /// decisions before it. Derived facts carry no time (`learned_at` 0)
+    /// and `me` as who learned them; in an agent's view of the facts they
+    /// replace sensed ones of the same name.
+    pub fn derive(&self, me: AgentId, facts: &Facts, dropped: &BTreeSet<AgentId>) -> Facts {
         let mut derived = Facts::new();
         if self.decisions.is_empty() {
             return derived;
         }
+        let live: BTreeSet<AgentId> = self.team.difference(dropped).copied().collect();
         let mut view = facts.clone();
         for d in &self.decisions {
-            for (name, value) in d.decide(&self.team, &view) {
+            for (name, value) in d.decide(&live, &view) {
                 let fact = Fact {
                     value,
                     learned_at: 0.0,
@@ -172,22 +173,33 @@ impl Plan {
         derived
     }
 
-    /// The plan agent `me` runs, and its derived facts: the plan's
-    /// decisions taken for the team without `dropped` knowing `facts`
-    /// ([`Plan::derive`]), their branches taken ([`Plan::resolved`]) and
-    /// the dropped agents out ([`Plan::without`]). The one rule an agent's
-    /// brain and a run's books rebuild the plan by, so both run the same.
+    /// The plan run with the `derived` facts ([`Plan::derive`]) and
+    /// without `dropped`: the decided branches taken ([`Plan::resolved`]),
+    /// then the dropped agents out ([`Plan::without`]).
+    pub fn run_with(
+        &self,
+        derived: &Facts,
+        dropped: &BTreeSet<AgentId>,
+    ) -> Result<Plan, PlanError> {
+        if self.decisions.is_empty() {
+            return self.without(dropped);
+        }
+        self.resolved(derived).without(dropped)
+    }
+
+    /// The plan agent `me` runs, and its derived facts: [`Plan::derive`]
+    /// then [`Plan::run_with`]. The one rule an agent's brain and a run's
+    /// books rebuild the plan by (each calls the two halves itself when it
+    /// keeps its plan while the decisions stay the same), so both run the
+    /// same.
     pub fn as_run(
         &self,
         me: AgentId,
         facts: &Facts,
         dropped: &BTreeSet<AgentId>,
     ) -> Result<(Plan, Facts), PlanError> {
-        if self.decisions.is_empty() {
-            return Ok((self.without(dropped)?, Facts::new()));
-        }
-        let derived = self.without(dropped)?.derive(me, facts);
-        Ok((self.resolved(&derived).without(dropped)?, derived))
+        let derived = self.derive(me, facts, dropped);
+        Ok((self.run_with(&derived, dropped)?, derived))
     }
 
     /// The plan with every branch on a decided fact taken

@@ -139,7 +139,7 @@ impl Tracker {
         if !self.index.contains_key(&id) || !self.dropped.insert(id) {
             return;
         }
-        self.rebuild();
+        self.rebuild(true);
         for t in self
             .transitions
             .iter_mut()
@@ -157,7 +157,7 @@ impl Tracker {
             changed |= self.facts.learn(name, fact);
         }
         if changed && !self.written.decisions().is_empty() {
-            self.rebuild();
+            self.rebuild(false);
         }
     }
 
@@ -167,9 +167,16 @@ impl Tracker {
     }
 
     /// The plan without the dropped agents and with the decisions taken
-    /// from what is known; the plan as it was if it cannot go on.
-    fn rebuild(&mut self) {
-        if let Ok((plan, derived)) = self.written.as_run(AgentId(0), &self.facts, &self.dropped) {
+    /// from what is known ([`Plan::derive`], [`Plan::run_with`]): rebuilt
+    /// after a drop, or when a decision changed (not for every new
+    /// sighting of a tracked subject); the plan as it was if it cannot go
+    /// on.
+    fn rebuild(&mut self, dropped: bool) {
+        let derived = self.written.derive(AgentId(0), &self.facts, &self.dropped);
+        if !dropped && derived == self.derived {
+            return;
+        }
+        if let Ok(plan) = self.written.run_with(&derived, &self.dropped) {
             self.plan = std::sync::Arc::new(plan);
             self.derived = derived;
         }
