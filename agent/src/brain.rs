@@ -21,7 +21,7 @@
 use crate::consensus::{ConsensusRule, ConsensusValue, Mode, Phase, Sequencer, Switch};
 use crate::constraints::{
     BarrierParams, Row, RowKind, away_rows, collision_row, connectivity_row, ellipse_row,
-    input_bound_rows, near_row, wall_row,
+    input_bound_rows, near_row, sight_rows, wall_row,
 };
 use crate::detour::{Side, around_stopped};
 use crate::safety::{FilterCounters, FilterStatus, SafetyFilter};
@@ -87,6 +87,10 @@ pub enum Transition {
 /// k_g of [`Transition::RendezvousGlue`] (1/s): the rendezvous behavior's
 /// default gain.
 pub const GLUE_GAIN: f64 = 1.0;
+
+/// Ends of walls farther than this (m) from a required edge's segment
+/// add no line-of-sight row ([`crate::constraints::sight_rows`]).
+pub const SIGHT_HORIZON: f64 = 0.15;
 
 impl BrainConfig {
     pub fn new(barrier: BarrierParams, consensus: ConsensusRule) -> Self {
@@ -503,7 +507,11 @@ impl AgentBrain {
                     .map(|e| e.position)
             };
             match heard.or_else(relayed) {
-                Some(xj) => rows.push(connectivity_row(x, xj, j, aim, &p.connectivity)),
+                Some(xj) => {
+                    rows.push(connectivity_row(x, xj, j, aim, &p.connectivity));
+                    let walls = &self.config.walls;
+                    rows.extend(sight_rows(x, xj, j, walls, SIGHT_HORIZON, &p.connectivity));
+                }
                 None => unheard_required.push(j),
             }
         }

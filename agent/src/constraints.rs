@@ -7,6 +7,7 @@
 //! | collision, any neighbour j | h = ‖xᵢ−xⱼ‖² − Dₐ² | −2(xᵢ−xⱼ)ᵀuᵢ ≤ α(h)/2 |
 //! | ellipse obstacle (paper) | h = (x−o)ᵀP(x−o) − 1 | −2(x−o)ᵀPuᵢ ≤ α(h) |
 //! | wall segment / polygon edge | h = d(x,S)² − r² | −2(x−c)ᵀuᵢ ≤ α(h), c closest point |
+//! | line of sight, edge (i,j) required, wall end w | h = σ·s(w) − m | −σ∇ᵢsᵀuᵢ ≤ α(h)/2 ([`sight_row`]) |
 //! | input bound ‖uᵢ‖ ≤ u_max | regular polygon inscribed in the disc | nₖᵀuᵢ ≤ u_max cos(π/m) |
 //!
 //! The pairwise rows are the distributed form of the paper: each of the two
@@ -16,6 +17,7 @@
 //! whole term.
 
 use crate::class_k::{ClassK, FiniteTimeAlpha};
+use mission_kit::geometry::cross;
 use mission_kit::{AgentId, Ellipse, Polygon, Segment, Vec2};
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,9 @@ pub enum RowKind {
     Near { index: usize },
     /// … or off an area (FCBF on the signed distance, hard like walls).
     Away { index: usize },
+    /// Keep the required edge to `peer` clear of the end of wall `wall`
+    /// (walls block the radio).
+    Sight { peer: AgentId, wall: usize },
     /// One side of the input-bound polygon.
     InputBound,
 }
@@ -62,7 +67,10 @@ impl RowKind {
     /// Soft rows may be relaxed with a penalised slack when the QP is
     /// infeasible; all others are hard.
     pub fn is_soft(&self) -> bool {
-        matches!(self, RowKind::Connectivity { .. } | RowKind::Near { .. })
+        matches!(
+            self,
+            RowKind::Connectivity { .. } | RowKind::Near { .. } | RowKind::Sight { .. }
+        )
     }
 }
 
@@ -134,6 +142,94 @@ pub fn connectivity_row(
         kind: RowKind::Connectivity { peer },
         h,
     }
+}
+
+/// How far an end of a wall is kept off the line of a required edge (m).
+pub const SIGHT_MARGIN: f64 = 0.02;
+
+/// Line-of-sight rows of agent i for required edge (i, j): walls block
+/// the radio, so an edge within Δ is cut when the segment xᵢxⱼ crosses a
+/// wall. Robots never cross a wall (its rows keep them `r` off it), so
+/// the segment can come to cross one only by sweeping over one of its
+/// ends w. For each end w of each wall whose foot on the segment lies
+/// strictly between the robots and within `horizon` of it, with s(w) =
+/// cross(xⱼ − xᵢ, w − xᵢ)/‖xⱼ − xᵢ‖ the signed distance of w from the
+/// edge's line and σ the side w must stay on (its own side, the sign of
+/// s(w); if the wall cuts the edge now, the side of its other end w′),
+/// the barrier
+///
+/// ```text
+/// h = σ·s(w) − m,   −σ·∇ₓᵢs(w)ᵀuᵢ ≤ ᾱ(h)/2
+/// ```
+///
+/// keeps w off the edge. Agent j's row is the same barrier (s changes
+/// sign with the edge's direction, and so does σ), so each takes half as
+/// the connectivity rows do, with their finite-time ᾱ: an edge already
+/// cut (w on the far side, h < −m) is driven back into sight in finite
+/// time, and a linear α's demand at h < 0 would exceed the input bound
+/// for a robot with little leverage on s (w near its peer's end). Soft,
+/// like the connectivity
+/// rows whose guarantee it completes (docs/design.md, "Where the code
+/// differs": the paper's radio is a disc).
+pub fn sight_rows(
+    xi: Vec2,
+    xj: Vec2,
+    peer: AgentId,
+    walls: &[Segment],
+    horizon: f64,
+    alpha: &FiniteTimeAlpha,
+) -> Vec<Row> {
+    let d = xj - xi;
+    let len = d.norm();
+    if len.is_nan() || len <= 1e-9 {
+        return Vec::new();
+    }
+    let edge = Segment::new(xi, xj);
+    let side = |p: Vec2| cross(d, p - xi) / len;
+    let mut rows: Vec<Row> = Vec::new();
+    let mut seen: Vec<Vec2> = Vec::new();
+    let ends = (walls.iter().enumerate()).flat_map(|(index, w)| [(index, w.a), (index, w.b)]);
+    for (index, w) in ends {
+        let t = (w - xi).dot(&d) / (len * len);
+        let s = side(w);
+        if !(t > 0.0 && t < 1.0) || s.abs() > horizon || seen.contains(&w) {
+            continue;
+        }
+        seen.push(w);
+        // Every wall that ends at w: one that cuts the edge now gives the
+        // side to bring w back to (its body's); else w keeps its own. A
+        // corner is one point with one row, whichever of its walls is
+        // listed first.
+        let mut cut_side = None;
+        let mut off_line = false;
+        for wall in walls.iter().filter(|v| v.a == w || v.b == w) {
+            let other = if wall.a == w { wall.b } else { wall.a };
+            off_line |= s.abs() >= 1e-12 || side(other).abs() >= 1e-12;
+            if cut_side.is_none() && edge.intersects(wall) && side(other) != 0.0 {
+                cut_side = Some(side(other).signum());
+            }
+        }
+        if !off_line {
+            // Walls along the edge's line hide nothing off it.
+            continue;
+        }
+        let sigma = match cut_side {
+            Some(sigma) => sigma,
+            None if s != 0.0 => s.signum(),
+            None => continue,
+        };
+        // ∇ₓᵢ of cross(xⱼ − xᵢ, w − xᵢ) is (rᵧ, −rₓ) with r = xⱼ − w; of
+        // 1/‖d‖, d/‖d‖³.
+        let r = xj - w;
+        let grad = Vec2::new(r.y, -r.x) / len + cross(d, w - xi) * d / (len * len * len);
+        let h = sigma * s - SIGHT_MARGIN;
+        rows.push(Row {
+            plane: HalfPlane::new(-sigma * grad, alpha.eval(h) / 2.0),
+            kind: RowKind::Sight { peer, wall: index },
+            h,
+        });
+    }
+    rows
 }
 
 /// Row of a keep-near (Section V-B: agent i stays within `range` of the
@@ -364,5 +460,115 @@ mod tests {
         let e = Ellipse::disc(Vec2::zeros(), 0.5);
         let r = ellipse_row(Vec2::new(0.6, 0.0), &e, 0, &k);
         assert!(r.h > 0.0 && r.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0);
+    }
+
+    /// s(w) of the edge from xᵢ to xⱼ, as [`sight_rows`] defines it.
+    fn signed(xi: Vec2, xj: Vec2, w: Vec2) -> f64 {
+        cross(xj - xi, w - xi) / (xj - xi).norm()
+    }
+
+    #[test]
+    fn a_sight_row_is_the_barrier_on_the_wall_ends_side() {
+        let alpha = FiniteTimeAlpha {
+            gamma: 0.5,
+            rho: 0.5,
+        };
+        // A wall hanging down to w = (0, 0.1) over an edge below it.
+        let walls = [Segment::new(Vec2::new(0.0, 1.0), Vec2::new(0.0, 0.1))];
+        let (xi, xj) = (Vec2::new(-0.2, 0.0), Vec2::new(0.25, 0.05));
+        let rows: Vec<Row> = sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha);
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        let row = rows[0];
+        assert_eq!(
+            row.kind,
+            RowKind::Sight {
+                peer: AgentId(2),
+                wall: 0
+            }
+        );
+        let w = Vec2::new(0.0, 0.1);
+        let s = signed(xi, xj, w);
+        assert!(s > 0.0 && (row.h - (s - SIGHT_MARGIN)).abs() < 1e-12);
+        // The row's normal is −σ∇ₓᵢ s: against a finite difference.
+        let eps = 1e-7;
+        for dir in [Vec2::x(), Vec2::y()] {
+            let ds = (signed(xi + eps * dir, xj, w) - signed(xi - eps * dir, xj, w)) / (2.0 * eps);
+            assert!((-row.plane.a.dot(&dir) - ds).abs() < 1e-6, "{dir:?}: {ds}");
+        }
+        assert!((row.plane.b - alpha.eval(row.h) / 2.0).abs() < 1e-12);
+        // Agent j's row is the same barrier.
+        let theirs = sight_rows(xj, xi, AgentId(1), &walls, 0.15, &alpha);
+        assert_eq!(theirs.len(), 1);
+        assert!((theirs[0].h - row.h).abs() < 1e-12);
+        // Moving i up (the segment towards w) is what the row limits.
+        assert!(row.plane.a.y > 0.0);
+    }
+
+    #[test]
+    fn sight_rows_only_for_wall_ends_over_the_segment_and_a_cut_edge_is_pulled_back() {
+        let alpha = FiniteTimeAlpha {
+            gamma: 0.5,
+            rho: 0.5,
+        };
+        let walls = [Segment::new(Vec2::new(0.0, 1.0), Vec2::new(0.0, 0.1))];
+        // Beyond the ends of the segment, or farther than the horizon: none.
+        let none = |xi: Vec2, xj: Vec2| sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha).len();
+        assert_eq!(none(Vec2::new(0.1, 0.0), Vec2::new(0.5, 0.0)), 0);
+        assert_eq!(none(Vec2::new(-0.5, -0.2), Vec2::new(0.5, -0.2)), 0);
+        // Cut: the segment passes above w, through the wall. σ is the
+        // wall's other end's side, so h < 0 and the row pushes it down.
+        let (xi, xj) = (Vec2::new(-0.2, 0.15), Vec2::new(0.2, 0.15));
+        let rows = sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha);
+        assert_eq!(rows.len(), 1);
+        assert!(rows[0].h < -SIGHT_MARGIN, "{:?}", rows[0]);
+        assert!(
+            rows[0].plane.b < 0.0,
+            "u = 0 must violate the row: {:?}",
+            rows[0]
+        );
+        // Down, under the wall's end, satisfies it; up does not.
+        assert!(rows[0].plane.violation(Vec2::new(0.0, -1.0)) < 0.0);
+        assert!(rows[0].plane.violation(Vec2::new(0.0, 1.0)) > 0.0);
+        assert!(rows[0].kind.is_soft());
+        // A wall along the edge's own line: no row.
+        let along = [Segment::new(Vec2::new(0.0, 0.3), Vec2::new(0.0, 0.4))];
+        let (xi, xj) = (Vec2::new(0.0, 0.0), Vec2::new(0.0, 0.7));
+        assert!(sight_rows(xi, xj, AgentId(2), &along, 0.15, &alpha).is_empty());
+    }
+
+    #[test]
+    fn a_corner_is_one_row_on_the_side_of_the_wall_that_cuts_the_edge() {
+        // The east end of a slab, its corners (0.45, 0.45) and (0.45, 0.55)
+        // each the end of two walls; the edge at x = 0.35 is cut by the
+        // long walls. Both corners ask to go east, round the end (the east
+        // wall alone would keep them west: it does not cut the edge).
+        let alpha = FiniteTimeAlpha {
+            gamma: 0.5,
+            rho: 0.5,
+        };
+        let slab = Polygon::new(vec![
+            Vec2::new(-0.75, 0.45),
+            Vec2::new(0.45, 0.45),
+            Vec2::new(0.45, 0.55),
+            Vec2::new(-0.75, 0.55),
+        ]);
+        let walls: Vec<Segment> = slab.edges().collect();
+        let (xi, xj) = (Vec2::new(0.35, 0.25), Vec2::new(0.35, 0.75));
+        let rows = sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha);
+        assert_eq!(rows.len(), 2, "{rows:?}");
+        for row in &rows {
+            assert!(row.h < 0.0, "{row:?}");
+            assert!(row.plane.violation(Vec2::new(1.0, 0.0)) < 0.0, "{row:?}");
+            assert!(row.plane.violation(Vec2::zeros()) > 0.0, "{row:?}");
+            assert!(row.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0, "{row:?}");
+        }
+        // Round the end and in sight: the corners stay west of the edge.
+        let (xi, xj) = (Vec2::new(0.5, 0.25), Vec2::new(0.5, 0.75));
+        let rows = sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha);
+        assert_eq!(rows.len(), 2, "{rows:?}");
+        for row in &rows {
+            assert!((row.h - (0.05 - SIGHT_MARGIN)).abs() < 1e-12, "{row:?}");
+            assert!(row.plane.violation(Vec2::zeros()) < 0.0, "{row:?}");
+        }
     }
 }

@@ -53,6 +53,7 @@ pub fn row_kind_name(kind: &RowKind) -> String {
         RowKind::Wall { index } => format!("wall:{index}"),
         RowKind::Near { index } => format!("near:{index}"),
         RowKind::Away { index } => format!("away:{index}"),
+        RowKind::Sight { peer, wall } => format!("sight:{}:{wall}", peer.0),
         RowKind::InputBound => "input_bound".to_owned(),
     }
 }

@@ -89,6 +89,8 @@ pub struct CyclicPursuit {
     /// Whether the required graph leaves the ring's closing edge out
     /// ([`CyclicPursuit::open`]).
     open: bool,
+    /// Whether the law is the mirror image ([`CyclicPursuit::clockwise`]).
+    clockwise: bool,
 }
 
 impl CyclicPursuit {
@@ -120,7 +122,25 @@ impl CyclicPursuit {
             min_time: 10.0,
             center_fact: None,
             open: false,
+            clockwise: false,
         })
+    }
+
+    /// The mirror image of this pursuit: `next` ahead of each agent
+    /// clockwise (ûᵢ = k·(Rot(+β)·p_next − pᵢ) + radius − ω·J·pᵢ), the
+    /// polygon's ids clockwise, turning clockwise at ω. Reflected starts
+    /// give reflected paths; so one plan rings a building and its mirror
+    /// image across a street alike. (Reversing the order instead reaches
+    /// the same polygon by another path: each agent would chase the one
+    /// behind it.)
+    pub fn clockwise(mut self) -> Self {
+        self.clockwise = true;
+        self
+    }
+
+    /// +1 counter-clockwise, −1 clockwise.
+    fn sense(&self) -> f64 {
+        if self.clockwise { -1.0 } else { 1.0 }
     }
 
     /// The same pursuit over the ring without its closing edge (last to
@@ -217,11 +237,12 @@ impl Behavior for CyclicPursuit {
         // At the centre any direction is radial; the pursuit term moves the
         // agent off it.
         let radial_dir = if r > 1e-9 { p / r } else { Vec2::x() };
+        let s = self.sense();
         let mut u = self.radial_gain * (self.radius - r) * radial_dir
-            + self.angular_speed * Vec2::new(-p.y, p.x);
+            + s * self.angular_speed * Vec2::new(-p.y, p.x);
         if let Some(n) = ctx.neighbor(next) {
             let pn = n.position - center;
-            u += self.pursuit_gain * (rotate(pn, -self.spacing()) - p);
+            u += self.pursuit_gain * (rotate(pn, -s * self.spacing()) - p);
         }
         u
     }
@@ -256,7 +277,12 @@ impl Behavior for CyclicPursuit {
         let center = self.center_at(ctx);
         let p = ctx.position - center;
         let pn = n.position - center;
-        let gap = Self::angle_between(p, pn);
+        // The angle to `next` the way the ring runs.
+        let gap = if self.clockwise {
+            Self::angle_between(pn, p)
+        } else {
+            Self::angle_between(p, pn)
+        };
         ctx.elapsed >= self.min_time
             && (p.norm() - self.radius).abs() <= self.radius_tolerance
             && (gap - self.spacing()).abs() <= self.angle_tolerance
@@ -419,6 +445,44 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn the_clockwise_pursuit_is_the_mirror_image() {
+        // Reflected in the x axis about a centre on it, the clockwise law
+        // runs the reflected paths (to rounding), ends done with the ids
+        // clockwise, and turns the other way.
+        let team = ids(4);
+        let center = Vec2::new(0.3, 0.0);
+        let ccw = CyclicPursuit::new(&team, center, 0.4).unwrap();
+        let cw = ccw.clone().clockwise();
+        let mirror = |x: &[Vec2]| x.iter().map(|p| Vec2::new(p.x, -p.y)).collect::<Vec<_>>();
+        for seed in 0..5 {
+            let mut a = TestRng::new(40 + seed).spread(4, 1.0, 0.05);
+            let mut b = mirror(&a);
+            let ta = euler(&ccw, &team, &mut a, 0.0, 0.01, 3000);
+            let tb = euler(&cw, &team, &mut b, 0.0, 0.01, 3000);
+            for (p, q) in mirror(&a).iter().zip(&b) {
+                assert!((p - q).norm() < 1e-9, "seed {seed}: {p:?} vs {q:?}");
+            }
+            assert!(all_complete(&cw, &team, &b, tb), "seed {seed}: {b:?}");
+            assert!(all_complete(&ccw, &team, &a, ta));
+            // Clockwise: from each agent to its next is −β about c.
+            let (p, pn) = (b[0] - center, b[1] - center);
+            let gap = CyclicPursuit::angle_between(pn, p);
+            assert!((gap - cw.spacing()).abs() < 1e-2, "seed {seed}: {gap}");
+        }
+        // On the circle the clockwise law turns clockwise.
+        let me = BehaviorContext {
+            me: AgentId(1),
+            position: center + Vec2::new(0.4, 0.0),
+            heading: 0.0,
+            elapsed: 0.0,
+            neighbors: &[],
+            facts: mission_kit::facts::Facts::none(),
+        };
+        assert!(cw.nominal_control(&me).y < 0.0);
+        assert!(ccw.nominal_control(&me).y > 0.0);
     }
 
     #[test]

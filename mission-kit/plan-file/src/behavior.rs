@@ -154,6 +154,31 @@ fn goals_of(
     }
 }
 
+/// Whether the axes of the place `frame` names are the world's mirrored
+/// (no frame: the world's own).
+fn mirrored_in(frame: &Option<String>, places: &Places<'_>) -> Result<bool, String> {
+    match frame {
+        Some(place) => places.mirrored(place, "`frame`"),
+        None => Ok(false),
+    }
+}
+
+/// A ring's order counter-clockwise in the world: the order as written,
+/// reversed if its ids run `clockwise` (in `frame`'s axes, if given).
+fn ring_order(
+    order: &Option<OrderDoc>,
+    clockwise: bool,
+    frame: &Option<String>,
+    members: &[AgentId],
+    places: &Places<'_>,
+) -> Result<Vec<AgentId>, String> {
+    let mut order = order_of(order, members)?;
+    if clockwise != mirrored_in(frame, places)? {
+        order.reverse();
+    }
+    Ok(order)
+}
+
 fn order_of(order: &Option<OrderDoc>, members: &[AgentId]) -> Result<Vec<AgentId>, String> {
     match order {
         Some(OrderDoc::Ids(o)) => o.iter().map(|&i| member(i, members)).collect(),
@@ -214,12 +239,20 @@ pub(super) fn behavior_of(
             order,
             angular_speed,
             min_time,
+            clockwise,
+            frame,
         } => {
-            let order = order_of(order, members)?;
-            let mut b = CyclicPursuit::new(&order, places.point(center, "center")?, *radius)
-                .map_err(|e| e.to_string())?;
+            let mut b = CyclicPursuit::new(
+                &order_of(order, members)?,
+                places.point(center, "center")?,
+                *radius,
+            )
+            .map_err(|e| e.to_string())?;
             if let Some(w) = angular_speed {
                 b.angular_speed = *w;
+            }
+            if *clockwise != mirrored_in(frame, places)? {
+                b = b.clockwise();
             }
             if let Some(t) = min_time {
                 b.min_time = *t;
@@ -348,7 +381,9 @@ pub(super) fn behavior_of(
             speed: v,
             max_speed,
             clockwise,
+            frame,
         } => {
+            let clockwise = *clockwise != mirrored_in(frame, places)?;
             let b = PerimeterPatrol::new(
                 &order_of(order, members)?,
                 &places.outline(outline, building, "`outline`")?,
@@ -359,7 +394,7 @@ pub(super) fn behavior_of(
                 speed(max_speed),
             )
             .map_err(|x| e(&x))?;
-            Arc::new(if *clockwise { b.clockwise() } else { b })
+            Arc::new(if clockwise { b.clockwise() } else { b })
         }
         BehaviorDoc::PursuitAroundBuilding {
             ring,
@@ -367,14 +402,19 @@ pub(super) fn behavior_of(
             building,
             clearance,
             order,
+            clockwise,
+            frame,
         } => {
-            let b = cyclic_pursuit_around(
+            let mut b = cyclic_pursuit_around(
                 &order_of(order, members)?,
                 &places.outline(outline, building, "`outline`")?,
                 *clearance,
                 framework.delta,
             )
             .map_err(|x| e(&x))?;
+            if *clockwise != mirrored_in(frame, places)? {
+                b = b.clockwise();
+            }
             Arc::new(if *ring == Ring::Open { b.open() } else { b })
         }
         BehaviorDoc::Scatter {
@@ -407,9 +447,11 @@ pub(super) fn behavior_of(
             radius,
             escort_speed,
             order,
+            clockwise,
+            frame,
         } => Arc::new(
             Containment::new(
-                &order_of(order, members)?,
+                &ring_order(order, *clockwise, frame, members, places)?,
                 subject.clone(),
                 places.point(goal, "goal")?,
                 *radius,

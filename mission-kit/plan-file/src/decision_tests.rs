@@ -433,3 +433,51 @@ fn an_order_may_be_the_teams_reversed() {
         "{e}"
     );
 }
+
+#[test]
+fn rings_and_laps_read_in_a_front_frame_run_the_mirror_way_across_the_street() {
+    let text = plan_text(
+        r#"
+[[stage]]
+name = "mirrored"
+teams.security = { behavior = "pursuit-around-building", building = "$target", clearance = 0.15, clockwise = true, frame = "$target.front" }
+teams.maneuvering = { behavior = "perimeter-patrol", building = "$target", offset = 0.25, start = { at = "$target.front", offset = [0.0, 0.25] }, clockwise = true, frame = "$target.front", spacing = 0.3, speed = 0.15 }
+"#,
+    );
+    let m = compile(&text).unwrap();
+    let nominal = |target: &str, finder: u32, me: u32, at: mission_kit::Vec2| {
+        let (plan, mut facts) = facts_after(&m, finder, target);
+        facts.merge(&seen_by(finder, target));
+        let ctx = mission_kit::BehaviorContext {
+            me: AgentId(me),
+            position: at,
+            heading: 0.0,
+            elapsed: 0.0,
+            neighbors: &[],
+            facts: &facts,
+        };
+        plan.behavior(plan.len() - 1).unwrap().nominal_control(&ctx)
+    };
+    // The ring, 0.3 m east of each small building's centre (0, ±0.705):
+    // clockwise in the north's front frame (x east, y south) is
+    // counter-clockwise in the world, so north, and the mirror image
+    // across the street, south.
+    let v = mission_kit::Vec2::new;
+    let north = nominal("north", 1, 5, v(0.3, 0.705));
+    let south = nominal("south", 5, 1, v(0.3, -0.705));
+    assert!(north.y > 0.0 && south.y < 0.0, "{north:?} {south:?}");
+    assert!((north.x - south.x).abs() < 1e-12 && (north.y + south.y).abs() < 1e-12);
+    // The lap from 0.25 m out of each door heads the same way along the
+    // street: east, round the north building counter-clockwise and the
+    // south one clockwise.
+    let north = nominal("north", 1, 1, v(0.0, 0.35));
+    let south = nominal("south", 5, 5, v(0.0, -0.35));
+    assert!(north.x > 0.0 && south.x > 0.0, "{north:?} {south:?}");
+    assert!((north.x - south.x).abs() < 1e-12 && (north.y + south.y).abs() < 1e-12);
+    let e = compile(&text.replace(
+        "\"$target.front\" }\nteams.maneuvering",
+        "\"nowhere\" }\nteams.maneuvering",
+    ))
+    .unwrap_err();
+    assert!(e.to_string().contains("`frame`"), "{e}");
+}

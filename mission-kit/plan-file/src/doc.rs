@@ -208,10 +208,6 @@ pub enum AreaDoc {
     Polygon(Vec<[f64; 2]>),
 }
 
-/// A behavior with its parameters; `behavior = "<name>"` picks the kind.
-///
-/// Fields here carry no spans: serde buffers an internally tagged enum,
-/// which loses them, so errors inside a behavior point at its table.
 /// The graph a pursuit ring keeps: the whole cycle, or the ring without
 /// its closing edge (`"open"`: a line in ring order).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
@@ -232,6 +228,10 @@ pub enum Direction {
     Out,
 }
 
+/// A behavior with its parameters; `behavior = "<name>"` picks the kind.
+///
+/// Fields here carry no spans: serde buffers an internally tagged enum,
+/// which loses them, so errors inside a behavior point at its table.
 #[derive(Debug, Deserialize)]
 #[serde(tag = "behavior", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum BehaviorDoc {
@@ -288,7 +288,8 @@ pub enum BehaviorDoc {
     /// with `around`, circle that point fact once it is known (e.g.
     /// `"subject.position"`), `center` until then.
     /// `ring = "open"` keeps a line, not the cycle (its closing edge left
-    /// to form as the robots spread round).
+    /// to form as the robots spread round). `clockwise` and `frame` as for
+    /// a pursuit around a building.
     CyclicPursuit {
         center: PointDoc,
         #[serde(default)]
@@ -300,6 +301,10 @@ pub enum BehaviorDoc {
         order: Option<OrderDoc>,
         angular_speed: Option<f64>,
         min_time: Option<f64>,
+        #[serde(default)]
+        clockwise: bool,
+        #[serde(default)]
+        frame: Option<String>,
     },
     /// The paper's cyclic pursuit, relative positions only: each agent
     /// chases the next in team order (or `order`) with ûᵢ = k·R(φ)(x_next −
@@ -363,9 +368,16 @@ pub enum BehaviorDoc {
         /// Walk the lap clockwise (default: counter-clockwise).
         #[serde(default)]
         clockwise: bool,
+        /// A place whose axes `clockwise` is read in (e.g.
+        /// `"$target.front"`: mirrored across the street).
+        #[serde(default)]
+        frame: Option<String>,
     },
     /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
-    /// by `clearance`, in team order (give the ids counter-clockwise).
+    /// by `clearance`, in team order (give the ids counter-clockwise),
+    /// turning counter-clockwise (`clockwise = true`: the mirror image,
+    /// ids clockwise and turning clockwise); with `frame` (a place, e.g.
+    /// `"$target.front"`) both read in that place's axes.
     PursuitAroundBuilding {
         #[serde(default)]
         ring: Ring,
@@ -376,6 +388,10 @@ pub enum BehaviorDoc {
         clearance: f64,
         #[serde(default)]
         order: Option<OrderDoc>,
+        #[serde(default)]
+        clockwise: bool,
+        #[serde(default)]
+        frame: Option<String>,
     },
     /// Spread to at least `distance` apart inside `region`.
     Scatter {
@@ -400,6 +416,12 @@ pub enum BehaviorDoc {
         escort_speed: f64,
         #[serde(default)]
         order: Option<OrderDoc>,
+        /// The ids run clockwise round the ring (in `frame`'s axes, if
+        /// given), not counter-clockwise.
+        #[serde(default)]
+        clockwise: bool,
+        #[serde(default)]
+        frame: Option<String>,
     },
     /// Lloyd coverage of `domain` (outer polygon) minus `holes`, or of the
     /// map's `building` (its outline minus its interior walls).

@@ -13,7 +13,7 @@
 use super::doc::PointDoc;
 use behaviors::Absent;
 use behaviors::voronoi::Domain;
-use mission_kit::geometry::{Polygon, Segment, Vec2};
+use mission_kit::geometry::{Polygon, Segment, Vec2, cross};
 use mission_kit::map::{Building, DoorFrame, Inset, Map};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -152,6 +152,14 @@ impl<'a> Places<'a> {
                     known.join(", ")
                 )
             })
+    }
+
+    /// Whether the axes of `place` (the frame its offsets are in) are
+    /// mirrored from the world's, as a door's front frame is for a door
+    /// facing −y: counter-clockwise in them is clockwise in the world.
+    pub fn mirrored(&self, place: &str, what: &str) -> Result<bool, String> {
+        let (_, (x, y)) = self.place(place, what)?;
+        Ok(cross(x, y) < 0.0)
     }
 
     /// A point as written: coordinates, a place, or a place and an offset.

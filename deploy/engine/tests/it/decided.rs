@@ -6,12 +6,8 @@
 //! sightings, and the report says what was decided: here asserted
 //! against the rules (the finder's team maneuvers; the rounds give out
 //! every building once), and local against Zenoh, which must agree.
-//!
-//! Not asserted: connectivity. The maneuvering team's ring closing round
-//! the subject still loses line of sight across the rooms' dividing wall
-//! (the report counts those ticks), and with the target in the south row
-//! the security ring jams at ISOLATE's gathering; the plan's issue has
-//! both open.
+//! Every run keeps every required edge: 0 connectivity-violation ticks,
+//! walls blocking the radio (the line-of-sight rows, docs/design.md §3).
 
 use engine::scenario::{self, PlanSource, Scenario};
 use engine::{RunOptions, RunReport, Transport};
@@ -49,6 +45,7 @@ const TEAMS: [(&str, [u32; 4]); 2] = [("team-1", [1, 2, 3, 4]), ("team-2", [5, 6
 fn assert_decided_by_the_rules(r: &RunReport, target: &str) {
     assert!(r.finished, "{}", r.summary());
     assert_eq!(r.collision_ticks, 0, "{}", r.summary());
+    assert_eq!(r.connectivity_violations, 0, "{}", r.summary());
     let world = r.world.as_ref().unwrap();
     assert_eq!(
         (world.robot_robot, world.robot_wall, world.hand_overs),
@@ -95,11 +92,11 @@ fn rounds_and_roles_are_decided_by_every_robot_alike_on_local_and_zenoh() {
     assert_eq!(local.mission, zenoh.mission);
 }
 
-/// The other buildings of the north row: found in later rounds, by the
-/// same rules (the south row's targets still stall, module docs).
+/// The other five buildings: found in later rounds, or by the other team
+/// in the mirrored row, by the same rules.
 #[test]
-fn a_target_found_in_a_later_round_is_decided_alike() {
-    for target in ["north", "north-east"] {
+fn a_target_anywhere_is_decided_alike() {
+    for target in ["north", "north-east", "south-west", "south", "south-east"] {
         assert_decided_by_the_rules(&run(target, Transport::Local), target);
     }
 }
