@@ -130,6 +130,14 @@ pub trait Behavior: Send + Sync + fmt::Debug {
     /// A short name for logs and reports, e.g. `"cyclic-pursuit"`.
     fn name(&self) -> &str;
 
+    /// The name of what agent `me` runs here: the behavior's own, or, in a
+    /// stage of teams, its team's behavior's (the report's timelines say
+    /// which behavior each robot ran, not only the stage).
+    fn name_for(&self, me: AgentId) -> &str {
+        let _ = me;
+        self.name()
+    }
+
     /// 𝒢ₖ: the communication graph this behavior needs. Its edges must be
     /// kept within range while it runs and assembled before it starts.
     fn required_graph(&self) -> &Graph;
@@ -243,6 +251,10 @@ struct SameLawWithout {
 impl Behavior for SameLawWithout {
     fn name(&self) -> &str {
         self.inner.name()
+    }
+
+    fn name_for(&self, me: AgentId) -> &str {
+        self.inner.name_for(me)
     }
 
     fn required_graph(&self) -> &Graph {

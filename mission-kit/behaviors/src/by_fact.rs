@@ -153,6 +153,14 @@ impl Behavior for ByFact {
         &self.name
     }
 
+    /// The first variant's, as [`Behavior::name`] is.
+    fn name_for(&self, me: AgentId) -> &str {
+        self.variants
+            .values()
+            .next()
+            .map_or(&self.name, |b| b.name_for(me))
+    }
+
     fn required_graph(&self) -> &Graph {
         &self.graph
     }

@@ -11,7 +11,14 @@
 //! The other behavior's graph, with the beacons as (possibly isolated)
 //! nodes. A beacon is done as soon as it is within ε of its spot; the
 //! others are done when their behavior says so (a [`super::Hold`] with
-//! dwell 0 makes the stage end once the beacons are placed).
+//! dwell 0 makes the stage end once the beacons are placed). A beacon
+//! may wait for a teammate ([`PersistentCoverage::wait_for`]): then it is
+//! done only once it also hears that teammate. A relay left at the base
+//! is alone in its stage's graph, so its consensus runs apart from its
+//! team's; done at once, it would go on through the plan ahead of them
+//! and start assembling, alone, the edge that joins it to them again,
+//! drawn out towards a team still at work (docs/design.md §7). Waiting
+//! for the team's robot it links to, it stays until they are back.
 
 use super::go_to_goal::{GoToGoal, GoToGoalError};
 use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
@@ -28,6 +35,8 @@ pub struct PersistentCoverage {
     beacons: GoToGoal,
     others: Arc<dyn Behavior>,
     graph: Graph,
+    /// A beacon → the teammate it must hear to be done.
+    waits_for: BTreeMap<AgentId, AgentId>,
 }
 
 impl PersistentCoverage {
@@ -53,7 +62,17 @@ impl PersistentCoverage {
             beacons,
             others,
             graph,
+            waits_for: BTreeMap::new(),
         })
+    }
+
+    /// Beacon `beacon` is done only once it also hears `peer` (module
+    /// docs); no change if `beacon` is not a beacon.
+    pub fn wait_for(mut self, beacon: AgentId, peer: AgentId) -> Self {
+        if self.is_beacon(beacon) {
+            self.waits_for.insert(beacon, peer);
+        }
+        self
     }
 
     /// Whether `id` is a beacon.
@@ -75,6 +94,15 @@ impl PersistentCoverage {
 impl Behavior for PersistentCoverage {
     fn name(&self) -> &str {
         "persistent-coverage"
+    }
+
+    /// A beacon's part is the persistent coverage; the others run theirs.
+    fn name_for(&self, me: AgentId) -> &str {
+        if self.is_beacon(me) {
+            self.name()
+        } else {
+            self.others.name_for(me)
+        }
     }
 
     fn required_graph(&self) -> &Graph {
@@ -99,7 +127,8 @@ impl Behavior for PersistentCoverage {
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         if self.is_beacon(ctx.me) {
-            self.beacons.is_complete(ctx)
+            let heard = |peer: &AgentId| ctx.neighbor(*peer).is_some();
+            self.beacons.is_complete(ctx) && self.waits_for.get(&ctx.me).is_none_or(heard)
         } else {
             self.others.is_complete(ctx)
         }
@@ -175,5 +204,43 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn a_relay_waiting_for_a_teammate_is_done_only_once_it_hears_it() {
+        let team = ids(3);
+        let hold = Arc::new(Hold::new(Graph::empty(team.clone()), 0.0));
+        let spot = Vec2::new(0.5, 0.5);
+        let spots = BTreeMap::from([(AgentId(3), spot)]);
+        let b = PersistentCoverage::new(spots, hold, 0.2, 0.01)
+            .unwrap()
+            .wait_for(AgentId(3), AgentId(2))
+            .wait_for(AgentId(1), AgentId(2));
+        let far = [mission_kit::behavior::NeighborState {
+            id: AgentId(1),
+            position: Vec2::new(0.0, 0.0),
+        }];
+        let near = [mission_kit::behavior::NeighborState {
+            id: AgentId(2),
+            position: Vec2::new(0.7, 0.5),
+        }];
+        let at_spot = |neighbors| BehaviorContext {
+            me: AgentId(3),
+            position: spot,
+            heading: 0.0,
+            elapsed: 1.0,
+            neighbors,
+            facts: mission_kit::facts::Facts::none(),
+        };
+        assert!(!b.is_complete(&at_spot(&[])));
+        assert!(!b.is_complete(&at_spot(&far)));
+        assert!(b.is_complete(&at_spot(&near)));
+        // Agent 1 is no beacon: waiting is for beacons only.
+        assert!(b.is_complete(&BehaviorContext {
+            me: AgentId(1),
+            ..at_spot(&[])
+        }));
+        assert_eq!(b.name_for(AgentId(3)), "persistent-coverage");
+        assert_eq!(b.name_for(AgentId(1)), "hold");
     }
 }

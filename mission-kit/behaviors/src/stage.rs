@@ -148,6 +148,12 @@ impl Behavior for Stage {
         &self.name
     }
 
+    /// The behavior of `me`'s team; the stage's name for an agent in none.
+    fn name_for(&self, me: AgentId) -> &str {
+        self.part_of(me)
+            .map_or(&self.name, |p| p.behavior.name_for(me))
+    }
+
     fn required_graph(&self) -> &Graph {
         &self.graph
     }

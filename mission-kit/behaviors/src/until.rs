@@ -43,6 +43,10 @@ impl Behavior for Until {
         self.inner.name()
     }
 
+    fn name_for(&self, me: AgentId) -> &str {
+        self.inner.name_for(me)
+    }
+
     fn required_graph(&self) -> &Graph {
         self.inner.required_graph()
     }

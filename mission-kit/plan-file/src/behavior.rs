@@ -4,7 +4,7 @@
 //! the file, line and column in front.
 
 use super::FrameworkSpec;
-use super::doc::{BehaviorDoc, Direction, GoalsDoc, GraphDoc, OrderDoc, Ring, ShapeDoc};
+use super::doc::{BehaviorDoc, Direction, GoalsDoc, GraphDoc, OrderDoc, RelayDoc, Ring, ShapeDoc};
 use super::places::Places;
 use behaviors::voronoi::Domain;
 use behaviors::{
@@ -152,6 +152,60 @@ fn goals_of(
                 .collect()
         }
     }
+}
+
+/// A team in `order` going to `to`, `spacing` apart, built by `make`; if
+/// `relay` is given and its place is beyond the base link's reach
+/// ([`RelayDoc`]), the team's last robot stays at the relay's spot (a
+/// beacon of persistent coverage, waiting for its neighbour in `order`)
+/// and `make` builds the others' part, in `order` without it.
+#[allow(clippy::too_many_arguments)]
+fn with_relay(
+    relay: Option<&RelayDoc>,
+    members: &[AgentId],
+    order: &[AgentId],
+    to: Vec2,
+    spacing: f64,
+    places: &Places<'_>,
+    max_speed: f64,
+    make: impl Fn(&[AgentId]) -> Result<Arc<dyn Behavior>, String>,
+) -> Result<Arc<dyn Behavior>, String> {
+    let Some(relay) = relay else {
+        return make(order);
+    };
+    if !(relay.within.is_finite() && relay.within > 0.0) {
+        return Err(format!(
+            "`relay.within` must be a positive distance, got {}",
+            relay.within
+        ));
+    }
+    let base = places.point(&relay.of, "`relay.of`")?;
+    let to = match &relay.to {
+        Some(p) => places.point(p, "`relay.to`")?,
+        None => to,
+    };
+    let reach = relay.within + order.len().saturating_sub(1) as f64 * spacing;
+    let (Some(&last), true) = (members.last(), order.len() >= 2) else {
+        return make(order);
+    };
+    if (to - base).norm() <= reach {
+        return make(order);
+    }
+    let at = order.iter().position(|&a| a == last);
+    let Some(at) = at else {
+        return Err(format!("the relay {last} is not in the entry's order"));
+    };
+    let peer = if at + 1 < order.len() {
+        order[at + 1]
+    } else {
+        order[at - 1]
+    };
+    let out: Vec<AgentId> = order.iter().copied().filter(|&a| a != last).collect();
+    let spots = BTreeMap::from([(last, places.point(&relay.at, "`relay.at`")?)]);
+    let relayed =
+        PersistentCoverage::new(spots, make(&out)?, max_speed, super::doc::goal_epsilon())
+            .map_err(|x| x.to_string())?;
+    Ok(Arc::new(relayed.wait_for(last, peer)))
 }
 
 /// Whether the axes of the place `frame` names are the world's mirrored
@@ -361,16 +415,27 @@ pub(super) fn behavior_of(
             spacing,
             leader_speed,
             max_speed,
-        } => Arc::new(
-            LeaderFollower::chain(
-                &order_of(order, members)?,
-                places.point(goal, "goal")?,
+            relay,
+        } => {
+            let order = order_of(order, members)?;
+            let goal = places.point(goal, "goal")?;
+            let chain = |ids: &[AgentId]| {
+                LeaderFollower::chain(ids, goal, *spacing, *leader_speed, speed(max_speed))
+                    .map_err(|x| e(&x))
+            };
+            let made = |ids: &[AgentId]| Ok(Arc::new(chain(ids)?) as Arc<dyn Behavior>);
+            let v = speed(max_speed);
+            with_relay(
+                relay.as_deref(),
+                members,
+                &order,
+                goal,
                 *spacing,
-                *leader_speed,
-                speed(max_speed),
-            )
-            .map_err(|x| e(&x))?,
-        ),
+                places,
+                v,
+                made,
+            )?
+        }
         BehaviorDoc::PerimeterPatrol {
             outline,
             building,
@@ -382,19 +447,37 @@ pub(super) fn behavior_of(
             max_speed,
             clockwise,
             frame,
+            relay,
         } => {
             let clockwise = *clockwise != mirrored_in(frame, places)?;
-            let b = PerimeterPatrol::new(
-                &order_of(order, members)?,
-                &places.outline(outline, building, "`outline`")?,
-                *offset,
-                places.point(start, "start")?,
+            let order = order_of(order, members)?;
+            let start = places.point(start, "start")?;
+            let outline = places.outline(outline, building, "`outline`")?;
+            let patrol = |ids: &[AgentId]| {
+                let b = PerimeterPatrol::new(
+                    ids,
+                    &outline,
+                    *offset,
+                    start,
+                    *spacing,
+                    *v,
+                    speed(max_speed),
+                )
+                .map_err(|x| e(&x))?;
+                Ok::<_, String>(if clockwise { b.clockwise() } else { b })
+            };
+            let made = |ids: &[AgentId]| Ok(Arc::new(patrol(ids)?) as Arc<dyn Behavior>);
+            let v = speed(max_speed);
+            with_relay(
+                relay.as_deref(),
+                members,
+                &order,
+                start,
                 *spacing,
-                *v,
-                speed(max_speed),
-            )
-            .map_err(|x| e(&x))?;
-            Arc::new(if clockwise { b.clockwise() } else { b })
+                places,
+                v,
+                made,
+            )?
         }
         BehaviorDoc::PursuitAroundBuilding {
             ring,

@@ -481,3 +481,49 @@ teams.maneuvering = { behavior = "perimeter-patrol", building = "$target", offse
     .unwrap_err();
     assert!(e.to_string().contains("`frame`"), "{e}");
 }
+
+#[test]
+fn a_chain_beyond_the_base_links_reach_leaves_its_last_robot_as_a_relay() {
+    // Team 1's chain of four, 0.3 m apart, with a link of 0.5 m to the
+    // base at (-3.6, 0): it reaches 1.4 m. The north-west door's front
+    // is 1.31 m away, the north one's 3.6 m.
+    let text = |building: &str, within: &str| {
+        plan_text(&format!(
+            r#"
+[[stage]]
+name = "out"
+teams.team-1 = {{ behavior = "leader-follower", goal = {{ at = "{building}.entrance", offset = [0.0, 0.45] }}, spacing = 0.3, leader_speed = 0.15, relay = {{ within = {within}, of = "base", at = [-3.45, 0.12] }} }}
+teams.team-2 = {{ behavior = "hold" }}
+"#
+        ))
+    };
+    let ran = |building: &str| {
+        let m = compile(&text(building, "0.5")).unwrap();
+        let stage = m.plan.behavior(m.plan.len() - 1).unwrap();
+        (1..=4)
+            .map(|i| stage.name_for(AgentId(i)).to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(ran("north-west"), ["leader-follower"; 4]);
+    assert_eq!(
+        ran("north"),
+        [
+            "leader-follower",
+            "leader-follower",
+            "leader-follower",
+            "persistent-coverage"
+        ]
+    );
+    // The relay heads for its spot; its required graph leaves it out of
+    // the chain.
+    let m = compile(&text("north", "0.5")).unwrap();
+    let stage = m.plan.behavior(m.plan.len() - 1).unwrap();
+    assert!(!stage.required_graph().has_pair(AgentId(3), AgentId(4)));
+    assert!(stage.required_graph().has_pair(AgentId(2), AgentId(3)));
+    let e = compile(&text("north", "-1.0")).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("`relay.within` must be a positive distance"),
+        "{e}"
+    );
+}

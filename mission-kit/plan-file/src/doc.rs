@@ -218,6 +218,27 @@ pub enum Ring {
     Open,
 }
 
+/// A team's link to a base (Section V-B's keep: a robot in range of a
+/// point, the base's radio): `{ within = 0.5, of = "base", at = [x, y] }`.
+/// A chain of n reaches `within` + (n − 1)·spacing from `of`; a place
+/// farther than that in a straight line (the way the radio measures)
+/// cannot be reached with the last robot in range, so the team's last
+/// robot (in team order) stays at `at` (a beacon of persistent coverage:
+/// the team's relay, done only once it hears its neighbour in the
+/// entry's order again) and the others go. The place is the entry's
+/// goal (or a patrol's start), or `to` if given: a chain coming back
+/// from a building names it, leaves the relay where it waits and so
+/// picks it up at the base.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RelayDoc {
+    pub within: f64,
+    pub of: PointDoc,
+    pub at: PointDoc,
+    #[serde(default)]
+    pub to: Option<PointDoc>,
+}
+
 /// Which way a hand-over goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -340,7 +361,9 @@ pub enum BehaviorDoc {
         epsilon: f64,
     },
     /// A chain in `order` (default: team order, first = leader) walks to
-    /// `goal`, followers `spacing` behind their parent.
+    /// `goal`, followers `spacing` behind their parent; with `relay`, a
+    /// goal beyond the base link's reach leaves the chain's last robot
+    /// behind as a relay ([`RelayDoc`]).
     LeaderFollower {
         #[serde(default)]
         order: Option<OrderDoc>,
@@ -348,6 +371,8 @@ pub enum BehaviorDoc {
         spacing: f64,
         leader_speed: f64,
         max_speed: Option<f64>,
+        #[serde(default)]
+        relay: Option<Box<RelayDoc>>,
     },
     /// One lap of `outline` (or the map's `building`) offset outward by
     /// `offset`, from `start`.
@@ -372,6 +397,9 @@ pub enum BehaviorDoc {
         /// `"$target.front"`: mirrored across the street).
         #[serde(default)]
         frame: Option<String>,
+        /// As a leader-follower's, measured to `start`.
+        #[serde(default)]
+        relay: Option<Box<RelayDoc>>,
     },
     /// Cyclic pursuit on a circle about `outline`'s centroid that clears it
     /// by `clearance`, in team order (give the ids counter-clockwise),
@@ -463,7 +491,7 @@ impl BehaviorDoc {
     }
 }
 
-fn goal_epsilon() -> f64 {
+pub(crate) fn goal_epsilon() -> f64 {
     0.02
 }
 

@@ -104,6 +104,12 @@ impl Tracker {
             last_positions: positions.to_vec(),
             last_time: 0.0,
         };
+        // Decisions that need no sighting (FIND's rounds) are taken now,
+        // as every brain takes them when it is built: the books count the
+        // graphs the agents keep from the first tick.
+        if !t.written.decisions().is_empty() {
+            t.rebuild(false);
+        }
         let (mode, label) = t.plan.phase_label(Phase::START);
         t.events.push(TeamEvent {
             time: 0.0,
@@ -535,6 +541,9 @@ impl Tracker {
                         behaviors.push(BehaviorSpan {
                             k: phase.k,
                             behavior: name(phase.k),
+                            ran: (self.plan.behavior(phase.k as usize))
+                                .map_or("?", |b| b.name_for(*id))
+                                .to_string(),
                             start: at,
                             end: None,
                         });
@@ -697,6 +706,46 @@ mod tests {
         t.observe_phases(3, 0.03, &x, &all(1, Mode::Execute));
         t.observe_filter(100, 0); // after it: not counted either
         t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
+    }
+
+    /// The two-scale test plan's FIND rounds are decided from the map
+    /// alone, before anything is sensed: the books take them when they
+    /// start, as the brains do, so they count the graphs the agents keep.
+    /// Round 2's buildings are beyond the base link's reach, so there each
+    /// team's chain leaves its last robot as a relay: 3 and 4 share no
+    /// edge, where the plan as written (every building a branch, all their
+    /// graphs) has one.
+    #[test]
+    fn decisions_that_need_no_sighting_are_taken_when_the_books_start() {
+        let read = |p: &str| std::fs::read_to_string(test_support::repo::path(p)).unwrap();
+        let source = crate::scenario::PlanSource {
+            file: "decided.toml".into(),
+            text: read("deploy/engine/tests/it/decided.toml"),
+            maps: vec![wire::PlanMap {
+                name: "../../../../missions/maps/two-scales.toml".into(),
+                text: read("missions/maps/two-scales.toml"),
+            }],
+        };
+        let compiler = plan_file::Compiler::new();
+        let s = crate::scenario::from_source(source, 0, &compiler).unwrap();
+        let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
+        let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
+        let out_2 = 7;
+        assert_eq!(s.plan.behavior(out_2).unwrap().name(), "find 2: out");
+        let (three, four) = (AgentId(3), AgentId(4));
+        assert!(s.plan.required_graph(out_2).has_pair(three, four));
+        let t = Tracker::new(s.plan.clone(), ids, s.config.barrier, &x);
+        assert_eq!(
+            t.derived().name("search-2.team-1"),
+            Some("north"),
+            "{:?}",
+            t.derived()
+        );
+        assert!(!t.plan.required_graph(out_2).has_pair(three, four));
+        assert_eq!(
+            t.plan.behavior(out_2).unwrap().name_for(four),
+            "persistent-coverage"
+        );
     }
 
     /// Dropping agent 5 of robotarium-5 while (2,5) and (3,5) are being

@@ -232,6 +232,9 @@ pub struct AgentCounters {
 pub struct BehaviorSpan {
     pub k: u32,
     pub behavior: String,
+    /// The behavior this agent ran in it: in a stage of teams, its team's
+    /// (e.g. `perimeter-patrol`); otherwise `behavior` again.
+    pub ran: String,
     /// When the agent entered Execute(k) (s).
     pub start: f64,
     /// When it left: entered Assemble(k+1), or finished the plan (s);

@@ -183,6 +183,7 @@ mod tests {
                 .map(|(k, &(start, end))| BehaviorSpan {
                     k: k as u32,
                     behavior: format!("b{k}"),
+                    ran: format!("b{k}"),
                     start,
                     end,
                 })

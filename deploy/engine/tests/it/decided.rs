@@ -1,13 +1,15 @@
 //! Decisions taken at run time, end to end (docs/design.md §7, "Decided at
-//! run time"): Securing a Building on the two-scale map as far as its plan
-//! is written (decided.toml, beside this file), the target in the
-//! north-west building. Every agent decides FIND's rounds and ISOLATE's
-//! roles for itself, the books decide them again from the world's
-//! sightings, and the report says what was decided: here asserted
-//! against the rules (the finder's team maneuvers; the rounds give out
-//! every building once), and local against Zenoh, which must agree.
-//! Every run keeps every required edge: 0 connectivity-violation ticks,
-//! walls blocking the radio (the line-of-sight rows, docs/design.md §3).
+//! run time"): Securing a Building on the two-scale map (decided.toml,
+//! beside this file), with each of the six buildings as the target. Every
+//! agent decides FIND's rounds and ISOLATE's roles for itself, the books
+//! decide them again from the world's sightings, and the report says what
+//! was decided: here asserted against the rules (the finder's team
+//! maneuvers; the rounds give out every building once), and local
+//! against Zenoh, which must agree. Every run finishes with no collision
+//! and no contact, keeps every required edge (0 connectivity-violation
+//! ticks, walls blocking the radio: the line-of-sight rows, docs/design.md
+//! §3), brings the subject to the safe zone, leaves the maneuvering
+//! team's last two robots inside and the six others at the base.
 
 use engine::scenario::{self, PlanSource, Scenario};
 use engine::{RunOptions, RunReport, Transport};
@@ -15,12 +17,12 @@ use plan_file::Compiler;
 use std::collections::BTreeSet;
 use wire::PlanMap;
 
-fn scenario(target: &str) -> Scenario {
+fn scenario(target: &str, seed: u64) -> Scenario {
     let map =
         std::fs::read_to_string(test_support::repo::path("missions/maps/two-scales.toml")).unwrap();
     let plan = include_str!("decided.toml").replace(
-        "max_time = 600.0",
-        &format!("max_time = 600.0\ntarget = \"{target}\""),
+        "max_time = 900.0",
+        &format!("max_time = 900.0\ntarget = \"{target}\""),
     );
     let source = PlanSource {
         file: "decided.toml".into(),
@@ -31,11 +33,11 @@ fn scenario(target: &str) -> Scenario {
             text: map,
         }],
     };
-    scenario::from_source(source, 0, &Compiler::new()).unwrap_or_else(|e| panic!("{e}"))
+    scenario::from_source(source, seed, &Compiler::new()).unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn run(target: &str, transport: Transport) -> RunReport {
-    let scenario = scenario(target);
+fn run(target: &str, seed: u64, transport: Transport) -> RunReport {
+    let scenario = scenario(target, seed);
     let options = RunOptions::for_scenario(&scenario).with_transport(transport);
     engine::run(&scenario, &options, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -77,26 +79,127 @@ fn assert_decided_by_the_rules(r: &RunReport, target: &str) {
     }
     assert_eq!(given.len(), 6);
     // The maneuvering team went in: the subject is safe and its last two
-    // robots stay inside as beacons.
+    // robots stay inside as beacons; the other six are home.
     assert!(m.subject_in_safe_zone, "{}", r.summary());
     assert_eq!(m.robots_in_target, team[2..].to_vec(), "{}", r.summary());
+    let home: Vec<u32> = (1..=8).filter(|i| !team[2..].contains(i)).collect();
+    assert_eq!(m.robots_at_base, home, "{}", r.summary());
+    assert!(m.robots_elsewhere.is_empty(), "{}", r.summary());
+    assert_the_chart_runs(r, team, security);
 }
 
+/// The paper's chart, from the report's timelines: the target first seen
+/// by a robot patrolling a building's perimeter in FIND, and every
+/// behavior of the chart run, the two cyclic pursuits by the teams and
+/// in the phases the paper gives them.
+fn assert_the_chart_runs(r: &RunReport, maneuvering: &[u32; 4], security: &str) {
+    let m = r.mission.as_ref().unwrap();
+    let phase = |name: &str| -> &[u32] {
+        let p = m.phases.iter().find(|p| p.name == name);
+        &p.unwrap_or_else(|| panic!("no phase {name}: {:?}", m.phases))
+            .stages
+    };
+    let timeline = |id: u32| r.timelines.iter().find(|t| t.id == id).unwrap();
+    let (finder, seen) = (m.first_sighted_by["target"], m.first_sighting["target"]);
+    let patrolling = timeline(finder).behaviors.iter().find(|b| {
+        b.ran == "perimeter-patrol" && b.start <= seen && b.end.is_none_or(|end| seen <= end)
+    });
+    let patrolling = patrolling.unwrap_or_else(|| {
+        panic!(
+            "robot {finder} saw the target at {seen} s not patrolling: {:?}",
+            timeline(finder)
+        )
+    });
+    assert!(phase("FIND").contains(&patrolling.k), "{patrolling:?}");
+    let ran: BTreeSet<&str> = (r.timelines.iter())
+        .flat_map(|t| t.behaviors.iter().map(|b| b.ran.as_str()))
+        .collect();
+    for behavior in [
+        "rendezvous",
+        "task-allocation",
+        "leader-follower",
+        "perimeter-patrol",
+        "go-to-goal",
+        "cyclic-pursuit",
+        "formation-with-leader",
+        "voronoi-coverage",
+        "containment",
+        "scatter",
+        "persistent-coverage",
+    ] {
+        assert!(ran.contains(behavior), "{behavior} never ran: {ran:?}");
+    }
+    // Round the building by the security team in ISOLATE, round the
+    // subject by the maneuvering team in RESCUE.
+    let ringed = |ids: &[u32], stages: &[u32]| {
+        ids.iter().all(|&id| {
+            (timeline(id).behaviors.iter())
+                .any(|b| b.ran == "cyclic-pursuit" && stages.contains(&b.k))
+        })
+    };
+    let guards = TEAMS.iter().find(|(n, _)| *n == security).unwrap().1;
+    assert!(ringed(&guards, phase("ISOLATE")), "{:?}", r.timelines);
+    assert!(ringed(maneuvering, phase("RESCUE")), "{:?}", r.timelines);
+    // Beyond round 1 the buildings are out of the base link's reach: each
+    // team leaves its chain's last robot at the base as a relay, which
+    // stays there while the others patrol.
+    let stayed = |relay: u32, peer: u32| {
+        (timeline(relay).behaviors.iter())
+            .filter(|b| b.ran == "persistent-coverage" && phase("FIND").contains(&b.k))
+            .any(|b| {
+                // Still in its stage while the peer patrols in the next.
+                (timeline(peer).behaviors.iter()).any(|p| {
+                    let during = p.start >= b.start && b.end.is_none_or(|e| p.start < e);
+                    p.ran == "perimeter-patrol" && p.k == b.k + 1 && during
+                })
+            })
+    };
+    let first_round = m.decided["search-1"]
+        .split(' ')
+        .filter_map(|kv| kv.split_once('='));
+    let later = !first_round.into_iter().any(|(_, b)| b == m.target);
+    for (_, team) in TEAMS {
+        let (relay, peer) = (team[3], team[2]);
+        assert_eq!(
+            stayed(relay, peer),
+            later,
+            "robot {relay}: {:?}",
+            timeline(relay)
+        );
+    }
+}
+
+const TARGETS: [&str; 6] = [
+    "north-west",
+    "north",
+    "north-east",
+    "south-west",
+    "south",
+    "south-east",
+];
+
+/// Every target, seed 0, on the local transport and over Zenoh in
+/// lockstep: decided by the rules, and the two transports agree.
 #[test]
 fn rounds_and_roles_are_decided_by_every_robot_alike_on_local_and_zenoh() {
-    let local = run("north-west", Transport::Local);
-    assert_decided_by_the_rules(&local, "north-west");
-    let zenoh = run("north-west", Transport::Zenoh);
-    assert_decided_by_the_rules(&zenoh, "north-west");
-    assert_eq!(local.sim_time, zenoh.sim_time);
-    assert_eq!(local.mission, zenoh.mission);
+    for target in TARGETS {
+        let local = run(target, 0, Transport::Local);
+        assert_decided_by_the_rules(&local, target);
+        let zenoh = run(target, 0, Transport::Zenoh);
+        assert_decided_by_the_rules(&zenoh, target);
+        assert_eq!(local.sim_time, zenoh.sim_time, "{target}");
+        assert_eq!(local.mission, zenoh.mission, "{target}");
+    }
 }
 
-/// The other five buildings: found in later rounds, or by the other team
-/// in the mirrored row, by the same rules.
+/// Seeds 1..3 (the seed picks the subject's room and the start's
+/// jitter), each target, in process.
 #[test]
-fn a_target_anywhere_is_decided_alike() {
-    for target in ["north", "north-east", "south-west", "south", "south-east"] {
-        assert_decided_by_the_rules(&run(target, Transport::Local), target);
+fn every_target_and_seed_is_secured_by_the_same_rules() {
+    for seed in 1..=3 {
+        for target in TARGETS {
+            let r = run(target, seed, Transport::Local);
+            assert_decided_by_the_rules(&r, target);
+        }
     }
 }
