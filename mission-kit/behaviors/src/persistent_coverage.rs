@@ -12,20 +12,22 @@
 //! nodes. A beacon is done as soon as it is within ε of its spot; the
 //! others are done when their behavior says so (a [`super::Hold`] with
 //! dwell 0 makes the stage end once the beacons are placed). A beacon
-//! may wait for a teammate ([`PersistentCoverage::wait_for`]): then it is
-//! done only once it also hears that teammate. A relay left at the base
-//! is alone in its stage's graph, so its consensus runs apart from its
-//! team's; done at once, it would go on through the plan ahead of them
-//! and start assembling, alone, the edge that joins it to them again,
-//! drawn out towards a team still at work (docs/design.md §7). Waiting
-//! for the team's robot it links to, it stays until they are back.
+//! may wait for the others ([`PersistentCoverage::waiting`]): then it is
+//! done only once it also hears one of them. A relay left at the base is
+//! alone in its stage's graph, so its consensus runs apart from its
+//! team's; done at once in the stage that brings the team back, it would
+//! go on through the plan ahead of them and start assembling, alone, the
+//! edge that joins it to them again, drawn out towards a team still at
+//! work (docs/design.md §7). Waiting there, it stays until they are back.
+//! The others are whoever runs `others` now: a drop takes a lost robot
+//! out of them, and the beacon waits for the rest.
 
 use super::go_to_goal::{GoToGoal, GoToGoalError};
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
 use mission_kit::ids::AgentId;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
 /// Beacons hold spots; the others run `others` (module docs). The error
@@ -35,8 +37,8 @@ pub struct PersistentCoverage {
     beacons: GoToGoal,
     others: Arc<dyn Behavior>,
     graph: Graph,
-    /// A beacon → the teammate it must hear to be done.
-    waits_for: BTreeMap<AgentId, AgentId>,
+    /// Beacons done only once they hear one of the others.
+    waiting: BTreeSet<AgentId>,
 }
 
 impl PersistentCoverage {
@@ -62,17 +64,23 @@ impl PersistentCoverage {
             beacons,
             others,
             graph,
-            waits_for: BTreeMap::new(),
+            waiting: BTreeSet::new(),
         })
     }
 
-    /// Beacon `beacon` is done only once it also hears `peer` (module
-    /// docs); no change if `beacon` is not a beacon.
-    pub fn wait_for(mut self, beacon: AgentId, peer: AgentId) -> Self {
+    /// Beacon `beacon` is done only once it also hears one of the others
+    /// (module docs); no change if `beacon` is not a beacon.
+    pub fn waiting(mut self, beacon: AgentId) -> Self {
         if self.is_beacon(beacon) {
-            self.waits_for.insert(beacon, peer);
+            self.waiting.insert(beacon);
         }
         self
+    }
+
+    /// Whether `ctx.me`, a waiting beacon, hears one of the others.
+    fn hears_the_others(&self, ctx: &BehaviorContext<'_>) -> bool {
+        let others = self.others.required_graph();
+        (ctx.neighbors.iter()).any(|n| !self.is_beacon(n.id) && others.contains_node(n.id))
     }
 
     /// Whether `id` is a beacon.
@@ -127,10 +135,39 @@ impl Behavior for PersistentCoverage {
 
     fn is_complete(&self, ctx: &BehaviorContext<'_>) -> bool {
         if self.is_beacon(ctx.me) {
-            let heard = |peer: &AgentId| ctx.neighbor(*peer).is_some();
-            self.beacons.is_complete(ctx) && self.waits_for.get(&ctx.me).is_none_or(heard)
+            let waits = self.waiting.contains(&ctx.me);
+            self.beacons.is_complete(ctx) && (!waits || self.hears_the_others(ctx))
         } else {
             self.others.is_complete(ctx)
+        }
+    }
+
+    /// The beacons left keep their spots (and their waiting); the others
+    /// run theirs without the lost, or the coverage cannot go on if that
+    /// cannot. With no beacon left it is the others' behavior.
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        let touches = |g: &Graph| lost.iter().any(|&a| g.contains_node(a));
+        if !touches(&self.graph) {
+            return Without::SameLaw;
+        }
+        let others = match mission_kit::behavior::without(&self.others, lost) {
+            Ok(b) => b,
+            Err(why) => return Without::Cannot(why),
+        };
+        let spots: BTreeMap<AgentId, Vec2> = (self.beacons.goals().iter())
+            .filter(|(id, _)| !lost.contains(id))
+            .map(|(&id, &y)| (id, y))
+            .collect();
+        if spots.is_empty() {
+            return Without::Replaced(others);
+        }
+        let (v, eps) = (self.beacons.max_speed(), self.beacons.epsilon());
+        match PersistentCoverage::new(spots, others, v, eps) {
+            Ok(mut b) => {
+                b.waiting = self.waiting.difference(lost).copied().collect();
+                Without::Replaced(Arc::new(b))
+            }
+            Err(e) => Without::Cannot(e.to_string()),
         }
     }
 
@@ -207,17 +244,17 @@ mod tests {
     }
 
     #[test]
-    fn a_relay_waiting_for_a_teammate_is_done_only_once_it_hears_it() {
+    fn a_waiting_relay_is_done_only_once_it_hears_one_of_the_others() {
         let team = ids(3);
-        let hold = Arc::new(Hold::new(Graph::empty(team.clone()), 0.0));
         let spot = Vec2::new(0.5, 0.5);
         let spots = BTreeMap::from([(AgentId(3), spot)]);
-        let b = PersistentCoverage::new(spots, hold, 0.2, 0.01)
+        let others = Arc::new(Rendezvous::new(Graph::line(&team[..2]), 0.5, 0.02));
+        let b = PersistentCoverage::new(spots, others, 0.2, 0.01)
             .unwrap()
-            .wait_for(AgentId(3), AgentId(2))
-            .wait_for(AgentId(1), AgentId(2));
+            .waiting(AgentId(3))
+            .waiting(AgentId(1));
         let far = [mission_kit::behavior::NeighborState {
-            id: AgentId(1),
+            id: AgentId(9),
             position: Vec2::new(0.0, 0.0),
         }];
         let near = [mission_kit::behavior::NeighborState {
@@ -232,15 +269,54 @@ mod tests {
             neighbors,
             facts: mission_kit::facts::Facts::none(),
         };
+        // Alone, or hearing a robot that is not one of the others: not
+        // done; hearing one of them: done.
         assert!(!b.is_complete(&at_spot(&[])));
         assert!(!b.is_complete(&at_spot(&far)));
         assert!(b.is_complete(&at_spot(&near)));
         // Agent 1 is no beacon: waiting is for beacons only.
-        assert!(b.is_complete(&BehaviorContext {
-            me: AgentId(1),
-            ..at_spot(&[])
-        }));
+        assert!(!b.is_beacon(AgentId(1)));
         assert_eq!(b.name_for(AgentId(3)), "persistent-coverage");
-        assert_eq!(b.name_for(AgentId(1)), "hold");
+        assert_eq!(b.name_for(AgentId(1)), "rendezvous");
+    }
+
+    #[test]
+    fn without_a_lost_robot_the_beacons_wait_for_the_rest() {
+        let team = ids(4);
+        let others = Arc::new(Rendezvous::new(Graph::line(&team[..3]), 0.5, 0.02));
+        let spot = Vec2::new(0.5, 0.5);
+        let spots = BTreeMap::from([(AgentId(4), spot)]);
+        let b: Arc<dyn Behavior> = Arc::new(
+            PersistentCoverage::new(spots, others, 0.2, 0.01)
+                .unwrap()
+                .waiting(AgentId(4)),
+        );
+        let heard = |id: u32| mission_kit::behavior::NeighborState {
+            id: AgentId(id),
+            position: Vec2::new(0.7, 0.5),
+        };
+        let done = |b: &Arc<dyn Behavior>, n: &[mission_kit::behavior::NeighborState]| {
+            b.is_complete(&BehaviorContext {
+                me: AgentId(4),
+                position: spot,
+                heading: 0.0,
+                elapsed: 1.0,
+                neighbors: n,
+                facts: mission_kit::facts::Facts::none(),
+            })
+        };
+        assert!(done(&b, &[heard(3)]));
+        // 3 lost: hearing it (a stale state) no longer counts; 2 does.
+        let w = mission_kit::behavior::without(&b, &[AgentId(3)].into()).unwrap();
+        assert!(!w.required_graph().contains_node(AgentId(3)));
+        assert!(w.required_graph().contains_node(AgentId(4)));
+        assert!(!done(&w, &[heard(3)]));
+        assert!(done(&w, &[heard(2)]));
+        // The beacon lost: the others' behavior alone.
+        let w = mission_kit::behavior::without(&b, &[AgentId(4)].into()).unwrap();
+        assert_eq!(w.name(), "rendezvous");
+        // Nobody of it lost: itself.
+        let w = mission_kit::behavior::without(&b, &[AgentId(9)].into()).unwrap();
+        assert!(Arc::ptr_eq(&w, &b));
     }
 }

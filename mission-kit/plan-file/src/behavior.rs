@@ -157,8 +157,9 @@ fn goals_of(
 /// A team in `order` going to `to`, `spacing` apart, built by `make`; if
 /// `relay` is given and its place is beyond the base link's reach
 /// ([`RelayDoc`]), the team's last robot stays at the relay's spot (a
-/// beacon of persistent coverage, waiting for its neighbour in `order`)
-/// and `make` builds the others' part, in `order` without it.
+/// beacon of persistent coverage; waiting for the others, in the entry
+/// that names `relay.to`) and `make` builds the others' part, in `order`
+/// without it.
 #[allow(clippy::too_many_arguments)]
 fn with_relay(
     relay: Option<&RelayDoc>,
@@ -191,21 +192,17 @@ fn with_relay(
     if (to - base).norm() <= reach {
         return make(order);
     }
-    let at = order.iter().position(|&a| a == last);
-    let Some(at) = at else {
-        return Err(format!("the relay {last} is not in the entry's order"));
-    };
-    let peer = if at + 1 < order.len() {
-        order[at + 1]
-    } else {
-        order[at - 1]
-    };
     let out: Vec<AgentId> = order.iter().copied().filter(|&a| a != last).collect();
     let spots = BTreeMap::from([(last, places.point(&relay.at, "`relay.at`")?)]);
     let relayed =
         PersistentCoverage::new(spots, make(&out)?, max_speed, super::doc::goal_epsilon())
             .map_err(|x| x.to_string())?;
-    Ok(Arc::new(relayed.wait_for(last, peer)))
+    // The entry that brings the team back (it names `to`) waits for them.
+    Ok(Arc::new(if relay.to.is_some() {
+        relayed.waiting(last)
+    } else {
+        relayed
+    }))
 }
 
 /// Whether the axes of the place `frame` names are the world's mirrored

@@ -224,11 +224,10 @@ pub enum Ring {
 /// farther than that in a straight line (the way the radio measures)
 /// cannot be reached with the last robot in range, so the team's last
 /// robot (in team order) stays at `at` (a beacon of persistent coverage:
-/// the team's relay, done only once it hears its neighbour in the
-/// entry's order again) and the others go. The place is the entry's
-/// goal (or a patrol's start), or `to` if given: a chain coming back
-/// from a building names it, leaves the relay where it waits and so
-/// picks it up at the base.
+/// the team's relay) and the others go. The place is the entry's goal
+/// (or a patrol's start), or `to` if given: a chain coming back from a
+/// building names it, leaves the relay where it is and picks it up at
+/// the base; there the relay is done only once it hears one of them.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RelayDoc {

@@ -142,15 +142,17 @@ fn assert_the_chart_runs(r: &RunReport, maneuvering: &[u32; 4], security: &str) 
     assert!(ringed(maneuvering, phase("RESCUE")), "{:?}", r.timelines);
     // Beyond round 1 the buildings are out of the base link's reach: each
     // team leaves its chain's last robot at the base as a relay, which
-    // stays there while the others patrol.
+    // waits there, in the stage that brings the team home, while the
+    // others still patrol.
     let stayed = |relay: u32, peer: u32| {
         (timeline(relay).behaviors.iter())
             .filter(|b| b.ran == "persistent-coverage" && phase("FIND").contains(&b.k))
             .any(|b| {
-                // Still in its stage while the peer patrols in the next.
+                // Waiting in the chain home while the peer still patrols
+                // in the stage before it.
                 (timeline(peer).behaviors.iter()).any(|p| {
                     let during = p.start >= b.start && b.end.is_none_or(|e| p.start < e);
-                    p.ran == "perimeter-patrol" && p.k == b.k + 1 && during
+                    p.ran == "perimeter-patrol" && p.k + 1 == b.k && during
                 })
             })
     };
