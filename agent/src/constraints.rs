@@ -462,6 +462,12 @@ mod tests {
         assert!(r.h > 0.0 && r.plane.violation(Vec2::new(-1.0, 0.0)) > 0.0);
     }
 
+    /// The connectivity rows' ᾱ the line-of-sight tests use.
+    const SIGHT_TEST_ALPHA: FiniteTimeAlpha = FiniteTimeAlpha {
+        gamma: 0.5,
+        rho: 0.5,
+    };
+
     /// s(w) of the edge from xᵢ to xⱼ, as [`sight_rows`] defines it.
     fn signed(xi: Vec2, xj: Vec2, w: Vec2) -> f64 {
         cross(xj - xi, w - xi) / (xj - xi).norm()
@@ -469,10 +475,7 @@ mod tests {
 
     #[test]
     fn a_sight_row_is_the_barrier_on_the_wall_ends_side() {
-        let alpha = FiniteTimeAlpha {
-            gamma: 0.5,
-            rho: 0.5,
-        };
+        let alpha = SIGHT_TEST_ALPHA;
         // A wall hanging down to w = (0, 0.1) over an edge below it.
         let walls = [Segment::new(Vec2::new(0.0, 1.0), Vec2::new(0.0, 0.1))];
         let (xi, xj) = (Vec2::new(-0.2, 0.0), Vec2::new(0.25, 0.05));
@@ -506,10 +509,7 @@ mod tests {
 
     #[test]
     fn sight_rows_only_for_wall_ends_over_the_segment_and_a_cut_edge_is_pulled_back() {
-        let alpha = FiniteTimeAlpha {
-            gamma: 0.5,
-            rho: 0.5,
-        };
+        let alpha = SIGHT_TEST_ALPHA;
         let walls = [Segment::new(Vec2::new(0.0, 1.0), Vec2::new(0.0, 0.1))];
         // Beyond the ends of the segment, or farther than the horizon: none.
         let none = |xi: Vec2, xj: Vec2| sight_rows(xi, xj, AgentId(2), &walls, 0.15, &alpha).len();
@@ -542,10 +542,7 @@ mod tests {
         // each the end of two walls; the edge at x = 0.35 is cut by the
         // long walls. Both corners ask to go east, round the end (the east
         // wall alone would keep them west: it does not cut the edge).
-        let alpha = FiniteTimeAlpha {
-            gamma: 0.5,
-            rho: 0.5,
-        };
+        let alpha = SIGHT_TEST_ALPHA;
         let slab = Polygon::new(vec![
             Vec2::new(-0.75, 0.45),
             Vec2::new(0.45, 0.45),

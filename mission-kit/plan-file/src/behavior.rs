@@ -154,23 +154,34 @@ fn goals_of(
     }
 }
 
-/// A team in `order` going to `to`, `spacing` apart, built by `make`; if
-/// `relay` is given and its place is beyond the base link's reach
-/// ([`RelayDoc`]), the team's last robot stays at the relay's spot (a
-/// beacon of persistent coverage; waiting for the others, in the entry
-/// that names `relay.to`) and `make` builds the others' part, in `order`
-/// without it.
-#[allow(clippy::too_many_arguments)]
-fn with_relay(
-    relay: Option<&RelayDoc>,
-    members: &[AgentId],
-    order: &[AgentId],
+/// A team going somewhere, as [`with_relay`] needs it: its members in
+/// team order, the entry's order, where it goes, its spacing and speed.
+struct Going<'a> {
+    members: &'a [AgentId],
+    order: &'a [AgentId],
     to: Vec2,
     spacing: f64,
-    places: &Places<'_>,
     max_speed: f64,
+}
+
+/// The team `going`, built by `make`; if `relay` is given and its place
+/// is beyond the base link's reach ([`RelayDoc`]), the team's last robot
+/// stays at the relay's spot (a beacon of persistent coverage; waiting
+/// for the others, in the entry that names `relay.to`) and `make` builds
+/// the others' part, in the entry's order without it.
+fn with_relay(
+    relay: Option<&RelayDoc>,
+    going: Going<'_>,
+    places: &Places<'_>,
     make: impl Fn(&[AgentId]) -> Result<Arc<dyn Behavior>, String>,
 ) -> Result<Arc<dyn Behavior>, String> {
+    let Going {
+        members,
+        order,
+        to,
+        spacing,
+        max_speed,
+    } = going;
     let Some(relay) = relay else {
         return make(order);
     };
@@ -420,18 +431,16 @@ pub(super) fn behavior_of(
                 LeaderFollower::chain(ids, goal, *spacing, *leader_speed, speed(max_speed))
                     .map_err(|x| e(&x))
             };
-            let made = |ids: &[AgentId]| Ok(Arc::new(chain(ids)?) as Arc<dyn Behavior>);
-            let v = speed(max_speed);
-            with_relay(
-                relay.as_deref(),
+            let going = Going {
                 members,
-                &order,
-                goal,
-                *spacing,
-                places,
-                v,
-                made,
-            )?
+                order: &order,
+                to: goal,
+                spacing: *spacing,
+                max_speed: speed(max_speed),
+            };
+            with_relay(relay.as_deref(), going, places, |ids| {
+                Ok(Arc::new(chain(ids)?))
+            })?
         }
         BehaviorDoc::PerimeterPatrol {
             outline,
@@ -463,18 +472,16 @@ pub(super) fn behavior_of(
                 .map_err(|x| e(&x))?;
                 Ok::<_, String>(if clockwise { b.clockwise() } else { b })
             };
-            let made = |ids: &[AgentId]| Ok(Arc::new(patrol(ids)?) as Arc<dyn Behavior>);
-            let v = speed(max_speed);
-            with_relay(
-                relay.as_deref(),
+            let going = Going {
                 members,
-                &order,
-                start,
-                *spacing,
-                places,
-                v,
-                made,
-            )?
+                order: &order,
+                to: start,
+                spacing: *spacing,
+                max_speed: speed(max_speed),
+            };
+            with_relay(relay.as_deref(), going, places, |ids| {
+                Ok(Arc::new(patrol(ids)?))
+            })?
         }
         BehaviorDoc::PursuitAroundBuilding {
             ring,
