@@ -79,9 +79,11 @@ impl Sensor for MissionSensor {
         let before = self.subject.position;
         if self.subject.found {
             let s = self.subject.position;
-            let escort: Vec<Vec2> = robots
-                .iter()
-                .copied()
+            // The robots that escort it: near, in sight, and driven (a lost
+            // agent's robot is only a body the subject walks round).
+            let escort: Vec<Vec2> = (view.poses.iter())
+                .filter(|(id, _)| !view.lost.contains(id))
+                .map(|(_, p)| p.position)
                 .filter(|&x| {
                     (x - s).norm() <= self.subject.params.escort_radius && view.line_of_sight(x, s)
                 })

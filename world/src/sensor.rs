@@ -61,7 +61,12 @@ pub struct WorldView<'a> {
     pub poses: &'a BTreeMap<AgentId, Pose>,
     pub geometry: &'a StaticGeometry,
     line_of_sight: &'a dyn Fn(Vec2, Vec2) -> bool,
+    /// Robots whose agents were lost ([`crate::World::mark_lost`]).
+    pub lost: &'a BTreeSet<AgentId>,
 }
+
+/// No robot lost.
+static NONE_LOST: BTreeSet<AgentId> = BTreeSet::new();
 
 impl<'a> WorldView<'a> {
     /// A view with the given line-of-sight test (the world passes its ray
@@ -79,7 +84,14 @@ impl<'a> WorldView<'a> {
             poses,
             geometry,
             line_of_sight,
+            lost: &NONE_LOST,
         }
+    }
+
+    /// The view with `lost` as the robots whose agents were lost.
+    pub fn with_lost(mut self, lost: &'a BTreeSet<AgentId>) -> Self {
+        self.lost = lost;
+        self
     }
 
     /// Whether no wall or building edge cuts the segment from `a` to `b`.

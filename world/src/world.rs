@@ -128,6 +128,9 @@ pub struct World {
     sensors: Vec<Box<dyn Sensor>>,
     /// This tick's hand-over asks, taken by the next step.
     asks: BTreeMap<AgentId, HandOverAsk>,
+    /// Robots whose agents were lost ([`World::mark_lost`]): bodies that
+    /// stand still, which the sensors know are no one's escort.
+    lost: BTreeSet<AgentId>,
 }
 
 impl World {
@@ -162,6 +165,7 @@ impl World {
             touching: BTreeSet::new(),
             sensors: Vec::new(),
             asks: BTreeMap::new(),
+            lost: BTreeSet::new(),
         };
         let start = world.contacts();
         world.counters.contacts.record(&BTreeSet::new(), &start);
@@ -401,6 +405,13 @@ impl World {
         }
     }
 
+    /// Marks `id`'s agent lost: its robot is a body that stands still,
+    /// and the sensors count it in no escort (a subject does not follow a
+    /// robot no one drives).
+    pub fn mark_lost(&mut self, id: AgentId) {
+        self.lost.insert(id);
+    }
+
     /// The subject's true position, if a sensor simulates one.
     pub fn subject(&self) -> Option<Vec2> {
         self.sensors.iter().find_map(|s| s.subject())
@@ -410,7 +421,8 @@ impl World {
         let mut sensors = std::mem::take(&mut self.sensors);
         let physics = &self.physics;
         let los = |a: Vec2, b: Vec2| physics.line_of_sight(a, b);
-        let view = WorldView::new(self.tick, self.time(), poses, &self.statics, &los);
+        let view = WorldView::new(self.tick, self.time(), poses, &self.statics, &los)
+            .with_lost(&self.lost);
         let detections = sensors.iter_mut().flat_map(|s| s.sense(&view)).collect();
         self.sensors = sensors;
         detections

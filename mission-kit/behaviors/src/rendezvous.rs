@@ -1,6 +1,9 @@
-use mission_kit::behavior::{Behavior, BehaviorContext, Parameter};
+use mission_kit::AgentId;
+use mission_kit::behavior::{Behavior, BehaviorContext, Parameter, Without};
 use mission_kit::geometry::Vec2;
 use mission_kit::graph::Graph;
+use std::collections::BTreeSet;
+use std::sync::Arc;
 
 /// Rendezvous by the consensus protocol ûᵢ = k Σⱼ∈𝒩ᵢ (xⱼ − xᵢ) over the
 /// required graph (connected ⇒ all agents meet at the average of their
@@ -47,6 +50,17 @@ impl Behavior for Rendezvous {
             ctx.neighbor(j)
                 .is_some_and(|n| (n.position - ctx.position).norm() <= self.epsilon)
         })
+    }
+
+    /// The same consensus over the graph without the lost: a robot is done
+    /// when the neighbours it has left are near (the default would keep
+    /// waiting for the lost ones, since its completion test reads its own
+    /// graph).
+    fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
+        Without::Replaced(Arc::new(Rendezvous {
+            graph: self.graph.without(lost),
+            ..self.clone()
+        }))
     }
 
     fn parameters(&self) -> Vec<Parameter> {

@@ -51,6 +51,33 @@ fn a_cycle_closes_over_the_robots_left_and_needs_three() {
     assert!(err.contains("needs 3 robots, 2 are left"), "{err}");
 }
 
+/// A rendezvous without a robot meets over the neighbours left: the robot
+/// whose only other neighbour was lost is done once the one it has left
+/// is near (it had waited for the lost one).
+#[test]
+fn a_rendezvous_meets_over_the_neighbours_left() {
+    let graph = Graph::line(&ids(&[1, 2, 3]));
+    let b: Arc<dyn Behavior> = Arc::new(Rendezvous::new(graph, 1.0, 0.3));
+    let two = without(&b, &lost(&[3])).unwrap();
+    assert_eq!(two.required_graph(), &Graph::line(&ids(&[1, 2])));
+    let heard = [mission_kit::NeighborState {
+        id: AgentId(1),
+        position: Vec2::new(0.2, 0.0),
+    }];
+    let facts = mission_kit::Facts::new();
+    let ctx = mission_kit::BehaviorContext {
+        me: AgentId(2),
+        position: Vec2::zeros(),
+        heading: 0.0,
+        elapsed: 1.0,
+        neighbors: &heard,
+        facts: &facts,
+    };
+    assert!(!b.is_complete(&ctx), "with 3 in its graph, 2 waits for it");
+    assert!(two.is_complete(&ctx));
+    assert_eq!(two.nominal_control(&ctx), Vec2::new(0.2, 0.0));
+}
+
 #[test]
 fn a_tree_is_joined_again_round_a_lost_follower_or_leader() {
     let chain = |order: &[u32]| -> Arc<dyn Behavior> {

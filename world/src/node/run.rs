@@ -480,6 +480,7 @@ impl Runner {
                     id,
                     tick: self.world.tick(),
                 });
+                self.world.mark_lost(id);
                 self.check_drop();
                 self.mark_dead(id, mode).await;
             }

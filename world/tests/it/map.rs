@@ -331,6 +331,36 @@ fn a_subject_without_an_escort_stays() {
     assert_eq!(sensor.subject_position(), choice.subject);
 }
 
+/// A robot whose agent was lost (`World::mark_lost`) is a body, not an
+/// escort: the subject beside it stays; the same robot driven is one.
+#[test]
+fn a_lost_agents_robot_is_no_escort() {
+    let map = map();
+    let choice = north_choice(&map);
+    let config = map_load::world_config(&map, template());
+    let mut sensor = map_load::mission_sensor(&map, &choice, &config);
+    let world = World::new(config, &[(AgentId(1), pose(-2.9, 0.0))]).unwrap();
+    sensor.subject.found = true;
+    // 0.2 m west of the subject, in its room and in sight.
+    let beside = choice.subject + Vec2::new(-0.2, 0.0);
+    let poses = BTreeMap::from([(AgentId(1), pose(beside.x, beside.y))]);
+    let los = |a: Vec2, b: Vec2| world.line_of_sight(a, b);
+    let lost = std::collections::BTreeSet::from([AgentId(1)]);
+    for _ in 0..100 {
+        let view = WorldView::new(1, 0.033, &poses, world.geometry(), &los).with_lost(&lost);
+        sensor.sense(&view);
+    }
+    assert_eq!(sensor.subject_position(), choice.subject);
+    for _ in 0..100 {
+        sense(&world, &mut sensor, &[beside]);
+    }
+    assert_ne!(
+        sensor.subject_position(),
+        choice.subject,
+        "it follows a driven robot"
+    );
+}
+
 #[test]
 fn an_opening_off_its_building_is_a_config_error() {
     let map = map();

@@ -140,6 +140,7 @@ pub fn run(
                 let _ = a.mark_lost(*id);
             }
             books.lost(*id);
+            world.mark_lost(*id);
             if let Some(r) = &recorder {
                 r.lost(*id, now as f64 * options.dt);
             }
