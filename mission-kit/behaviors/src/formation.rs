@@ -194,17 +194,26 @@ impl Behavior for FormationWithLeader {
     }
 
     /// The same distances on the edges left (the shape may no longer be
-    /// rigid: the robots left still keep every distance they share). The
-    /// leader carries the goal: without it the formation cannot go on.
+    /// rigid: the robots left still keep every distance they share). A
+    /// lost leader's goal goes to the robot left with the lowest id, so
+    /// the formation settles with that robot on the goal (shifted by the
+    /// two robots' offset in the shape); with no robot left it cannot go
+    /// on.
     fn without(&self, lost: &BTreeSet<AgentId>) -> Without {
-        if lost.contains(&self.leader) {
-            return Without::Cannot(format!("its leader {} was lost", self.leader));
-        }
         if !lost.iter().any(|&a| self.graph.contains_node(a)) {
             return Without::SameLaw;
         }
         let graph = self.graph.without(lost);
+        let leader = if lost.contains(&self.leader) {
+            match graph.nodes().next() {
+                Some(next) => next,
+                None => return Without::Cannot("every robot of the formation was lost".into()),
+            }
+        } else {
+            self.leader
+        };
         Without::Replaced(Arc::new(FormationWithLeader {
+            leader,
             distances: (self.distances.iter())
                 .filter(|(e, _)| graph.contains_edge(e))
                 .map(|(e, d)| (*e, *d))

@@ -104,7 +104,7 @@ fn a_tree_is_joined_again_round_a_lost_follower_or_leader() {
 }
 
 #[test]
-fn a_formation_keeps_the_distances_left_and_cannot_lose_its_leader() {
+fn a_formation_keeps_the_distances_left_and_hands_a_lost_leaders_goal_on() {
     let shape: BTreeMap<AgentId, Vec2> = [
         (1, Vec2::new(0.35, 0.0)),
         (2, Vec2::new(0.175, 0.303)),
@@ -127,8 +127,38 @@ fn a_formation_keeps_the_distances_left_and_cannot_lose_its_leader() {
     );
     let params = g.parameters();
     assert_eq!(params, b.parameters(), "same gains and tolerances");
-    let err = without(&b, &lost(&[1])).unwrap_err();
-    assert_eq!(err, "its leader agent 1 was lost");
+    // The leader lost: robot 2, the lowest id left, is pulled to the goal.
+    let g = without(&b, &lost(&[1])).unwrap();
+    let leader = |g: &Arc<dyn Behavior>| {
+        let p = g.parameters();
+        p.iter().find(|p| p.name == "leader").unwrap().value
+    };
+    assert_eq!((leader(&b), leader(&g)), (1.0, 2.0));
+    assert_eq!(
+        g.required_graph(),
+        &Graph::from_pairs([(2, 3), (3, 4), (4, 5), (2, 5), (3, 5)])
+    );
+    let facts = mission_kit::Facts::new();
+    let at_goal = mission_kit::BehaviorContext {
+        me: AgentId(2),
+        position: Vec2::new(0.9, 0.0),
+        heading: 0.0,
+        elapsed: 0.0,
+        neighbors: &[],
+        facts: &facts,
+    };
+    let away = mission_kit::BehaviorContext {
+        position: Vec2::new(0.5, 0.0),
+        ..at_goal
+    };
+    assert_eq!(g.nominal_control(&at_goal), Vec2::zeros());
+    assert!(g.nominal_control(&away).x > 0.0, "pulled towards the goal");
+    assert_eq!(b.nominal_control(&away), Vec2::zeros(), "2 followed before");
+    let err = without(&b, &lost(&[1, 2, 3, 4, 5])).unwrap_err();
+    assert!(
+        err.contains("every robot of the formation was lost"),
+        "{err}"
+    );
     assert!(d25 > 0.34, "{d25}");
 }
 

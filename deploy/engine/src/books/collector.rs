@@ -478,6 +478,21 @@ mod tests {
         assert_eq!(r.world, Some(WorldContacts::default()));
     }
 
+    /// The books end (`Collector::end`) once every agent says it finished
+    /// the plan, at the tick counted last, and not before.
+    #[test]
+    fn the_books_end_once_every_agent_finished() {
+        let s = crate::scenario::build("robotarium-5", 0).unwrap();
+        let mut c = Collector::new(&s);
+        let exec = Phase::new(0, Mode::Execute);
+        feed(&mut c, &s, (0..3).map(|t| report(&s, t)).collect(), exec);
+        assert_eq!(c.end(), None);
+        let done = Phase::new(s.plan.len() as u32, Mode::Execute);
+        feed(&mut c, &s, (3..6).map(|t| report(&s, t)).collect(), done);
+        assert!(c.end().is_some());
+        assert_eq!(c.end(), Some(c.ticks()));
+    }
+
     /// Feeds ticks `0..=last` with every agent heard in `phase`.
     fn feed(c: &mut Collector, s: &Scenario, reports: Vec<TickReport>, phase: Phase) {
         for r in reports {

@@ -6,8 +6,9 @@
 //! - `on_agent_lost = "drop"`: robotarium-5's pursuit without agent 3
 //!   closes its cycle over four robots, the formation goes on without 3's
 //!   slot, and the four finish; securing-a-building without agent 4
-//!   finishes; a lost formation leader is refused, named, and no robot
-//!   moves after the loss.
+//!   finishes; a lost formation leader's goal goes to the next robot; a
+//!   pursuit left with two is refused, named, and no robot moves after
+//!   the loss.
 //! - Whatever the outcome, a killed agent never brings a collision: every
 //!   agent of robotarium-5 killed at three moments of its plan.
 //! - A restarted agent (`continue`) joins its team where its neighbours
@@ -82,17 +83,31 @@ fn drop_securing_a_building_finishes_without_a_killed_north_robot() {
     assert_eq!(r.lost[0].id, 4);
 }
 
+/// The formation's leader, agent 1, killed mid-pursuit: the formation
+/// goes on with agent 2, the lowest id left, pulled to the goal.
 #[test]
-fn drop_refuses_to_go_on_without_the_formations_leader() {
+fn drop_hands_a_lost_formation_leaders_goal_to_the_next() {
     let s = build("robotarium-5", 0, OnAgentLost::Drop);
-    let r = run(&s, &[(1, 5.0)], &[]);
+    let r = run(&s, &[(1, 16.0)], &[]);
+    assert!(r.finished, "{}", summary(&r));
+    assert_eq!((r.collision_ticks, contacts(&r)), (0, 0), "{}", summary(&r));
+    assert_eq!(r.drop_refused, None);
+}
+
+/// Three of robotarium-5's five lost at once in its pursuit: a cyclic
+/// pursuit needs three robots, so the drop is refused, named, and no
+/// robot moves after the loss.
+#[test]
+fn drop_refuses_a_pursuit_left_with_two() {
+    let s = build("robotarium-5", 0, OnAgentLost::Drop);
+    let r = run(&s, &[(1, 5.0), (2, 5.0), (3, 5.0)], &[]);
     assert!(!r.finished);
     assert_eq!(r.stopped, Stopped::AgentLost);
     assert_eq!(
         r.drop_refused.as_deref(),
         Some(
-            "behavior 1 (formation-with-leader) cannot go on without agent 1: \
-             team `all`: its leader agent 1 was lost"
+            "behavior 0 (cyclic-pursuit) cannot go on without agents 1, 2, 3: \
+             team `all`: a cyclic pursuit needs 3 robots, 2 are left"
         )
     );
     assert_eq!(r.ticks, r.lost[0].tick, "no step after the loss");
