@@ -42,7 +42,9 @@ const SWEEPS: [Sweep; 3] = [
         mission: "securing-a-building",
         on_agent_lost: OnAgentLost::Drop,
         agents: 1..=8,
-        kill_at: &[10.0, 30.0, 45.0, 80.0, 140.0],
+        // In seed 0: FIND's first lap and second round, ISOLATE, RESCUE,
+        // FOLLOW-THROUGH (seed 1 finds its target in the third round).
+        kill_at: &[30.0, 100.0, 200.0, 300.0, 400.0],
         restart_after: &[],
         seeds: 0..2,
     },
@@ -198,8 +200,8 @@ fn main() {
          `--restart-agent ID@SECONDS` for a new process of it). Each mission's\n\
          own tick and time limit.\n\n\
          **Columns.** *Finished*: every agent left finished the plan.\n\
-         *Refused*: the plan cannot go on without the agent (e.g. a formation's\n\
-         leader); the run stops at the loss, no robot moves after it. *Stalled*:\n\
+         *Refused*: the plan cannot go on without the agent (e.g. a cyclic pursuit\n\
+         left with two); the run stops at the loss, no robot moves after it. *Stalled*:\n\
          the time limit came first (where the agents stood is listed below).\n\
          *Collision ticks*: ticks with two robots closer than Dₐ − 1 mm, summed.\n\
          *Contacts*: robot–robot and robot–wall contacts the world saw start.\n",

@@ -287,8 +287,8 @@ fn main() {
          none of a stage's teams (they hold still through it) and teams of one\n\
          robot. Per team, because the teams of one stage may enter a phase far\n\
          apart by design: out of each other's range each team runs its\n\
-         consensus alone (securing-a-building's north team walks home while the\n\
-         south team escorts the subject), so one figure for the whole team\n\
+         consensus alone (securing-a-building's security team rings the building\n\
+         while the maneuvering team searches its rooms), so one figure for the whole team\n\
          would measure the plan, not the switching; each summary gives that\n\
          figure for comparison.\n\n\
          *Held together*: the graph the framework kept up to the switch (the\n\

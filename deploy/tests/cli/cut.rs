@@ -11,9 +11,11 @@
 //!   (`messages.world_answers`) count no step at which their robots were
 //!   held still for want of a command, and the world named the cut-off
 //!   agents' silence in a warning before their loss;
-//! - the run goes on under `drop`: it finishes without them, or stops with
-//!   the plan's stated reason (`drop_refused`); 0 collision ticks and 0
-//!   robot-robot contacts.
+//! - the run goes on under `drop`: it finishes without them, stops with
+//!   the plan's stated reason (`drop_refused`), or, for the flagship,
+//!   which runs for minutes of wall time, reaches the time limit the test
+//!   gives it a minute after the cut with the survivors served all along;
+//!   0 collision ticks and 0 robot-robot contacts.
 //!
 //! Before the fix, a router pushing blocking puts into the dead link
 //! stalled for Zenoh's `wait_before_close` (5 s): the world heard no
@@ -43,6 +45,9 @@ struct Cut<'a> {
     survivors: &'a [u64],
     /// How long the whole run may take.
     within: Duration,
+    /// The world's `--max-time` is among its arguments: the run may end
+    /// there instead of finishing.
+    time_limited: bool,
 }
 
 /// `baton certs DIR --agents 1..=N` into a fresh folder of `name`.
@@ -120,6 +125,7 @@ fn check(cut: &Cut<'_>, run: &Run, r: &Value, world_code: Option<i32>) {
             assert!(r["drop_refused"].is_string(), "{}", ctx());
             assert_eq!(world_code, Some(1), "{}", ctx());
         }
+        Some("max_time") if cut.time_limited => assert_eq!(world_code, Some(1), "{}", ctx()),
         other => panic!("stopped {other:?}: neither finished nor refused\n{}", ctx()),
     }
     assert_eq!(r["collision_ticks"], 0, "{}", ctx());
@@ -144,6 +150,13 @@ fn check(cut: &Cut<'_>, run: &Run, r: &Value, world_code: Option<i32>) {
 }
 
 const REALTIME_DROP: &[&str] = &["--realtime", "--set", "mission.on_agent_lost=drop"];
+const REALTIME_DROP_160: &[&str] = &[
+    "--realtime",
+    "--set",
+    "mission.on_agent_lost=drop",
+    "--max-time",
+    "160",
+];
 
 /// robotarium-5, agents 4 and 5 cut at 10 s: the three others finish the
 /// formation without them.
@@ -159,27 +172,31 @@ fn robotarium_5(name: &str, world_apart: bool) {
         cut_off: &[4, 5],
         survivors: &[1, 2, 3],
         within: Duration::from_secs(300),
+        time_limited: false,
     });
 }
 
-/// securing-a-building, agent 8 alone on the cut host, cut at 140 s
-/// (tick 7000), in the follow-through: seed 0 finishes without it (cut
-/// earlier, the plan stalls without agent 8 today: docs/losses.md).
+/// securing-a-building, agent 8 alone on the cut host, cut at 100 s
+/// (tick 5000, FIND's second round), the world stopped at 160 s: the
+/// seven others are served for the minute after the cut (the flagship
+/// takes about eight minutes of wall time; whether it finishes without
+/// agent 8 is docs/losses.md's, in the local transport).
 fn securing_a_building(name: &str, world_apart: bool, secure: bool) {
     let certs = secure.then(|| certs(name, "1..=8"));
     run_cut(&Cut {
         name,
         setup: Setup {
             split: ["1..=7", "8..=8"],
-            world_args: REALTIME_DROP,
+            world_args: REALTIME_DROP_160,
             world_apart,
             secure: certs.as_deref(),
             ..Setup::plain("securing-a-building")
         },
-        at_tick: 7000,
+        at_tick: 5000,
         cut_off: &[8],
         survivors: &[1, 2, 3, 4, 5, 6, 7],
-        within: Duration::from_secs(600),
+        within: Duration::from_secs(300),
+        time_limited: true,
     });
 }
 

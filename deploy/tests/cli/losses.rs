@@ -185,22 +185,22 @@ fn drop_goes_on_without_an_agent_killed_mid_pursuit() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// `on_agent_lost = "drop"` on the flagship: agent 4 (the north team's
-/// last) killed once the world is past 46 s (tick 2300, the north team
-/// ringing the door); the seven left finish the mission, exit 0, no
-/// collision (docs/losses.md: agent 4 killed anywhere from 44 to 100 s
-/// finishes in the local transport).
+/// `on_agent_lost = "drop"` on the flagship: agent 4 (the last of team
+/// 1's file) killed once the world is past 32 s (tick 1600, team 1 on its
+/// first lap); the seven left finish the mission, exit 0, no collision
+/// (in the local transport agent 4 killed anywhere from 30.5 to 42 s
+/// finishes).
 #[test]
-fn drop_finishes_securing_a_building_without_a_killed_north_robot() {
+fn drop_finishes_securing_a_building_without_a_searcher_killed_on_its_lap() {
     let dir = scratch("drop-sab");
     let plan = shipped_plan_on_agent_lost(&dir, "securing-a-building", "drop");
     let report = dir.join("world.json");
     let swarm = swarm("drop-sab");
     let (mut world, endpoint) = world_of(&plan, &swarm, &report, &[]);
     let mut agents = agents_up_to(8, &swarm, &endpoint, "");
-    world.wait_line("tick 2300", Duration::from_secs(240));
+    world.wait_line("tick 1600", Duration::from_secs(240));
     agents[3].kill();
-    let status = world.wait_exit(Duration::from_secs(300));
+    let status = world.wait_exit(Duration::from_secs(900));
     assert!(status.success(), "world: {status}\n{}", world.transcript());
     let r = read_report(&report);
     assert_eq!(r["finished"], true, "{r}");

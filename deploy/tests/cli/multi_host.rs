@@ -249,12 +249,24 @@ fn plain(name: &str, scenario: &str, split: [&str; 2], within: Duration) {
 }
 
 fn delayed(name: &str, scenario: &str, split: [&str; 2], within: Duration) {
+    delayed_with(name, scenario, split, &[], within);
+}
+
+/// [`delayed`] with the world given `world_args` too.
+fn delayed_with(
+    name: &str,
+    scenario: &str,
+    split: [&str; 2],
+    world_args: &[&str],
+    within: Duration,
+) {
     let mut run = start(
         name,
         &Setup {
             split,
             delay: Some(Duration::from_millis(20)),
             agent_args: &["--loss", "0.05"],
+            world_args,
             ..Setup::plain(scenario)
         },
     );
@@ -310,10 +322,13 @@ fn securing_a_building_on_three_hosts_with_20_ms_and_5_percent_loss() {
     ) {
         return;
     }
-    delayed(
+    // The target found in FIND's first round: the shortest mission (every
+    // tick waits out the 20 ms links).
+    delayed_with(
         "sab-slow",
         "securing-a-building",
         ["1..=4", "5..=8"],
+        &["--set", "mission.target=south-west"],
         Duration::from_secs(2400),
     );
 }

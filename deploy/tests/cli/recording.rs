@@ -349,11 +349,11 @@ fn ring_contains(ring: &[[f64; 2]], p: [f64; 2]) -> bool {
 }
 
 /// The flagship's recording shows the searchers' Voronoi cells while they
-/// run coverage in RESCUE ("rescue: search the rooms", robots 6 and 7),
-/// read back with Rerun's reader: at every tick a cell is drawn, it is
-/// labelled 6 or 7, its rings hold its own robot and not the other
-/// searcher, and cells are drawn only between the searchers entering and
-/// leaving that stage.
+/// run coverage in RESCUE ("rescue: search the rooms"; seed 0's target is
+/// found by team 1, so robots 1 to 4 search), read back with Rerun's
+/// reader: at every tick a cell is drawn, it is labelled with a searcher,
+/// its rings hold its own robot and no other searcher, and cells are drawn
+/// only between the searchers entering and leaving that stage.
 #[test]
 fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
     let dir = scratch("sab");
@@ -394,9 +394,20 @@ fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
             .unwrap_or_else(|| panic!("{agent} never searches: {of:?}"));
         (of[k].0, of.get(k + 1).map_or(u64::MAX, |n| n.0))
     };
-    let windows = [("6", window("agent 6")), ("7", window("agent 7"))];
+    const SEARCHERS: [&str; 4] = ["1", "2", "3", "4"];
+    // The rooms they cover: the north building's inset (seed 0's target),
+    // in the world's axes (the recording's view negates y: viz/src/paint.rs).
+    let map = mission_kit::Map::load(test_support::repo::path(
+        "missions/maps/securing-a-building.toml",
+    ))
+    .unwrap();
+    let rooms = map.buildings[map.building_index("north").unwrap()]
+        .rooms()
+        .clone();
+    let walls: Vec<mission_kit::Segment> = map.walls().iter().map(|(_, w)| *w).collect();
+    let windows = SEARCHERS.map(|id| (id, window(&format!("agent {id}"))));
 
-    let mut drawn = [0u64; 2];
+    let mut drawn = [0u64; SEARCHERS.len()];
     let mut ticks_with_cells = 0;
     let mut first_last = (u64::MAX, 0);
     for (tick, frame) in d["ticks"].as_object().unwrap() {
@@ -423,24 +434,48 @@ fn the_securing_a_building_recording_shows_the_searchers_voronoi_cells() {
                 *enter <= t && t <= *leave,
                 "tick {t}: agent {id}'s cell drawn outside its search ({enter}..{leave})"
             );
-            let other = if *id == "6" { "7" } else { "6" };
             let holds = |p: [f64; 2]| own.iter().filter(|r| ring_contains(r, p)).count() % 2 == 1;
+            // A searcher still in the doorway, outside the rooms, has the
+            // rooms' part nearest it for its cell, and its neighbours' cells
+            // reach the door line it stands on; in the rooms, each robot is
+            // in its own cell and in the cell of no other searcher near it.
+            let in_rooms = |id: &str| {
+                let [x, y] = robot(id);
+                rooms.contains(mission_kit::Vec2::new(x, -y))
+            };
             assert!(
-                holds(robot(id)),
-                "tick {t}: robot {id} outside its cell {own:?}"
+                holds(robot(id)) || !in_rooms(id),
+                "tick {t}: robot {id} in the rooms but outside its cell {own:?}"
             );
-            assert!(
-                !holds(robot(other)),
-                "tick {t}: robot {other} inside {id}'s cell"
-            );
-            drawn[usize::from(*id == "7")] += 1;
+            // A cell is built over the robots its robot hears (within
+            // Δ = 0.5 m, in sight): one farther off may lie in it.
+            let near = |other: &str| {
+                let ([a, b], [c, d]) = (robot(id), robot(other));
+                let link = mission_kit::Segment::new(
+                    mission_kit::Vec2::new(a, -b),
+                    mission_kit::Vec2::new(c, -d),
+                );
+                (a - c).hypot(b - d) < 0.45 && !walls.iter().any(|w| w.intersects(&link))
+            };
+            for other in SEARCHERS.iter().filter(|o| *o != id) {
+                assert!(
+                    !holds(robot(other)) || !in_rooms(other) || !near(other),
+                    "tick {t}: robot {other} inside {id}'s cell ({:?} {:?})",
+                    robot(id),
+                    robot(other)
+                );
+            }
+            drawn[SEARCHERS.iter().position(|s| s == id).unwrap()] += 1;
         }
         for l in labels {
-            assert!(l == "6" || l == "7", "tick {t}: a cell of agent {l}");
+            assert!(
+                SEARCHERS.iter().any(|s| l == *s),
+                "tick {t}: a cell of agent {l}"
+            );
         }
     }
-    // Both robots' cells were drawn and checked.
-    assert!(drawn[0] > 0 && drawn[1] > 0, "cells drawn: {drawn:?}");
+    // Every searcher's cells were drawn and checked.
+    assert!(drawn.iter().all(|&n| n > 0), "cells drawn: {drawn:?}");
     // Drawn through the search: at least half its ticks have cells.
     let (enter, leave) = windows[0].1;
     assert!(

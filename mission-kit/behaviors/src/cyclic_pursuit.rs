@@ -91,6 +91,9 @@ pub struct CyclicPursuit {
     open: bool,
     /// Whether the law is the mirror image ([`CyclicPursuit::clockwise`]).
     clockwise: bool,
+    /// The angle about the centre (rad, counter-clockwise from +x) the
+    /// parked ring's gap is centred on ([`CyclicPursuit::parked`]).
+    park: Option<f64>,
 }
 
 impl CyclicPursuit {
@@ -123,6 +126,7 @@ impl CyclicPursuit {
             center_fact: None,
             open: false,
             clockwise: false,
+            park: None,
         })
     }
 
@@ -157,6 +161,37 @@ impl CyclicPursuit {
         self
     }
 
+    /// The same ring brought to rest with the gap between its last robot
+    /// and its first centred at angle `gap_at` about the centre (rad,
+    /// counter-clockwise from +x): ω = 0, the first robot goes along the
+    /// circle to θ₀ = gap_at + s·β/2 (s = +1 counter-clockwise, −1
+    /// clockwise) and stays, and the others pursue as before, so each
+    /// ends β behind the one it chases: the whole ring turns, in order, to
+    /// rest with its open side where a team is to join it. The first
+    /// robot goes backwards (against s, up to a lap), towards the robot
+    /// that chases it, which gives way at once; forwards it would run into
+    /// the robot ahead, which moves only once the turn has come round the
+    /// ring to it (it chases its own next), and pass it. Only a target
+    /// less than π/4 ahead is reached forwards. Not
+    /// in the paper, whose security ring circles until RESCUE ends; a
+    /// circling ring's gap is wherever it happens to be when the rescuers
+    /// come out.
+    pub fn parked(mut self, gap_at: f64) -> Self {
+        self.park = Some(gap_at);
+        self.angular_speed = 0.0;
+        self
+    }
+
+    /// θ₀, where the first robot rests, if the ring is parked.
+    fn park_angle(&self) -> Option<f64> {
+        (self.park).map(|g| g + self.sense() * self.spacing() / 2.0)
+    }
+
+    /// Whether `me` is the parked ring's first robot.
+    fn is_parker(&self, me: AgentId) -> bool {
+        self.park.is_some() && self.order.first() == Some(&me)
+    }
+
     /// The point circled now: the fact's, if it names a known point.
     fn center_at(&self, ctx: &BehaviorContext<'_>) -> Vec2 {
         (self.center_fact.as_deref())
@@ -185,6 +220,24 @@ impl CyclicPursuit {
     fn angle_between(p: Vec2, q: Vec2) -> f64 {
         cross(p, q).atan2(p.dot(&q)).rem_euclid(TAU)
     }
+}
+
+/// How far (rad) a parked ring's first robot at angle `at` is to go
+/// along the ring's sense `s` to rest at `rest`: negative (backwards) but
+/// for a rest less than π/4 ahead ([`CyclicPursuit::parked`]).
+fn park_error(s: f64, at: f64, rest: f64) -> f64 {
+    let back = (s * (at - rest)).rem_euclid(TAU);
+    if back > TAU - TAU / 8.0 {
+        TAU - back
+    } else {
+        -back
+    }
+}
+
+/// `a` wrapped into (−π, π].
+fn wrap_pi(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU);
+    if w > TAU / 2.0 { w - TAU } else { w }
 }
 
 /// Rotation of `v` by `theta` radians.
@@ -240,6 +293,11 @@ impl Behavior for CyclicPursuit {
         let s = self.sense();
         let mut u = self.radial_gain * (self.radius - r) * radial_dir
             + s * self.angular_speed * Vec2::new(-p.y, p.x);
+        if let (true, Some(rest)) = (self.is_parker(ctx.me), self.park_angle()) {
+            let ahead = park_error(s, p.y.atan2(p.x), rest);
+            let tangent = s * Vec2::new(-radial_dir.y, radial_dir.x);
+            return u + self.pursuit_gain * self.radius * ahead * tangent;
+        }
         if let Some(n) = ctx.neighbor(next) {
             let pn = n.position - center;
             u += self.pursuit_gain * (rotate(pn, -s * self.spacing()) - p);
@@ -271,11 +329,16 @@ impl Behavior for CyclicPursuit {
         let Some(next) = self.next_of(ctx.me) else {
             return true;
         };
+        let center = self.center_at(ctx);
+        let p = ctx.position - center;
+        if let (true, Some(rest)) = (self.is_parker(ctx.me), self.park_angle()) {
+            return ctx.elapsed >= self.min_time
+                && (p.norm() - self.radius).abs() <= self.radius_tolerance
+                && wrap_pi(rest - p.y.atan2(p.x)).abs() <= self.angle_tolerance;
+        }
         let Some(n) = ctx.neighbor(next) else {
             return false;
         };
-        let center = self.center_at(ctx);
-        let p = ctx.position - center;
         let pn = n.position - center;
         // The angle to `next` the way the ring runs.
         let gap = if self.clockwise {
@@ -358,6 +421,48 @@ mod tests {
         );
         assert!(CyclicPursuit::new(&ids(3), c, 0.0).is_err());
         assert!(CyclicPursuit::new(&ids(3), c, f64::NAN).is_err());
+    }
+
+    /// A parked ring comes to rest with the gap between its last robot
+    /// and its first centred where it was asked, in order: its first robot
+    /// went backwards, 200° round, and no robot passed the one it chases.
+    #[test]
+    fn a_parked_ring_rests_with_its_gap_where_asked_and_keeps_its_order() {
+        let (c, r) = (Vec2::new(0.3, -0.2), 0.4);
+        let order = ids(4);
+        let gap_at = TAU / 4.0;
+        let mut cp = CyclicPursuit::new(&order, c, r).unwrap().parked(gap_at);
+        cp.min_time = 0.0;
+        let beta = cp.spacing();
+        let rest = gap_at + beta / 2.0;
+        // Evenly spaced, the first robot 200° past its rest.
+        let start = rest + 200f64.to_radians();
+        let mut x: Vec<Vec2> = (0..4)
+            .map(|k| c + rotate(Vec2::new(r, 0.0), start + beta * k as f64))
+            .collect();
+        let angle = |p: Vec2| (p - c).y.atan2((p - c).x);
+        let mut t = 0.0;
+        for _ in 0..4000 {
+            t = euler(&cp, &order, &mut x, t, 0.01, 1);
+            for k in 0..4 {
+                let ahead = (angle(x[(k + 1) % 4]) - angle(x[k])).rem_euclid(TAU);
+                assert!(
+                    (0.05..TAU - 0.05).contains(&ahead),
+                    "t = {t}: robot {k} met the next"
+                );
+            }
+        }
+        assert!(all_complete(&cp, &order, &x, t));
+        assert!(wrap_pi(angle(x[0]) - rest).abs() < 0.01, "{}", angle(x[0]));
+        // The gap, from the last robot to the first, is centred at gap_at.
+        let last = angle(x[3]);
+        assert!(wrap_pi(last + beta / 2.0 - gap_at).abs() < 0.02, "{last}");
+        // Past its rest it goes back; just short of it, forwards; the
+        // mirrored ring alike.
+        assert!((park_error(1.0, rest + 0.1, rest) + 0.1).abs() < 1e-9);
+        assert!((park_error(1.0, rest - 0.1, rest) - 0.1).abs() < 1e-9);
+        assert!((park_error(1.0, rest - 1.0, rest) + TAU - 1.0).abs() < 1e-9);
+        assert!((park_error(-1.0, rest - 0.1, rest) + 0.1).abs() < 1e-9);
     }
 
     #[test]

@@ -491,6 +491,7 @@ pub(super) fn behavior_of(
             order,
             clockwise,
             frame,
+            park,
         } => {
             let mut b = cyclic_pursuit_around(
                 &order_of(order, members)?,
@@ -501,6 +502,10 @@ pub(super) fn behavior_of(
             .map_err(|x| e(&x))?;
             if *clockwise != mirrored_in(frame, places)? {
                 b = b.clockwise();
+            }
+            if let Some(at) = park {
+                let d = places.point(at, "park")? - b.center;
+                b = b.parked(d.y.atan2(d.x));
             }
             Arc::new(if *ring == Ring::Open { b.open() } else { b })
         }

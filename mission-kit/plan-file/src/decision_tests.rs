@@ -12,7 +12,7 @@ fn plan_text(extra: &str) -> String {
         r#"[mission]
 name = "decided"
 agents = [1, 2, 3, 4, 5, 6, 7, 8]
-map = "maps/two-scales.toml"
+map = "maps/securing-a-building.toml"
 
 [framework]
 delta = 0.5
@@ -317,8 +317,8 @@ fn groups_lists_and_a_teams_own_until_follow_the_roles() {
 #[test]
 fn mission_target_names_a_candidate() {
     let text = plan_text("").replace(
-        "map = \"maps/two-scales.toml\"",
-        "map = \"maps/two-scales.toml\"\ntarget = \"south\"",
+        "map = \"maps/securing-a-building.toml\"",
+        "map = \"maps/securing-a-building.toml\"\ntarget = \"south\"",
     );
     let m = compile(&text).unwrap();
     let map = m.map.as_ref().unwrap();

@@ -419,6 +419,11 @@ pub enum BehaviorDoc {
         clockwise: bool,
         #[serde(default)]
         frame: Option<String>,
+        /// Bring the ring to rest with its open side (between its last
+        /// robot and its first) facing this point
+        /// (`CyclicPursuit::parked`).
+        #[serde(default)]
+        park: Option<PointDoc>,
     },
     /// Spread to at least `distance` apart inside `region`.
     Scatter {

@@ -367,7 +367,7 @@ mod tests {
     use super::*;
 
     fn map() -> Map {
-        let path = test_support::repo::path("missions/maps/securing-a-building.toml");
+        let path = test_support::fixtures::path("maps/one-scale.toml");
         Map::load(path).unwrap()
     }
 
@@ -393,7 +393,7 @@ mod tests {
     }
 
     #[test]
-    fn places_resolve_on_the_shipped_map() {
+    fn places_resolve_on_a_map() {
         let m = map();
         let known = facts(&m);
         let p = Places::with_facts(Some(&m), &known, BTreeMap::new());

@@ -250,36 +250,47 @@ fn non_simple_polygons_are_refused() {
     assert!(msg.contains("region is not a simple polygon"), "{msg}");
 }
 
-/// A plan on the shipped map, as if it sat in `missions/`.
+/// A plan on the one-scale map, as if it sat in `tests/fixtures/`.
 fn on_map(stages: &str) -> Result<MissionPlan, SourceError> {
     let text = format!(
         r#"[mission]
 name = "on-map"
 agents = [1, 2, 3]
-map = "maps/securing-a-building.toml"
+map = "maps/one-scale.toml"
 
 [start]
 base_spacing = 0.2
 
 {stages}"#
     );
-    let file = test_support::repo::path("missions/on-map.toml");
+    let file = test_support::fixtures::path("on-map.toml");
     MissionPlan::from_toml_str(&file.to_string_lossy(), &text)
 }
 
 #[test]
-fn the_securing_a_building_plan_loads_with_a_variant_per_target() {
+fn the_securing_a_building_plan_decides_at_run_time() {
     let file = test_support::repo::path("missions/securing-a-building.toml");
     let plan = MissionPlan::load(&file).unwrap();
     let map = plan.map.as_ref().expect("the plan names its map");
     assert_eq!(map.buildings.len(), 6);
+    assert_eq!(map.target_candidates.len(), 6);
     assert_eq!(plan.agents.len(), 8);
+    assert_eq!(plan.target, None, "the seed chooses the target");
     assert_eq!(plan.phase_of(0), Some("FIND"));
-    // Stages after FIND name $target: one variant per candidate, chosen by
-    // the fact, so they hold until an agent knows the target.
+    let phases: Vec<&str> = (0..plan.plan.len())
+        .filter_map(|k| plan.phase_of(k))
+        .collect();
+    for phase in ["FIND", "ISOLATE", "RESCUE", "FOLLOW-THROUGH"] {
+        assert!(phases.contains(&phase), "{phase}");
+    }
+    // Roles and the three rounds' searches are decided while it runs.
+    assert_eq!(plan.plan.decisions().len(), 4);
+    // ISOLATE's move to the target names $target and the roles: before an
+    // agent knows them it holds still and is not done.
     let k = (0..plan.plan.len())
         .find(|&k| plan.phase_of(k) == Some("ISOLATE"))
-        .unwrap();
+        .unwrap()
+        + 1;
     let stage = plan.plan.behavior(k).unwrap();
     let ctx = mission_kit::BehaviorContext {
         me: AgentId(5),

@@ -1,5 +1,5 @@
 //! Insets ([`Inset`]): the file format, its checks, the hand-over, and the
-//! shipped two-scale map's claims (missions/maps/two-scales.toml's
+//! shipped two-scale map's claims (missions/maps/securing-a-building.toml's
 //! header).
 
 use super::tests::assert_error;
@@ -49,7 +49,10 @@ position = [-0.5, 2.6]
 "#;
 
 fn two_scales() -> Map {
-    Map::load(test_support::repo::path("missions/maps/two-scales.toml")).unwrap()
+    Map::load(test_support::repo::path(
+        "missions/maps/securing-a-building.toml",
+    ))
+    .unwrap()
 }
 
 fn edited(from: &str, to: &str) -> String {

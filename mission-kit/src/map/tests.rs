@@ -43,6 +43,12 @@ building = "hut"
 position = [-0.25, 0.25]
 "#;
 
+/// The one-scale map of the old flagship (tests/fixtures/maps): three
+/// target candidates in a corridor, kept as a fixture for the map's rules.
+fn one_scale_path() -> std::path::PathBuf {
+    test_support::fixtures::path("maps/one-scale.toml")
+}
+
 fn shipped_path() -> std::path::PathBuf {
     test_support::repo::path("missions/maps/securing-a-building.toml")
 }
@@ -102,7 +108,12 @@ fn the_example_loads_with_its_walls() {
 #[test]
 fn maps_round_trip_through_the_file_format() {
     let shipped = Map::load(shipped_path()).unwrap();
-    for map in [Map::from_toml_str("m.toml", EXAMPLE).unwrap(), shipped] {
+    let one_scale = Map::load(one_scale_path()).unwrap();
+    for map in [
+        Map::from_toml_str("m.toml", EXAMPLE).unwrap(),
+        shipped,
+        one_scale,
+    ] {
         let text = map.to_toml_string();
         let back = Map::from_toml_str("again.toml", &text).unwrap();
         assert_eq!(back, map, "{text}");
@@ -271,7 +282,12 @@ fn other_bad_values_are_located_too() {
 
 #[test]
 fn the_seed_choice_is_deterministic_and_covers_every_spot() {
-    let map = Map::load(shipped_path()).unwrap();
+    for map in [Map::load(shipped_path()), Map::load(one_scale_path())] {
+        seed_choice_covers_every_spot(&map.unwrap());
+    }
+}
+
+fn seed_choice_covers_every_spot(map: &Map) {
     let mut buildings = BTreeSet::new();
     let mut spots = BTreeSet::new();
     for seed in 0..200 {
@@ -291,9 +307,9 @@ fn the_seed_choice_is_deterministic_and_covers_every_spot() {
 }
 
 #[test]
-fn the_shipped_map_is_the_benchmark_and_every_target_is_reachable() {
-    let map = Map::load(shipped_path()).unwrap();
-    assert_eq!(map.name, "securing-a-building");
+fn the_one_scale_map_has_three_candidates_and_every_target_is_reachable() {
+    let map = Map::load(one_scale_path()).unwrap();
+    assert_eq!(map.name, "one-scale");
     assert_eq!(map.buildings.len(), 6);
     assert_eq!(map.target_candidates.len(), 3);
     // Robot radius 0.085 m (Dₐ = 0.17 m) plus a margin.
@@ -376,7 +392,7 @@ fn an_unreadable_file_is_an_error_naming_it() {
 
 #[test]
 fn eight_robots_start_in_the_base_apart() {
-    let map = Map::load(shipped_path()).unwrap();
+    let map = Map::load(one_scale_path()).unwrap();
     let start = map.base_positions(8, 0.25);
     assert_eq!(start.len(), 8);
     for (i, p) in start.iter().enumerate() {

@@ -2,7 +2,7 @@
 //!
 //! - `clock`: the lockstep and real-time clocks decide when to step.
 //! - `links`: the link graph (range, occlusion) against the ray cast.
-//! - `map`: the world built from the shipped securing-a-building map.
+//! - `map`: the world built from the one-scale map (tests/fixtures/maps).
 //! - `node`: the world node on loopback Zenoh, driven by fake agents.
 //! - `physics`: walls and robots stop robots; dynamics.
 //! - `two_scales`: the world of the two-scale map: teams handed over

@@ -1,4 +1,4 @@
-//! The world built from the shipped "Securing a Building" map: walls with
+//! The world built from the one-scale map (tests/fixtures/maps): walls with
 //! a door, occlusion, the mission sensor and the subject's walk.
 
 use mission_kit::map::{FACT_SUBJECT_POSITION, FACT_TARGET, FACT_TARGET_ENTRANCE};
@@ -13,10 +13,7 @@ use world::{
 const ROBOT_RADIUS: f64 = 0.08;
 
 fn map() -> Map {
-    Map::load(test_support::repo::path(
-        "missions/maps/securing-a-building.toml",
-    ))
-    .unwrap()
+    Map::load(test_support::fixtures::path("maps/one-scale.toml")).unwrap()
 }
 
 fn template() -> WorldConfig {

@@ -1,4 +1,4 @@
-//! The world of the shipped two-scale map (missions/maps/two-scales.toml):
+//! The world of the shipped two-scale map (missions/maps/securing-a-building.toml):
 //! a team handed over at once between a small building's door and its
 //! inset's, only when all of it asks and only where it lands clear; a
 //! target's marker seen only from the alley behind it.
@@ -10,7 +10,10 @@ use world::hand_over::HandedOver;
 use world::{Arena, Command, World, WorldConfig, WorldError, map_load};
 
 fn map() -> Map {
-    Map::load(test_support::repo::path("missions/maps/two-scales.toml")).unwrap()
+    Map::load(test_support::repo::path(
+        "missions/maps/securing-a-building.toml",
+    ))
+    .unwrap()
 }
 
 fn template() -> WorldConfig {

@@ -152,7 +152,7 @@ mod tests {
     fn the_outcome_places_each_robot_and_times_each_phase() {
         let s = crate::scenario::build("securing-a-building", 0).unwrap();
         let (map, choice) = s.map.clone().unwrap();
-        let target = map.buildings[choice.building].outline.centroid();
+        let target = map.buildings[choice.building].rooms().centroid();
         let base = map.base.center();
         let far = Vec2::new(-100.0, -100.0);
         let poses: BTreeMap<AgentId, Pose> = [(1, target), (2, base), (3, far), (4, target)]
@@ -167,7 +167,7 @@ mod tests {
             contacts: Vec::new(),
             detections: Vec::new(),
             commands: Default::default(),
-            subject: map.safe_zone.as_ref().map(|z| z.center()),
+            subject: map.safe_zone_of(choice.building).map(|z| z.center()),
             hand_overs: Vec::new(),
         };
         let phases = phases_of(&s);

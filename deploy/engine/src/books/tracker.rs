@@ -708,7 +708,7 @@ mod tests {
         t.transitions.iter().find(|tr| tr.k == 1).cloned().unwrap()
     }
 
-    /// The two-scale test plan's FIND rounds are decided from the map
+    /// Securing a Building's FIND rounds are decided from the map
     /// alone, before anything is sensed: the books take them when they
     /// start, as the brains do, so they count the graphs the agents keep.
     /// Round 2's buildings are beyond the base link's reach, so there each
@@ -717,17 +717,7 @@ mod tests {
     /// graphs) has one.
     #[test]
     fn decisions_that_need_no_sighting_are_taken_when_the_books_start() {
-        let read = |p: &str| std::fs::read_to_string(test_support::repo::path(p)).unwrap();
-        let source = crate::scenario::PlanSource {
-            file: "decided.toml".into(),
-            text: read("deploy/engine/tests/it/decided.toml"),
-            maps: vec![wire::PlanMap {
-                name: "../../../../missions/maps/two-scales.toml".into(),
-                text: read("missions/maps/two-scales.toml"),
-            }],
-        };
-        let compiler = plan_file::Compiler::new();
-        let s = crate::scenario::from_source(source, 0, &compiler).unwrap();
+        let s = crate::scenario::build("securing-a-building", 0).unwrap();
         let ids: Vec<AgentId> = s.start.iter().map(|(id, _)| *id).collect();
         let x: Vec<Vec2> = s.start.iter().map(|(_, p)| p.position).collect();
         let out_2 = 7;

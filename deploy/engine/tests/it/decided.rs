@@ -1,6 +1,7 @@
 //! Decisions taken at run time, end to end (docs/design.md §7, "Decided at
-//! run time"): Securing a Building on the two-scale map (decided.toml,
-//! beside this file), with each of the six buildings as the target. Every
+//! run time"): the shipped Securing a Building
+//! (missions/securing-a-building.toml), with each of the six buildings as
+//! the target. Every
 //! agent decides FIND's rounds and ISOLATE's roles for itself, the books
 //! decide them again from the world's sightings, and the report says what
 //! was decided: here asserted against the rules (the finder's team
@@ -11,29 +12,13 @@
 //! §3), brings the subject to the safe zone, leaves the maneuvering
 //! team's last two robots inside and the six others at the base.
 
-use engine::scenario::{self, PlanSource, Scenario};
+use engine::scenario::{self, Scenario};
 use engine::{RunOptions, RunReport, Transport};
-use plan_file::Compiler;
 use std::collections::BTreeSet;
-use wire::PlanMap;
 
 fn scenario(target: &str, seed: u64) -> Scenario {
-    let map =
-        std::fs::read_to_string(test_support::repo::path("missions/maps/two-scales.toml")).unwrap();
-    let plan = include_str!("decided.toml").replace(
-        "max_time = 900.0",
-        &format!("max_time = 900.0\ntarget = \"{target}\""),
-    );
-    let source = PlanSource {
-        file: "decided.toml".into(),
-        text: plan,
-        // As `mission.map` names it, from this folder.
-        maps: vec![PlanMap {
-            name: "../../../../missions/maps/two-scales.toml".into(),
-            text: map,
-        }],
-    };
-    scenario::from_source(source, seed, &Compiler::new()).unwrap_or_else(|e| panic!("{e}"))
+    let target: engine::PlanSet = format!("mission.target={target}").parse().unwrap();
+    scenario::build_set("securing-a-building", seed, &[target]).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn run(target: &str, seed: u64, transport: Transport) -> RunReport {

@@ -139,6 +139,10 @@ const PINNED: &[(&str, &str)] = &[
         "the plan's behavior names, as events' labels",
     ),
     (
+        "timelines[].behaviors[].ran",
+        "the behavior the robot ran in the stage (Behavior::name_for): its team's part, asserted by decided.rs",
+    ),
+    (
         "events[].label",
         "the plan's names for each phase, as the engine writes them",
     ),
@@ -486,8 +490,9 @@ fn rederive_transitions(name: &str, r: &Value, p: &Settings) {
         let together = (events.iter())
             .any(|e| e["k"] == t["k"] && e["mode"] == "assemble" && e["entry"] == "all");
         let assembled = f(&t["assembled_at"]);
+        let slack = t["needed_slack"] == true;
         assert!(
-            !together || assembled - start <= bound + 2.0 * p.dt + 1e-9,
+            !together || slack || assembled - start <= bound + 2.0 * p.dt + 1e-9,
             "{}: assembled {assembled} from {start}, bound {bound}",
             ctx("within its bound")
         );
@@ -513,9 +518,14 @@ fn rederive_transitions(name: &str, r: &Value, p: &Settings) {
                 ctx("name")
             );
         }
-        // No slack, no brake: the theorem's bound holds only without.
-        assert_eq!(t["needed_slack"], false, "{}", ctx("slack"));
-        assert_eq!(t["relaxed_steps"], 0, "{}", ctx("relaxed"));
+        // The theorem's bound holds only without slack or brake. None
+        // brakes; robotarium-5 needs no slack. In securing-a-building
+        // the maneuvering team's few relaxed steps inside the inset fall
+        // in every transition still open then (the security team enters
+        // RESCUE's and FOLLOW-THROUGH's stages only as it leaves its ring).
+        let relaxed = t["relaxed_steps"].as_u64().unwrap();
+        assert_eq!(slack, relaxed > 0, "{}", ctx("slack"));
+        assert!(name != "robotarium-5" || !slack, "{}", ctx("slack"));
         assert_eq!(t["braked_steps"], 0, "{}", ctx("braked"));
     }
 }

@@ -5,10 +5,10 @@
 //!
 //! - `on_agent_lost = "drop"`: robotarium-5's pursuit without agent 3
 //!   closes its cycle over four robots, the formation goes on without 3's
-//!   slot, and the four finish; securing-a-building without agent 4
-//!   finishes; a lost formation leader's goal goes to the next robot; a
-//!   pursuit left with two is refused, named, and no robot moves after
-//!   the loss.
+//!   slot, and the four finish; securing-a-building without agent 4,
+//!   killed on its first lap, finishes; a lost formation leader's goal
+//!   goes to the next robot; a pursuit left with two is refused, named,
+//!   and no robot moves after the loss.
 //! - Whatever the outcome, a killed agent never brings a collision: every
 //!   agent of robotarium-5 killed at three moments of its plan.
 //! - A restarted agent (`continue`) joins its team where its neighbours
@@ -74,13 +74,22 @@ fn drop_robotarium_5_finishes_without_the_agent_killed_mid_pursuit() {
     );
 }
 
+/// Agent 4, the last of team 1's file, killed on its first lap (FIND,
+/// round 1, north-west): the three others go on, find the target, and
+/// one beacon stays where two would (4 was one of them).
 #[test]
-fn drop_securing_a_building_finishes_without_a_killed_north_robot() {
+fn drop_securing_a_building_finishes_without_a_searcher_killed_on_its_lap() {
     let s = build("securing-a-building", 0, OnAgentLost::Drop);
-    let r = run(&s, &[(4, 45.0)], &[]);
+    let r = run(&s, &[(4, 32.0)], &[]);
     assert!(r.finished, "{}", summary(&r));
     assert_eq!((r.collision_ticks, contacts(&r)), (0, 0), "{}", summary(&r));
     assert_eq!(r.lost[0].id, 4);
+    let m = r.mission.as_ref().unwrap();
+    let four = r.timelines.iter().find(|t| t.id == 4).unwrap();
+    assert_eq!(four.behaviors.last().unwrap().behavior, "find 1: patrol");
+    assert!(m.subject_in_safe_zone, "{m:?}");
+    assert_eq!(m.robots_in_target, [3], "{m:?}");
+    assert_eq!(m.robots_at_base, [1, 2, 5, 6, 7, 8], "{m:?}");
 }
 
 /// The formation's leader, agent 1, killed mid-pursuit: the formation

@@ -1,4 +1,4 @@
-//! A team crosses between the two scales of missions/maps/two-scales.toml
+//! A team crosses between the two scales of missions/maps/securing-a-building.toml
 //! (docs/design.md §6): four robots at the `north` building's small door
 //! are handed over into its inset, walk into the hall and back to the
 //! door, and are handed over out again, landing where they started; on
@@ -51,8 +51,10 @@ const START: [(u32, [f64; 2]); 4] = [
 ];
 
 fn scenario() -> Scenario {
-    let map =
-        std::fs::read_to_string(test_support::repo::path("missions/maps/two-scales.toml")).unwrap();
+    let map = std::fs::read_to_string(test_support::repo::path(
+        "missions/maps/securing-a-building.toml",
+    ))
+    .unwrap();
     let source = PlanSource {
         file: "through-the-door.toml".into(),
         text: PLAN.into(),
