@@ -309,14 +309,21 @@ fn the_subject_follows_its_escort_out_and_never_through_a_wall() {
     }
 }
 
-#[test]
-fn a_subject_without_an_escort_stays() {
+/// The north target's subject, already found, and a world with robot 1
+/// far off at the base.
+fn found_subject() -> (TargetChoice, MissionSensor, World) {
     let map = map();
     let choice = north_choice(&map);
     let config = map_load::world_config(&map, template());
     let mut sensor = map_load::mission_sensor(&map, &choice, &config);
     let world = World::new(config, &[(AgentId(1), pose(-2.9, 0.0))]).unwrap();
     sensor.subject.found = true;
+    (choice, sensor, world)
+}
+
+#[test]
+fn a_subject_without_an_escort_stays() {
+    let (choice, mut sensor, world) = found_subject();
     for _ in 0..100 {
         sense(&world, &mut sensor, &[Vec2::new(-2.9, 0.0)]);
     }
@@ -332,12 +339,7 @@ fn a_subject_without_an_escort_stays() {
 /// escort: the subject beside it stays; the same robot driven is one.
 #[test]
 fn a_lost_agents_robot_is_no_escort() {
-    let map = map();
-    let choice = north_choice(&map);
-    let config = map_load::world_config(&map, template());
-    let mut sensor = map_load::mission_sensor(&map, &choice, &config);
-    let world = World::new(config, &[(AgentId(1), pose(-2.9, 0.0))]).unwrap();
-    sensor.subject.found = true;
+    let (choice, mut sensor, world) = found_subject();
     // 0.2 m west of the subject, in its room and in sight.
     let beside = choice.subject + Vec2::new(-0.2, 0.0);
     let poses = BTreeMap::from([(AgentId(1), pose(beside.x, beside.y))]);
